@@ -1,0 +1,1 @@
+//! Umbrella package: owns the workspace examples and end-to-end tests.
