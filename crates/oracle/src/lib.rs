@@ -1,1 +1,11 @@
-//! oracle
+//! Surface oracles for restricted Delaunay meshing.
+//!
+//! Every meshing algorithm in surfmesh asks the same questions of a surface:
+//! where does this Voronoi edge cross you, what is your normal there, how
+//! large may a triangle be here. This crate answers them behind one trait,
+//! [`Surface`], for implicit surfaces and for triangle meshes, plus the
+//! capability traits [`FeatureSize`] and [`TopologyOracle`].
+
+pub mod surface;
+
+pub use surface::{Aabb, Crossing, CrossingKind, FeatureSize, Surface, TopologyOracle};

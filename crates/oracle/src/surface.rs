@@ -1,0 +1,164 @@
+//! The [`Surface`] trait and the small value types its queries return.
+
+use glam::DVec3;
+
+/// An axis-aligned bounding box.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct Aabb {
+    /// Minimum corner.
+    pub min: DVec3,
+    /// Maximum corner.
+    pub max: DVec3,
+}
+
+impl Aabb {
+    /// A box from its two corners (taken component-wise, so any two opposite corners work).
+    pub fn new(a: DVec3, b: DVec3) -> Self {
+        Aabb {
+            min: a.min(b),
+            max: a.max(b),
+        }
+    }
+
+    /// The smallest box holding every point; `None` for an empty iterator.
+    pub fn from_points<I: IntoIterator<Item = DVec3>>(points: I) -> Option<Self> {
+        let mut it = points.into_iter();
+        let first = it.next()?;
+        let (min, max) = it.fold((first, first), |(lo, hi), p| (lo.min(p), hi.max(p)));
+        Some(Aabb { min, max })
+    }
+
+    /// Length of the diagonal.
+    pub fn diagonal(&self) -> f64 {
+        (self.max - self.min).length()
+    }
+
+    /// Center point.
+    pub fn center(&self) -> DVec3 {
+        0.5 * (self.min + self.max)
+    }
+
+    /// The box grown by `d` on every side.
+    pub fn expanded(&self, d: f64) -> Self {
+        Aabb {
+            min: self.min - DVec3::splat(d),
+            max: self.max + DVec3::splat(d),
+        }
+    }
+
+    /// Whether `p` lies in the closed box.
+    pub fn contains(&self, p: DVec3) -> bool {
+        p.cmpge(self.min).all() && p.cmple(self.max).all()
+    }
+
+    /// The parameter interval `[t0, t1]` of `origin + t * direction` inside the box,
+    /// intersected with `[t_min, t_max]`; `None` when the line misses the box there.
+    pub fn clip_line(
+        &self,
+        origin: DVec3,
+        direction: DVec3,
+        t_min: f64,
+        t_max: f64,
+    ) -> Option<(f64, f64)> {
+        let mut t0 = t_min;
+        let mut t1 = t_max;
+        for k in 0..3 {
+            let o = origin[k];
+            let d = direction[k];
+            if d == 0.0 {
+                if o < self.min[k] || o > self.max[k] {
+                    return None;
+                }
+                continue;
+            }
+            let inv = 1.0 / d;
+            let (mut a, mut b) = ((self.min[k] - o) * inv, (self.max[k] - o) * inv);
+            if a > b {
+                std::mem::swap(&mut a, &mut b);
+            }
+            t0 = t0.max(a);
+            t1 = t1.min(b);
+            if t0 > t1 {
+                return None;
+            }
+        }
+        Some((t0, t1))
+    }
+}
+
+/// How a query line meets the surface at a crossing.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum CrossingKind {
+    /// The line passes from one side of the surface to the other.
+    Transversal,
+    /// The line touches the surface without passing through (a tangential contact).
+    Tangential,
+}
+
+/// One point where a segment or ray meets the surface.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct Crossing {
+    /// Parameter along the query: for a segment `a + t (b - a)` with `t` in `[0, 1]`;
+    /// for a ray `origin + t * direction` with `t >= 0`.
+    pub t: f64,
+    /// The point on the surface.
+    pub point: DVec3,
+    /// Unit outward normal of the surface at `point`.
+    pub normal: DVec3,
+    /// Transversal crossing or tangential contact.
+    pub kind: CrossingKind,
+}
+
+/// A closed surface that can answer the geometric questions restricted Delaunay meshing asks.
+///
+/// Implementations must be `Send + Sync` so queries can run under rayon.
+pub trait Surface: Send + Sync {
+    /// A box containing the whole surface.
+    fn bbox(&self) -> Aabb;
+
+    /// All crossings of the closed segment `[a, b]` with the surface, sorted by `t`.
+    /// A segment that crosses twice reports both crossings. Clears `out` first.
+    fn segment_crossings(&self, a: DVec3, b: DVec3, out: &mut Vec<Crossing>);
+
+    /// All crossings of the ray `origin + t * direction`, `t >= 0`, sorted by `t`.
+    /// Clears `out` first.
+    fn ray_crossings(&self, origin: DVec3, direction: DVec3, out: &mut Vec<Crossing>);
+
+    /// Whether the segment `[a, b]` meets the surface at all.
+    fn segment_intersects(&self, a: DVec3, b: DVec3) -> bool {
+        let mut out = Vec::new();
+        self.segment_crossings(a, b, &mut out);
+        !out.is_empty()
+    }
+
+    /// Many segments at once (`out[i]` receives the crossings of `segments[i]`).
+    /// The default runs them one by one; implementations may batch.
+    fn segment_crossings_batch(&self, segments: &[(DVec3, DVec3)], out: &mut Vec<Vec<Crossing>>) {
+        out.resize_with(segments.len(), Vec::new);
+        for (i, &(a, b)) in segments.iter().enumerate() {
+            self.segment_crossings(a, b, &mut out[i]);
+        }
+    }
+
+    /// The closest surface point to `p` and the unit outward normal there.
+    fn closest_point(&self, p: DVec3) -> (DVec3, DVec3);
+
+    /// Whether `p` lies strictly inside the volume the surface bounds.
+    fn is_inside(&self, p: DVec3) -> bool;
+
+    /// Points on the surface, at least one on every connected component.
+    fn seed_points(&self) -> Vec<DVec3>;
+}
+
+/// An estimate of the local feature size lfs(x): the distance from x to the medial axis.
+///
+/// Estimates are Lipschitz-regularised and floored by a minimum size so that sharp
+/// features (where lfs tends to 0) cannot drive refinement forever.
+pub trait FeatureSize: Send + Sync {
+    /// The feature size at `p` (a point on or near the surface).
+    fn lfs(&self, p: DVec3) -> f64;
+}
+
+/// Topological queries used by DelSmSurf2 (critical points of height functions,
+/// plane sections, silhouettes). Its methods are added with DelSmSurf2.
+pub trait TopologyOracle: Surface {}
