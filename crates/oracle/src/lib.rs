@@ -7,5 +7,7 @@
 //! capability traits [`FeatureSize`] and [`TopologyOracle`].
 
 pub mod surface;
+pub mod trimesh;
 
 pub use surface::{Aabb, Crossing, CrossingKind, FeatureSize, Surface, TopologyOracle};
+pub use trimesh::{MeshDefect, QualityReport, TopologyReport, TriMesh};
