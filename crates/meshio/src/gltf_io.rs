@@ -1,0 +1,272 @@
+//! glTF 2.0 (`.gltf` and `.glb`): reading through the gltf crate, writing by hand
+//! (one mesh, one node; positions, normals, `u32` indices).
+
+use std::io::{self, Write};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+use glam::{DMat4, DVec3};
+use gltf::mesh::Mode;
+use oracle::TriMesh;
+use serde_json::json;
+
+use crate::{Ctx, MeshIoError, RawMesh};
+
+/// Deepest node hierarchy followed (guards against cyclic files).
+const MAX_DEPTH: usize = 512;
+
+fn gltf_error(ctx: &Ctx, e: gltf::Error) -> MeshIoError {
+    match e {
+        gltf::Error::Io(io) if io.kind() == io::ErrorKind::NotFound => MeshIoError::NotFound {
+            path: ctx.path.to_path_buf(),
+        },
+        gltf::Error::Io(io) if io.kind() == io::ErrorKind::UnexpectedEof => {
+            ctx.truncated(io.to_string())
+        }
+        gltf::Error::Io(io) => ctx.read_error(io),
+        gltf::Error::BufferLength {
+            buffer,
+            expected,
+            actual,
+        } => ctx.truncated(format!(
+            "buffer {buffer} should hold {expected} bytes but only {actual} are present"
+        )),
+        gltf::Error::Binary(b) => ctx.malformed(format!("GLB container: {b}")),
+        gltf::Error::Deserialize(j) => ctx.malformed(format!("JSON: {j}")),
+        gltf::Error::Validation(errs) => ctx.malformed(format!(
+            "invalid glTF: {}",
+            errs.iter()
+                .take(3)
+                .map(|(path, err)| format!("{}: {err}", path))
+                .collect::<Vec<_>>()
+                .join("; ")
+        )),
+        other => ctx.malformed(other.to_string()),
+    }
+}
+
+pub(crate) fn read(ctx: &Ctx) -> Result<RawMesh, MeshIoError> {
+    let bytes = crate::read_bytes(ctx.path)?;
+    let gltf = gltf::Gltf::from_slice(&bytes).map_err(|e| gltf_error(ctx, e))?;
+    let base = ctx.path.parent().filter(|p| !p.as_os_str().is_empty());
+    let base = base.unwrap_or(std::path::Path::new("."));
+    let buffers = gltf::import_buffers(&gltf.document, Some(base), gltf.blob.clone())
+        .map_err(|e| gltf_error(ctx, e))?;
+    // The gltf crate validates indices and ranges, but a reader bug must never
+    // crash the CLI on a hostile file: turn any panic into a "malformed" error.
+    let result = catch_unwind(AssertUnwindSafe(|| collect(ctx, &gltf.document, &buffers)));
+    match result {
+        Ok(r) => r,
+        Err(_) => Err(ctx.malformed("inconsistent accessor or buffer data")),
+    }
+}
+
+fn collect(
+    ctx: &Ctx,
+    doc: &gltf::Document,
+    buffers: &[gltf::buffer::Data],
+) -> Result<RawMesh, MeshIoError> {
+    let mut out = RawMesh::new(Vec::new(), Vec::new());
+    let scenes: Vec<gltf::Scene> = match doc.default_scene() {
+        Some(s) => vec![s],
+        None => doc.scenes().collect(),
+    };
+    if scenes.is_empty() {
+        // No scene at all: take every mesh as it is.
+        for mesh in doc.meshes() {
+            add_mesh(ctx, &mesh, DMat4::IDENTITY, buffers, &mut out)?;
+        }
+    } else {
+        for scene in &scenes {
+            for node in scene.nodes() {
+                add_node(ctx, &node, DMat4::IDENTITY, buffers, &mut out, 0)?;
+            }
+        }
+    }
+    Ok(out)
+}
+
+fn add_node(
+    ctx: &Ctx,
+    node: &gltf::Node,
+    parent: DMat4,
+    buffers: &[gltf::buffer::Data],
+    out: &mut RawMesh,
+    depth: usize,
+) -> Result<(), MeshIoError> {
+    if depth > MAX_DEPTH {
+        return Err(ctx.malformed(format!("node hierarchy deeper than {MAX_DEPTH} (cyclic?)")));
+    }
+    let local = node.transform().matrix().map(|c| c.map(f64::from));
+    let world = parent * DMat4::from_cols_array_2d(&local);
+    if let Some(mesh) = node.mesh() {
+        add_mesh(ctx, &mesh, world, buffers, out)?;
+    }
+    for child in node.children() {
+        add_node(ctx, &child, world, buffers, out, depth + 1)?;
+    }
+    Ok(())
+}
+
+fn add_mesh(
+    ctx: &Ctx,
+    mesh: &gltf::Mesh,
+    world: DMat4,
+    buffers: &[gltf::buffer::Data],
+    out: &mut RawMesh,
+) -> Result<(), MeshIoError> {
+    // A mirroring transform flips the winding (glTF 2.0 spec, 3.7.4).
+    let flip = world.determinant() < 0.0;
+    let name = mesh
+        .name()
+        .map(|n| format!("mesh {:?}", n))
+        .unwrap_or_else(|| format!("mesh {}", mesh.index()));
+    for prim in mesh.primitives() {
+        let mode = prim.mode();
+        if !matches!(
+            mode,
+            Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan
+        ) {
+            return Err(ctx.unsupported(format!(
+                "{name}, primitive {}: mode {mode:?} is not made of triangles \
+                 (only TRIANGLES, TRIANGLE_STRIP and TRIANGLE_FAN primitives can be read)",
+                prim.index()
+            )));
+        }
+        let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
+        let Some(positions) = reader.read_positions() else {
+            return Err(ctx.malformed(format!(
+                "{name}, primitive {}: no POSITION attribute",
+                prim.index()
+            )));
+        };
+        let base = out.positions.len();
+        out.positions
+            .extend(positions.map(|p| {
+                world.transform_point3(DVec3::new(p[0].into(), p[1].into(), p[2].into()))
+            }));
+        let n = out.positions.len() - base;
+        let indices: Vec<u32> = match reader.read_indices() {
+            Some(ix) => ix.into_u32().collect(),
+            None => (0..n as u32).collect(),
+        };
+        let mut tris: Vec<[u32; 3]> = Vec::new();
+        match mode {
+            Mode::Triangles => {
+                tris.extend(indices.chunks_exact(3).map(|c| [c[0], c[1], c[2]]));
+            }
+            Mode::TriangleStrip => {
+                for k in 2..indices.len() {
+                    let (a, b, c) = (indices[k - 2], indices[k - 1], indices[k]);
+                    tris.push(if k % 2 == 0 { [a, b, c] } else { [b, a, c] });
+                }
+            }
+            _ => {
+                for k in 2..indices.len() {
+                    tris.push([indices[0], indices[k - 1], indices[k]]);
+                }
+            }
+        }
+        let face0 = out.triangles.len();
+        for (f, t) in tris.iter().enumerate() {
+            if let Some(&bad) = t.iter().find(|&&i| i as usize >= n) {
+                return Err(ctx.bad_index(
+                    face0 + f,
+                    bad.into(),
+                    n,
+                    Some(format!("{name}, primitive {}", prim.index())),
+                ));
+            }
+            let t = t.map(|i| (base + i as usize) as u32);
+            out.triangles
+                .push(if flip { [t[0], t[2], t[1]] } else { t });
+        }
+    }
+    Ok(())
+}
+
+/// The JSON document and the binary buffer of a one-mesh glTF.
+fn build(mesh: &TriMesh) -> (serde_json::Value, Vec<u8>) {
+    let normals = crate::unit_normals(mesh);
+    let nv = mesh.positions.len();
+    let nf = mesh.triangles.len();
+    let mut bin = Vec::with_capacity(24 * nv + 12 * nf);
+    let mut min = [f32::INFINITY; 3];
+    let mut max = [f32::NEG_INFINITY; 3];
+    for p in &mesh.positions {
+        for k in 0..3 {
+            let c = p[k] as f32;
+            min[k] = min[k].min(c);
+            max[k] = max[k].max(c);
+            bin.extend_from_slice(&c.to_le_bytes());
+        }
+    }
+    for n in &normals {
+        for c in n.to_array() {
+            bin.extend_from_slice(&(c as f32).to_le_bytes());
+        }
+    }
+    for t in &mesh.triangles {
+        for &v in t {
+            bin.extend_from_slice(&v.to_le_bytes());
+        }
+    }
+    let buffer = json!({ "byteLength": bin.len() });
+    let doc = json!({
+        "asset": { "version": "2.0", "generator": "surfmesh" },
+        "scene": 0,
+        "scenes": [ { "nodes": [0] } ],
+        "nodes": [ { "mesh": 0, "name": "surfmesh" } ],
+        "meshes": [ { "name": "surfmesh", "primitives": [ {
+            "attributes": { "POSITION": 0, "NORMAL": 1 },
+            "indices": 2,
+            "mode": 4
+        } ] } ],
+        "buffers": [ buffer ],
+        "bufferViews": [
+            { "buffer": 0, "byteOffset": 0, "byteLength": 12 * nv, "target": 34962 },
+            { "buffer": 0, "byteOffset": 12 * nv, "byteLength": 12 * nv, "target": 34962 },
+            { "buffer": 0, "byteOffset": 24 * nv, "byteLength": 12 * nf, "target": 34963 }
+        ],
+        "accessors": [
+            { "bufferView": 0, "componentType": 5126, "count": nv, "type": "VEC3",
+              "min": min, "max": max },
+            { "bufferView": 1, "componentType": 5126, "count": nv, "type": "VEC3" },
+            { "bufferView": 2, "componentType": 5125, "count": 3 * nf, "type": "SCALAR" }
+        ]
+    });
+    (doc, bin)
+}
+
+/// `.gltf`: JSON with the buffer embedded as a base64 data URI (one self-contained file).
+pub(crate) fn write_gltf(w: &mut dyn Write, mesh: &TriMesh) -> io::Result<()> {
+    let (mut doc, bin) = build(mesh);
+    doc["buffers"][0]["uri"] = json!(format!(
+        "data:application/octet-stream;base64,{}",
+        crate::base64::encode(&bin)
+    ));
+    serde_json::to_writer(&mut *w, &doc).map_err(io::Error::other)?;
+    w.write_all(b"\n")
+}
+
+/// `.glb`: binary container with a JSON chunk and a BIN chunk.
+pub(crate) fn write_glb(w: &mut dyn Write, mesh: &TriMesh) -> io::Result<()> {
+    let (doc, mut bin) = build(mesh);
+    let mut json = serde_json::to_vec(&doc).map_err(io::Error::other)?;
+    while json.len() % 4 != 0 {
+        json.push(b' ');
+    }
+    while bin.len() % 4 != 0 {
+        bin.push(0);
+    }
+    let total = 12 + 8 + json.len() + 8 + bin.len();
+    let total = u32::try_from(total).map_err(|_| io::Error::other("mesh too large for GLB"))?;
+    w.write_all(b"glTF")?;
+    w.write_all(&2u32.to_le_bytes())?;
+    w.write_all(&total.to_le_bytes())?;
+    w.write_all(&(json.len() as u32).to_le_bytes())?;
+    w.write_all(b"JSON")?;
+    w.write_all(&json)?;
+    w.write_all(&(bin.len() as u32).to_le_bytes())?;
+    w.write_all(b"BIN\0")?;
+    w.write_all(&bin)
+}
