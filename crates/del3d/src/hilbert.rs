@@ -1,0 +1,156 @@
+//! Spatial sorting: BRIO rounds (Amenta, Choi & Rote 2003), each round sorted along a 3D
+//! Hilbert curve on a 2^21 grid over the bounding box.
+
+use glam::DVec3;
+
+/// Small, fast xorshift generator (deterministic; no external dependency in the library).
+#[derive(Clone, Debug)]
+pub(crate) struct XorShift(pub u64);
+
+impl XorShift {
+    #[inline(always)]
+    pub fn next_u64(&mut self) -> u64 {
+        let mut x = self.0;
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        self.0 = x;
+        x
+    }
+    #[inline(always)]
+    pub fn below(&mut self, n: usize) -> usize {
+        ((self.next_u64() >> 32) * n as u64 >> 32) as usize
+    }
+}
+
+const BITS: u32 = 21;
+
+/// Hilbert index of a point with integer coordinates < 2^BITS (Skilling's transpose algorithm).
+#[inline]
+pub(crate) fn hilbert_key(mut x: [u32; 3]) -> u64 {
+    let m = 1u32 << (BITS - 1);
+    let mut q = m;
+    while q > 1 {
+        let p = q - 1;
+        for i in 0..3 {
+            if x[i] & q != 0 {
+                x[0] ^= p;
+            } else {
+                let t = (x[0] ^ x[i]) & p;
+                x[0] ^= t;
+                x[i] ^= t;
+            }
+        }
+        q >>= 1;
+    }
+    x[1] ^= x[0];
+    x[2] ^= x[1];
+    let mut t = 0;
+    q = m;
+    while q > 1 {
+        if x[2] & q != 0 {
+            t ^= q - 1;
+        }
+        q >>= 1;
+    }
+    for v in &mut x {
+        *v ^= t;
+    }
+    // Interleave the transposed form into one index, most significant bits first.
+    let mut key = 0u64;
+    for b in (0..BITS).rev() {
+        for v in &x {
+            key = (key << 1) | ((v >> b) & 1) as u64;
+        }
+    }
+    key
+}
+
+/// Returns a permutation of `0..points.len()`: a random shuffle split into BRIO rounds of
+/// geometrically growing size, each round in Hilbert order.
+pub(crate) fn brio_hilbert_order(points: &[DVec3], seed: u64) -> Vec<u32> {
+    let n = points.len();
+    let mut lo = DVec3::splat(f64::INFINITY);
+    let mut hi = DVec3::splat(f64::NEG_INFINITY);
+    for p in points {
+        lo = lo.min(*p);
+        hi = hi.max(*p);
+    }
+    let ext = (hi - lo).max_element();
+    let scale = if ext > 0.0 {
+        ((1u64 << BITS) as f64 - 1.0) / ext
+    } else {
+        0.0
+    };
+    let mut keyed: Vec<(u64, u32)> = points
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let g = (*p - lo) * scale;
+            (hilbert_key([g.x as u32, g.y as u32, g.z as u32]), i as u32)
+        })
+        .collect();
+    let mut rng = XorShift(seed ^ 0x9E37_79B9_7F4A_7C15 | 1);
+    for i in (1..n).rev() {
+        let j = rng.below(i + 1);
+        keyed.swap(i, j);
+    }
+    // Rounds: [0,e0) [e0,e1) ... with each round the last (1 - RATIO) part of its prefix.
+    const RATIO: f64 = 0.125;
+    const THRESHOLD: usize = 256;
+    let mut end = n;
+    while end > 0 {
+        let start = if end >= THRESHOLD {
+            (end as f64 * RATIO) as usize
+        } else {
+            0
+        };
+        keyed[start..end].sort_unstable_by_key(|k| k.0);
+        end = start;
+    }
+    keyed.into_iter().map(|k| k.1).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hilbert_keys_are_a_bijection_on_a_small_grid_and_local() {
+        // On the coarse 2^1 grid scaled up, consecutive keys must be grid neighbours.
+        let s = 1u32 << (BITS - 2);
+        let mut cells: Vec<(u64, [u32; 3])> = Vec::new();
+        for x in 0..4 {
+            for y in 0..4 {
+                for z in 0..4 {
+                    let c = [x * s, y * s, z * s];
+                    cells.push((hilbert_key(c), [x, y, z]));
+                }
+            }
+        }
+        cells.sort();
+        cells.dedup_by_key(|c| c.0);
+        assert_eq!(cells.len(), 64);
+        for w in cells.windows(2) {
+            let d: u32 = (0..3).map(|i| w[0].1[i].abs_diff(w[1].1[i])).sum();
+            assert_eq!(d, 1, "{:?} -> {:?}", w[0], w[1]);
+        }
+    }
+
+    #[test]
+    fn order_is_a_permutation() {
+        let mut rng = XorShift(7);
+        let pts: Vec<DVec3> = (0..5000)
+            .map(|_| {
+                DVec3::new(
+                    rng.below(1000) as f64,
+                    rng.below(1000) as f64,
+                    rng.below(1000) as f64,
+                )
+            })
+            .collect();
+        let mut o = brio_hilbert_order(&pts, 1);
+        o.sort();
+        assert!(o.iter().enumerate().all(|(i, &v)| v as usize == i));
+    }
+}

@@ -1,0 +1,316 @@
+//! Vertex removal: delete the star of the vertex and fill the hole with the tetrahedra of the
+//! Delaunay triangulation of its link that lie inside the hole.
+
+use std::collections::HashMap;
+
+use crate::{Changes, Del3dError, TetId, Triangulation, VertexId, FACET, INF, NONE, OTHER2};
+
+/// Sorted triple plus the parity of the sort, so that the two sides of a facet differ.
+fn oriented_key(mut t: [u32; 3]) -> ([u32; 3], bool) {
+    let mut odd = false;
+    if t[0] > t[1] {
+        t.swap(0, 1);
+        odd = !odd;
+    }
+    if t[1] > t[2] {
+        t.swap(1, 2);
+        odd = !odd;
+    }
+    if t[0] > t[1] {
+        t.swap(0, 1);
+        odd = !odd;
+    }
+    (t, odd)
+}
+
+impl Triangulation {
+    /// Removes the finite vertex `v`; `changes` is cleared first, then lists the removed and
+    /// created tetrahedra.
+    ///
+    /// # Errors
+    /// [`Del3dError::InvalidVertex`] when `v` is infinite, unknown or already removed.
+    ///
+    /// # Guarantees
+    /// The result is the perturbed Delaunay triangulation of the remaining vertices (the hole is
+    /// filled with the triangulation of the link built with the same vertex indices, hence the
+    /// same perturbation), degenerate cospherical links and hull vertices included. When the
+    /// remaining vertices are coplanar the triangulation returns to the lower-dimensional state.
+    pub fn remove(&mut self, v: VertexId, changes: &mut Changes) -> Result<(), Del3dError> {
+        changes.clear();
+        if !self.is_vertex_alive(v) {
+            return Err(Del3dError::InvalidVertex(v));
+        }
+        let vi = v.0;
+        if self.dim < 3 {
+            self.pending.retain(|&u| u != vi);
+            self.kill_vertex(vi);
+            self.recompute_basis();
+            return Ok(());
+        }
+        let mut star: Vec<TetId> = Vec::new();
+        self.incident_tets(v, &mut star);
+        let star: Vec<u32> = star.into_iter().map(|t| t.0).collect();
+        let mut link: Vec<u32> = Vec::with_capacity(star.len());
+        let mut finite_in_star = 0usize;
+        for &s in &star {
+            let tv = self.tv[s as usize];
+            if !tv.contains(&INF) {
+                finite_in_star += 1;
+            }
+            link.extend(tv.iter().copied().filter(|&u| u != vi && u != INF));
+        }
+        link.sort_unstable();
+        link.dedup();
+        // Local ids in increasing order of global ids keep the perturbation order.
+        let mut sub = Triangulation::new();
+        for &u in &link {
+            sub.insert_impl(self.points[u as usize], None, None)?;
+        }
+        if sub.dim < 3 {
+            if finite_in_star == self.n_finite_tets {
+                self.drop_to_low_dim(vi, changes);
+            } else {
+                self.glue_flat_link(vi, &star, changes);
+            }
+            return Ok(());
+        }
+        // Hole boundary facets, oriented as seen from the hole.
+        let mut boundary: HashMap<([u32; 3], bool), u32> = HashMap::with_capacity(star.len());
+        for &s in &star {
+            let tv = self.tv[s as usize];
+            let iv = tv.iter().position(|&u| u == vi).unwrap_or(0);
+            let tri = FACET[iv].map(|k| tv[k]);
+            boundary.insert(oriented_key(tri), self.tn[s as usize][iv]);
+        }
+        let to_global = |u: u32| if u == INF { INF } else { link[u as usize] };
+        // Seeds: sub tets with a hole boundary facet on the hole side.
+        let nsub = sub.tv.len();
+        let mut map = vec![NONE; nsub];
+        let mut hole: Vec<u32> = Vec::new();
+        let mut matched = 0usize;
+        for k in 0..nsub as u32 {
+            let tv = sub.tv[k as usize];
+            if tv[0] == crate::DEAD {
+                continue;
+            }
+            for j in 0..4 {
+                let tri = FACET[j].map(|i| to_global(tv[i]));
+                if boundary.contains_key(&oriented_key(tri)) {
+                    matched += 1;
+                    if map[k as usize] == NONE {
+                        map[k as usize] = 0;
+                        hole.push(k);
+                    }
+                }
+            }
+        }
+        if matched != boundary.len() {
+            return Err(Del3dError::Internal(
+                "removal: hole boundary not found in the link triangulation",
+            ));
+        }
+        // Flood inside the hole.
+        let mut i = 0;
+        while i < hole.len() {
+            let k = hole[i];
+            i += 1;
+            let tv = sub.tv[k as usize];
+            for j in 0..4 {
+                let tri = FACET[j].map(|i| to_global(tv[i]));
+                if boundary.contains_key(&oriented_key(tri)) {
+                    continue;
+                }
+                let n = sub.tn[k as usize][j] >> 2;
+                if map[n as usize] == NONE {
+                    map[n as usize] = 0;
+                    hole.push(n);
+                }
+            }
+        }
+        // Commit: allocate, then link.
+        changes.removed.extend(star.iter().map(|&t| TetId(t)));
+        for &s in &star {
+            if !self.tv[s as usize].contains(&INF) {
+                self.n_finite_tets -= 1;
+            }
+        }
+        let mut reuse = star.iter().copied();
+        for &k in &hole {
+            let t = reuse.next().unwrap_or_else(|| self.alloc_tet());
+            map[k as usize] = t;
+            changes.created.push(TetId(t));
+        }
+        for s in reuse {
+            self.free_tet(s);
+        }
+        for &k in &hole {
+            let t = map[k as usize];
+            let tv = sub.tv[k as usize].map(to_global);
+            self.tv[t as usize] = tv;
+            let mut finite = true;
+            for j in 0..4 {
+                if tv[j] == INF {
+                    finite = false;
+                    self.inf_tet = t;
+                } else {
+                    self.vtet[tv[j] as usize] = t;
+                }
+                let tri = FACET[j].map(|i| tv[i]);
+                if let Some(&outer) = boundary.get(&oriented_key(tri)) {
+                    self.tn[t as usize][j] = outer;
+                    self.tn[(outer >> 2) as usize][(outer & 3) as usize] = 4 * t + j as u32;
+                } else {
+                    let nc = sub.tn[k as usize][j];
+                    self.tn[t as usize][j] = 4 * map[(nc >> 2) as usize] + (nc & 3);
+                }
+            }
+            if finite {
+                self.n_finite_tets += 1;
+            }
+        }
+        self.last_tet = changes.created.first().map(|t| t.0).unwrap_or(NONE);
+        self.kill_vertex(vi);
+        Ok(())
+    }
+
+    fn kill_vertex(&mut self, v: u32) {
+        self.alive_v[v as usize] = false;
+        self.vtet[v as usize] = NONE;
+        self.n_vertices -= 1;
+    }
+
+    fn recompute_basis(&mut self) {
+        self.basis.clear();
+        self.dim = -1;
+        let pending = self.pending.clone();
+        for u in pending {
+            self.extend_basis(u);
+        }
+    }
+
+    /// The remaining vertices are coplanar: back to the lower-dimensional state.
+    fn drop_to_low_dim(&mut self, v: u32, changes: &mut Changes) {
+        changes.removed.extend(self.tets());
+        self.tv.clear();
+        self.tn.clear();
+        self.flags.clear();
+        self.free.clear();
+        self.n_finite_tets = 0;
+        self.inf_tet = NONE;
+        self.last_tet = NONE;
+        self.kill_vertex(v);
+        self.pending = (0..self.points.len() as u32)
+            .filter(|&u| self.alive_v[u as usize])
+            .collect();
+        for u in self.pending.clone() {
+            self.vtet[u as usize] = NONE;
+        }
+        self.recompute_basis();
+    }
+
+    /// `v` is a hull vertex whose finite link vertices are coplanar: the facets facing `v`
+    /// become hull facets.
+    fn glue_flat_link(&mut self, v: u32, star: &[u32], changes: &mut Changes) {
+        changes.removed.extend(star.iter().map(|&t| TetId(t)));
+        let mut edges: HashMap<(u32, u32), u32> = HashMap::new();
+        let mut pairs: Vec<(u32, u32)> = Vec::new();
+        let mut pair_up = |edges: &mut HashMap<(u32, u32), u32>, a: u32, b: u32, code: u32| {
+            let key = (a.min(b), a.max(b));
+            if let Some(o) = edges.remove(&key) {
+                pairs.push((o, code));
+            } else {
+                edges.insert(key, code);
+            }
+        };
+        let mut created = Vec::new();
+        let mut infinite_star = Vec::new();
+        for &s in star {
+            let tv = self.tv[s as usize];
+            let iv = tv.iter().position(|&u| u == v).unwrap_or(0);
+            if tv.contains(&INF) {
+                infinite_star.push((s, iv));
+            } else {
+                self.n_finite_tets -= 1;
+                created.push((s, iv));
+            }
+        }
+        // Outer infinite tets across the star's infinite facets keep their place.
+        for &(s, iv) in &infinite_star {
+            let tv = self.tv[s as usize];
+            let ip = tv.iter().position(|&u| u == INF).unwrap_or(0);
+            let (a, b) = OTHER2[iv][ip];
+            pair_up(&mut edges, tv[a], tv[b], self.tn[s as usize][iv]);
+        }
+        for &(s, iv) in &created {
+            // Same slot: replace v by the infinite vertex (orientation stays right).
+            let mut tv = self.tv[s as usize];
+            tv[iv] = INF;
+            self.tv[s as usize] = tv;
+            for j in 0..4 {
+                if j == iv {
+                    continue;
+                }
+                let (a, b) = OTHER2[iv][j];
+                pair_up(&mut edges, tv[a], tv[b], 4 * s + j as u32);
+            }
+            for &u in &tv {
+                if u != INF {
+                    self.vtet[u as usize] = s;
+                }
+            }
+            self.inf_tet = s;
+            changes.created.push(TetId(s));
+        }
+        for (a, b) in pairs {
+            self.tn[(a >> 2) as usize][(a & 3) as usize] = b;
+            self.tn[(b >> 2) as usize][(b & 3) as usize] = a;
+        }
+        for &(s, _) in &infinite_star {
+            self.free_tet(s);
+        }
+        self.last_tet = self.inf_tet;
+        self.kill_vertex(v);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::DVec3;
+
+    #[test]
+    fn oriented_keys_distinguish_sides() {
+        assert_eq!(oriented_key([1, 2, 3]), oriented_key([2, 3, 1]));
+        assert_ne!(oriented_key([1, 2, 3]), oriented_key([2, 1, 3]));
+    }
+
+    #[test]
+    fn remove_pyramid_apex_keeps_base() {
+        // Square base (cocircular), apex above, one point below: removing the apex leaves a
+        // flat link on the hull.
+        let pts = [
+            DVec3::new(0.0, 0.0, 0.0),
+            DVec3::new(1.0, 0.0, 0.0),
+            DVec3::new(1.0, 1.0, 0.0),
+            DVec3::new(0.0, 1.0, 0.0),
+            DVec3::new(0.5, 0.5, 1.0),
+            DVec3::new(0.5, 0.5, -1.0),
+        ];
+        let mut dt = Triangulation::new();
+        let mut ch = Changes::default();
+        for p in pts {
+            dt.insert(p, None, &mut ch).unwrap();
+        }
+        dt.validate().unwrap();
+        dt.remove(VertexId(4), &mut ch).unwrap();
+        dt.validate().unwrap();
+        assert_eq!(dt.num_vertices(), 5);
+        assert_eq!(dt.num_finite_tets(), 2);
+        dt.remove(VertexId(5), &mut ch).unwrap();
+        assert_eq!(dt.dimension(), 2);
+        dt.validate().unwrap();
+        dt.insert(DVec3::new(0.2, 0.3, 0.7), None, &mut ch).unwrap();
+        assert_eq!(dt.dimension(), 3);
+        dt.validate().unwrap();
+    }
+}

@@ -1,0 +1,151 @@
+//! Combinatorial and geometric self-check.
+
+use crate::predicates::orient3d;
+use crate::{TetId, Triangulation, VertexId, DEAD, FACET, INF, NONE};
+
+/// A violated invariant found by [`Triangulation::validate`].
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum ValidationError {
+    /// Neighbour links are not mutual, point to a dead tet, or the mirror index is wrong.
+    #[error("bad neighbour link at tet {tet:?} face {face}")]
+    BadNeighbor {
+        /// The tetrahedron.
+        tet: TetId,
+        /// The local face.
+        face: usize,
+    },
+    /// Two tets sharing a facet do not have the same three vertices on it.
+    #[error("tets across face {face} of {tet:?} do not share the facet's vertices")]
+    FacetMismatch {
+        /// The tetrahedron.
+        tet: TetId,
+        /// The local face.
+        face: usize,
+    },
+    /// A finite tet is not positively oriented (exact test), or a tet has repeated / invalid
+    /// vertices or more than one infinite vertex.
+    #[error("tet {0:?} is degenerate, badly oriented or has invalid vertices")]
+    BadTet(TetId),
+    /// The vertex → tet map is wrong.
+    #[error("vertex {0:?} has a bad incident tet")]
+    BadVertexTet(VertexId),
+    /// A facet is not locally Delaunay under the perturbed in-sphere (or hull convexity) test.
+    #[error("facet {face} of tet {tet:?} is not locally Delaunay")]
+    NotDelaunay {
+        /// The tetrahedron.
+        tet: TetId,
+        /// The local face.
+        face: usize,
+    },
+    /// Stored counters disagree with the arrays.
+    #[error("counter mismatch: {0}")]
+    Counts(String),
+}
+
+impl Triangulation {
+    /// Checks every invariant: mutual neighbour links with correct mirror indices, every finite
+    /// tet positively oriented (exact), hull closed (every facet has two tets), vertex → tet
+    /// valid, counters right, and every facet locally Delaunay under the perturbed in-sphere test
+    /// (for infinite tets: hull convexity, with the perturbed in-circle test for coplanar hull
+    /// facets).
+    ///
+    /// # Errors
+    /// The first violated invariant.
+    pub fn validate(&self) -> Result<(), ValidationError> {
+        let nt = self.tv.len();
+        if self.dim < 3 {
+            if self.tv.iter().any(|t| t[0] != DEAD) {
+                return Err(ValidationError::Counts(
+                    "tets exist in a lower-dimensional state".into(),
+                ));
+            }
+            if self.pending.len() != self.n_vertices {
+                return Err(ValidationError::Counts("pending vertices".into()));
+            }
+            return Ok(());
+        }
+        let mut finite = 0usize;
+        for t in 0..nt {
+            let tv = self.tv[t];
+            if tv[0] == DEAD {
+                continue;
+            }
+            let tid = TetId(t as u32);
+            let ninf = tv.iter().filter(|&&v| v == INF).count();
+            if ninf > 1 {
+                return Err(ValidationError::BadTet(tid));
+            }
+            for i in 0..4 {
+                if tv[i] != INF
+                    && (tv[i] as usize >= self.points.len() || !self.alive_v[tv[i] as usize])
+                {
+                    return Err(ValidationError::BadTet(tid));
+                }
+                for j in i + 1..4 {
+                    if tv[i] == tv[j] {
+                        return Err(ValidationError::BadTet(tid));
+                    }
+                }
+            }
+            if ninf == 0 {
+                finite += 1;
+                let p = tv.map(|v| self.points[v as usize]);
+                if orient3d(p[0], p[1], p[2], p[3]) <= 0.0 {
+                    return Err(ValidationError::BadTet(tid));
+                }
+            }
+            for f in 0..4 {
+                let nc = self.tn[t][f];
+                if nc == NONE || (nc >> 2) as usize >= nt {
+                    return Err(ValidationError::BadNeighbor { tet: tid, face: f });
+                }
+                let (n, nf) = ((nc >> 2) as usize, (nc & 3) as usize);
+                if self.tv[n][0] == DEAD || self.tn[n][nf] != 4 * t as u32 + f as u32 || n == t {
+                    return Err(ValidationError::BadNeighbor { tet: tid, face: f });
+                }
+                let mut a = FACET[f].map(|k| tv[k]);
+                let mut b = FACET[nf].map(|k| self.tv[n][k]);
+                a.sort_unstable();
+                b.sort_unstable();
+                if a != b {
+                    return Err(ValidationError::FacetMismatch { tet: tid, face: f });
+                }
+                // Local Delaunay: the opposite vertex of the neighbour is not in conflict.
+                let w = self.tv[n][nf];
+                if w != INF && self.in_conflict(t as u32, self.points[w as usize], w) {
+                    return Err(ValidationError::NotDelaunay { tet: tid, face: f });
+                }
+                if ninf == 1 && tv[f] == INF && w == INF {
+                    return Err(ValidationError::FacetMismatch { tet: tid, face: f });
+                }
+            }
+        }
+        if finite != self.n_finite_tets {
+            return Err(ValidationError::Counts(format!(
+                "finite tets {finite} != stored {}",
+                self.n_finite_tets
+            )));
+        }
+        let mut alive = 0usize;
+        for v in 0..self.points.len() {
+            if !self.alive_v[v] {
+                continue;
+            }
+            alive += 1;
+            let t = self.vtet[v];
+            if t == NONE || t as usize >= nt || !self.tv[t as usize].contains(&(v as u32)) {
+                return Err(ValidationError::BadVertexTet(VertexId(v as u32)));
+            }
+        }
+        if alive != self.n_vertices {
+            return Err(ValidationError::Counts("alive vertices".into()));
+        }
+        if self.inf_tet == NONE
+            || self.inf_tet as usize >= nt
+            || !self.tv[self.inf_tet as usize].contains(&INF)
+        {
+            return Err(ValidationError::BadVertexTet(VertexId::INFINITE));
+        }
+        Ok(())
+    }
+}
