@@ -6,8 +6,12 @@
 //! [`Surface`], for implicit surfaces and for triangle meshes, plus the
 //! capability traits [`FeatureSize`] and [`TopologyOracle`].
 
+pub mod mesh_surface;
 pub mod surface;
 pub mod trimesh;
 
+pub use mesh_surface::{
+    MeshInputReport, MeshSurface, MeshSurfaceError, MeshSurfaceParams, SelfIntersectionReport,
+};
 pub use surface::{Aabb, Crossing, CrossingKind, FeatureSize, Surface, TopologyOracle};
 pub use trimesh::{MeshDefect, QualityReport, TopologyReport, TriMesh};
