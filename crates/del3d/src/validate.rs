@@ -149,3 +149,64 @@ impl Triangulation {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::DVec3;
+
+    fn sample() -> Triangulation {
+        let mut s = 12345u64;
+        let mut r = move || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let pts: Vec<DVec3> = (0..200).map(|_| DVec3::new(r(), r(), r())).collect();
+        Triangulation::from_points(&pts).unwrap().0
+    }
+
+    #[test]
+    fn validate_detects_corruption() {
+        let dt = sample();
+        dt.validate().unwrap();
+        let t = (0..dt.tv.len())
+            .find(|&t| dt.tv[t][0] != DEAD && !dt.tv[t].contains(&INF))
+            .unwrap();
+        // Flipped orientation.
+        let mut bad = dt.clone();
+        bad.tv[t].swap(0, 1);
+        assert!(bad.validate().is_err());
+        // Broken neighbour link.
+        let mut bad = dt.clone();
+        bad.tn[t][0] = bad.tn[t][1];
+        assert!(bad.validate().is_err());
+        // Moving a vertex a little breaks the empty-sphere property somewhere.
+        let mut found = false;
+        for v in 0..dt.points.len() {
+            let mut bad = dt.clone();
+            bad.points[v] += DVec3::new(0.01, -0.01, 0.005);
+            if let Err(ValidationError::NotDelaunay { .. }) = bad.validate() {
+                found = true;
+                break;
+            }
+        }
+        assert!(found);
+        // Wrong counter.
+        let mut bad = dt.clone();
+        bad.n_finite_tets += 1;
+        assert!(matches!(bad.validate(), Err(ValidationError::Counts(_))));
+        // Wrong vertex -> tet.
+        let mut bad = dt;
+        let v = bad.tv[t][0] as usize;
+        let other = (0..bad.tv.len())
+            .find(|&u| bad.tv[u][0] != DEAD && !bad.tv[u].contains(&(v as u32)))
+            .unwrap();
+        bad.vtet[v] = other as u32;
+        assert!(matches!(
+            bad.validate(),
+            Err(ValidationError::BadVertexTet(_))
+        ));
+    }
+}
