@@ -6,10 +6,12 @@
 //! [`Surface`], for implicit surfaces and for triangle meshes, plus the
 //! capability traits [`FeatureSize`] and [`TopologyOracle`].
 
+pub mod implicit;
 pub mod mesh_surface;
 pub mod surface;
 pub mod trimesh;
 
+pub use implicit::{ImplicitParams, ImplicitSurface};
 pub use mesh_surface::{
     MeshInputReport, MeshSurface, MeshSurfaceError, MeshSurfaceParams, SelfIntersectionReport,
 };

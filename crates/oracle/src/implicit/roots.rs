@@ -1,0 +1,353 @@
+//! Root finding along a line that cannot skip a crossing (given a valid Lipschitz bound).
+//!
+//! See the module docs of [`super`] for the method and its guarantee.
+
+use glam::DVec3;
+
+use super::{inside, ImplicitSurface};
+use crate::surface::{Aabb, CrossingKind};
+
+/// A crossing in segment parameters.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct RawCrossing {
+    pub t: f64,
+    pub kind: CrossingKind,
+    /// Whether the line goes from outside to inside here (meaningful for transversal ones).
+    pub entering: bool,
+}
+
+#[derive(Clone, Copy, Debug)]
+enum Leaf {
+    /// A short interval with a sign change.
+    Bracket { t0: f64, f0: f64, t1: f64, f1: f64 },
+    /// A short same-sign interval that the Lipschitz test could not discard.
+    Suspect { t0: f64, f0: f64, t1: f64, f1: f64 },
+}
+
+/// Intervals processed per query before the splitting gives up refining (a guard
+/// against pathological fields; normal queries use a few dozen).
+const MAX_INTERVALS: usize = 1 << 18;
+
+/// All crossings of `a + t d`, `t ∈ [t_lo, t_hi]`, sorted by t and deduplicated.
+pub(crate) fn find_crossings(
+    s: &ImplicitSurface,
+    a: DVec3,
+    d: DVec3,
+    t_lo: f64,
+    t_hi: f64,
+) -> Vec<RawCrossing> {
+    let mut found = Vec::new();
+    let len = d.length();
+    if !(len > 0.0) || !(t_hi >= t_lo) {
+        return found;
+    }
+    let diag = s.bbox.diagonal();
+    let g = |t: f64| s.value(a + t * d);
+    let min_len = s.params.min_interval * diag;
+    let tol_t = (s.root_tol() / len).max(f64::EPSILON * t_hi.abs().max(1.0));
+    let tan_tol = s.params.tangent_tolerance * diag;
+
+    // Subdivision, depth first and left first, so leaves come out sorted by t.
+    let mut leaves = Vec::new();
+    let mut stack = vec![(t_lo, g(t_lo), t_hi, g(t_hi), 0u32)];
+    let mut processed = 0usize;
+    while let Some((t0, f0, t1, f1, depth)) = stack.pop() {
+        processed += 1;
+        let ell = (t1 - t0) * len;
+        let stop = ell <= min_len || depth >= 60 || processed >= MAX_INTERVALS;
+        if inside(f0) == inside(f1) {
+            let bound = s.lipschitz_bound(&Aabb::new(a + t0 * d, a + t1 * d));
+            // No zero when |f0| + |f1| > L ℓ. NaN values are discarded (no information).
+            let sum = f0.abs() + f1.abs();
+            if !(sum <= bound * ell * (1.0 + 1e-12)) {
+                continue;
+            }
+            if stop {
+                leaves.push(Leaf::Suspect { t0, f0, t1, f1 });
+                continue;
+            }
+        } else if stop {
+            leaves.push(Leaf::Bracket { t0, f0, t1, f1 });
+            continue;
+        }
+        let tm = 0.5 * (t0 + t1);
+        let fm = g(tm);
+        stack.push((tm, fm, t1, f1, depth + 1));
+        stack.push((t0, f0, tm, fm, depth + 1));
+    }
+
+    let mut i = 0;
+    while i < leaves.len() {
+        match leaves[i] {
+            Leaf::Bracket { t0, f0, t1, f1 } => {
+                let t = refine_root(&g, t0, f0, t1, f1, tol_t);
+                found.push(RawCrossing {
+                    t,
+                    kind: CrossingKind::Transversal,
+                    entering: !inside(f0),
+                });
+                i += 1;
+            }
+            Leaf::Suspect { t0, f0, .. } => {
+                // Gather the run of adjacent suspects into nodes (t, f).
+                let mut nodes = vec![(t0, f0)];
+                let mut j = i;
+                while j < leaves.len() {
+                    match leaves[j] {
+                        Leaf::Suspect { t0, t1, f1, .. } if t0 == nodes[nodes.len() - 1].0 => {
+                            nodes.push((t1, f1));
+                            j += 1;
+                        }
+                        _ => break,
+                    }
+                }
+                let bracket_left =
+                    i > 0 && matches!(leaves[i - 1], Leaf::Bracket { t1, .. } if t1 == nodes[0].0);
+                let bracket_right = j < leaves.len()
+                    && matches!(leaves[j], Leaf::Bracket { t0, .. } if t0 == nodes[nodes.len() - 1].0);
+                examine_run(
+                    s,
+                    &g,
+                    a,
+                    d,
+                    &nodes,
+                    (bracket_left, bracket_right),
+                    (t_lo, t_hi),
+                    tol_t,
+                    tan_tol,
+                    &mut found,
+                );
+                i = j;
+            }
+        }
+    }
+
+    found.sort_by(|x, y| x.t.total_cmp(&y.t));
+    dedup(&mut found, 4.0 * tol_t);
+    found
+}
+
+/// Looks for a same-sign minimum of |f| in a run of undecided intervals.
+#[allow(clippy::too_many_arguments)]
+fn examine_run(
+    s: &ImplicitSurface,
+    g: &impl Fn(f64) -> f64,
+    a: DVec3,
+    d: DVec3,
+    nodes: &[(f64, f64)],
+    bracket_sides: (bool, bool),
+    ends: (f64, f64),
+    tol_t: f64,
+    tan_tol: f64,
+    found: &mut Vec<RawCrossing>,
+) {
+    let outside = !inside(nodes[0].1);
+    let sigma = if outside { 1.0 } else { -1.0 };
+    let h = |t: f64| sigma * g(t);
+    // Start from the best node, searching between its neighbours.
+    let (k, _) = nodes
+        .iter()
+        .enumerate()
+        .min_by(|x, y| (sigma * x.1 .1).total_cmp(&(sigma * y.1 .1)))
+        .unwrap_or((0, &nodes[0]));
+    let lo = nodes[k.saturating_sub(1)].0;
+    let hi = nodes[(k + 1).min(nodes.len() - 1)].0;
+    let (t_star, m) = golden_min(&h, lo, hi, tol_t);
+    if m < 0.0 {
+        // The line dips to the other side: two crossings around the minimiser.
+        let (f_lo, f_hi, f_star) = (g(lo), g(hi), g(t_star));
+        if inside(f_lo) != inside(f_star) {
+            let t = refine_root(g, lo, f_lo, t_star, f_star, tol_t);
+            found.push(RawCrossing {
+                t,
+                kind: CrossingKind::Transversal,
+                entering: outside,
+            });
+        }
+        if inside(f_hi) != inside(f_star) {
+            let t = refine_root(g, t_star, f_star, hi, f_hi, tol_t);
+            found.push(RawCrossing {
+                t,
+                kind: CrossingKind::Transversal,
+                entering: !outside,
+            });
+        }
+        return;
+    }
+    let p = a + t_star * d;
+    let grad = s.gradient(p);
+    let gl = grad.length();
+    if !(m <= gl * tan_tol) {
+        return;
+    }
+    let first = nodes[0].0;
+    let last = nodes[nodes.len() - 1].0;
+    let near = |t: f64| (t_star - t).abs() <= 2.0 * tol_t;
+    if (near(first) && bracket_sides.0) || (near(last) && bracket_sides.1) {
+        // Only the approach to a neighbouring transversal root.
+        return;
+    }
+    let at_end = near(ends.0) || near(ends.1);
+    let along = if gl > 0.0 {
+        grad.dot(d.normalize_or_zero()) / gl
+    } else {
+        0.0
+    };
+    let kind = if at_end && along.abs() > 1e-3 {
+        CrossingKind::Transversal
+    } else {
+        CrossingKind::Tangential
+    };
+    found.push(RawCrossing {
+        t: t_star,
+        kind,
+        entering: along < 0.0,
+    });
+}
+
+/// Golden-section minimisation of `h` on `[lo, hi]`; returns the best point seen.
+fn golden_min(h: &impl Fn(f64) -> f64, mut lo: f64, mut hi: f64, tol: f64) -> (f64, f64) {
+    const R: f64 = 0.618_033_988_749_894_9;
+    let mut best = (lo, h(lo));
+    let hv = h(hi);
+    if hv < best.1 {
+        best = (hi, hv);
+    }
+    let mut x1 = hi - R * (hi - lo);
+    let mut x2 = lo + R * (hi - lo);
+    let mut h1 = h(x1);
+    let mut h2 = h(x2);
+    for _ in 0..200 {
+        if h1 < best.1 {
+            best = (x1, h1);
+        }
+        if h2 < best.1 {
+            best = (x2, h2);
+        }
+        if hi - lo <= tol || best.1 < 0.0 {
+            break;
+        }
+        if h1 <= h2 {
+            hi = x2;
+            x2 = x1;
+            h2 = h1;
+            x1 = hi - R * (hi - lo);
+            h1 = h(x1);
+        } else {
+            lo = x1;
+            x1 = x2;
+            h1 = h2;
+            x2 = lo + R * (hi - lo);
+            h2 = h(x2);
+        }
+    }
+    best
+}
+
+/// Refines a bracketed root (`inside(f0) != inside(f1)`) by the Illinois variant of regula
+/// falsi, with bisection whenever the bracket fails to halve over three steps.
+pub(crate) fn refine_root(
+    g: &impl Fn(f64) -> f64,
+    mut t0: f64,
+    mut f0: f64,
+    mut t1: f64,
+    mut f1: f64,
+    tol: f64,
+) -> f64 {
+    // Real values at the bracket ends (f0/f1 get halved by the Illinois rule).
+    let (mut r0, mut r1) = (f0, f1);
+    let mut side = 0i8;
+    let mut width_mark = t1 - t0;
+    for it in 0..300 {
+        let w = t1 - t0;
+        if !(w > tol) {
+            break;
+        }
+        if it % 3 == 0 {
+            if it > 0 && w > 0.5 * width_mark {
+                // Stagnating: force a bisection step this round.
+                side = 0;
+                let tm = 0.5 * (t0 + t1);
+                let fm = g(tm);
+                if fm == 0.0 {
+                    return tm;
+                }
+                if inside(fm) == inside(r0) {
+                    t0 = tm;
+                    f0 = fm;
+                    r0 = fm;
+                } else {
+                    t1 = tm;
+                    f1 = fm;
+                    r1 = fm;
+                }
+                width_mark = t1 - t0;
+                continue;
+            }
+            width_mark = w;
+        }
+        let mut tm = (t0 * f1 - t1 * f0) / (f1 - f0);
+        if !(tm > t0 && tm < t1) {
+            tm = 0.5 * (t0 + t1);
+        }
+        let fm = g(tm);
+        if fm == 0.0 {
+            return tm;
+        }
+        if inside(fm) == inside(r0) {
+            t0 = tm;
+            f0 = fm;
+            r0 = fm;
+            if side == -1 {
+                f1 *= 0.5;
+            }
+            side = -1;
+        } else {
+            t1 = tm;
+            f1 = fm;
+            r1 = fm;
+            if side == 1 {
+                f0 *= 0.5;
+            }
+            side = 1;
+        }
+    }
+    // Linear interpolation of the real end values, kept inside the bracket.
+    let t = (t0 * r1 - t1 * r0) / (r1 - r0);
+    if t >= t0 && t <= t1 {
+        t
+    } else if r0.abs() <= r1.abs() {
+        t0
+    } else {
+        t1
+    }
+}
+
+/// Merges crossings closer than `tol` (in t): an in/out pair of transversal crossings
+/// becomes one tangential contact; a tangential contact next to a transversal crossing
+/// is absorbed by it.
+fn dedup(v: &mut Vec<RawCrossing>, tol: f64) {
+    if v.len() < 2 {
+        return;
+    }
+    let mut out: Vec<RawCrossing> = Vec::with_capacity(v.len());
+    for &c in v.iter() {
+        if let Some(last) = out.last_mut() {
+            if c.t - last.t <= tol {
+                match (last.kind, c.kind) {
+                    (CrossingKind::Transversal, CrossingKind::Transversal) => {
+                        if last.entering != c.entering {
+                            last.kind = CrossingKind::Tangential;
+                            last.t = 0.5 * (last.t + c.t);
+                        }
+                    }
+                    (CrossingKind::Tangential, CrossingKind::Transversal) => *last = c,
+                    _ => {}
+                }
+                continue;
+            }
+        }
+        out.push(c);
+    }
+    *v = out;
+}
