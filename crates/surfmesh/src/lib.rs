@@ -1,1 +1,93 @@
-//! surfmesh
+//! Restricted Delaunay surface meshing.
+//!
+//! surfmesh samples points on a surface, keeps their 3D Delaunay
+//! triangulation ([`del3d`]), and outputs the Delaunay facets whose dual
+//! Voronoi edge crosses the surface. Refinement inserts surface Delaunay
+//! ball centers of facets that are too big, too skinny, too far from the
+//! surface or that break the manifold property, until none is left.
+//!
+//! ```
+//! use oracle::implicit::builtin;
+//! use surfmesh::{mesh_surface, MeshingParams};
+//!
+//! let sphere = builtin::sphere();
+//! let params = MeshingParams::default().with_uniform_size(0.3).with_distance(0.05);
+//! let (mesh, report) = mesh_surface(&sphere, None, &params, &mut |_| {}).unwrap();
+//! assert!(report.complete && report.closed && report.manifold);
+//! assert_eq!(report.genus, Some(0));
+//! assert!(mesh.validate().is_ok());
+//! ```
+
+pub mod criteria;
+mod delsmsurf1;
+pub mod geometry;
+pub mod initial;
+pub mod output;
+pub mod params;
+pub mod report;
+pub mod restricted;
+
+use std::sync::Arc;
+
+pub use criteria::{FacetCriterion, FacetView, SurfaceBall};
+pub use oracle::TriMesh;
+pub use params::{Algorithm, MeshingParams, SizeSpec};
+pub use report::{Progress, Report};
+pub use restricted::{RestrictedDelaunay, RestrictedFacet};
+
+use oracle::{FeatureSize, Surface};
+
+/// Why a meshing run could not start or continue.
+#[derive(Debug, thiserror::Error)]
+pub enum MeshingError {
+    /// A parameter is out of range.
+    #[error("invalid parameter: {0}")]
+    InvalidParameter(String),
+    /// The surface oracle found no surface point to start from.
+    #[error(
+        "no surface found: the oracle gave no seed point (is the bounding box around the surface?)"
+    )]
+    NoSurface,
+    /// The Delaunay kernel rejected an operation.
+    #[error("triangulation error: {0}")]
+    Triangulation(#[from] del3d::Del3dError),
+    /// The requested algorithm is not available for this input.
+    #[error("{0}")]
+    Unsupported(String),
+}
+
+/// Mesh `surface` with the algorithm and criteria of `params`.
+///
+/// `lfs` is needed only for [`SizeSpec::LfsRelative`]. `progress` is called
+/// now and then with counts (for progress bars).
+///
+/// # Guarantees
+/// On return with `report.complete == true`: the mesh is closed, edge- and
+/// vertex-manifold, consistently oriented with outward normals; every vertex
+/// lies on the surface (to the oracle's root-finding precision); every
+/// triangle meets the angle bound (≤ 30° is guaranteed to terminate), and
+/// every surface Delaunay ball meets the size and distance bounds, except
+/// balls below `min_size`, which are counted in
+/// `report.skipped_below_min_size`. The topology (genus, components) is the
+/// surface's when the size bound is below 0.09·lfs (Boissonnat–Oudot); the
+/// manifold pass alone does not imply it for coarser sizes.
+///
+/// # Errors
+/// Invalid parameters, a surface without seed points, or a kernel failure.
+///
+/// # References
+/// Boissonnat & Oudot, Provably good sampling and meshing of surfaces (2005);
+/// the survey's DelSmSurf1.
+pub fn mesh_surface<S: Surface + ?Sized>(
+    surface: &S,
+    lfs: Option<Arc<dyn FeatureSize>>,
+    params: &MeshingParams,
+    progress: &mut dyn FnMut(Progress),
+) -> Result<(TriMesh, Report), MeshingError> {
+    match params.algorithm {
+        Algorithm::DelSmSurf1 => delsmsurf1::run(surface, lfs, params, progress),
+        Algorithm::DelSmSurf2 => Err(MeshingError::Unsupported(
+            "DelSmSurf2 is not available yet; use --algo delsmsurf1".into(),
+        )),
+    }
+}

@@ -1,0 +1,404 @@
+//! DelSmSurf1 (Boissonnat–Oudot): refine restricted facets whose surface
+//! Delaunay balls are too large, too skinny or too far from the surface,
+//! then refine around non-manifold vertices until the output is a closed
+//! 2-manifold.
+
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+use std::sync::Arc;
+use std::time::Instant;
+
+use del3d::{InsertOutcome, VertexId};
+use glam::DVec3;
+use oracle::{FeatureSize, Surface, TriMesh};
+
+use crate::criteria::{
+    Distance, FacetCriterion, FacetView, FieldSize, LfsSize, Shape, UniformSize,
+};
+use crate::initial::{initial_sample, spanning_points};
+use crate::output::{describe_mesh, extract_mesh};
+use crate::params::{MeshingParams, SizeSpec};
+use crate::report::{Progress, Report};
+use crate::restricted::{link_is_disk, RestrictedDelaunay};
+use crate::MeshingError;
+
+/// How often (in insertions) the progress callback is called.
+const PROGRESS_EVERY: usize = 512;
+
+/// A refinement candidate: a restricted facet, the ball center to insert and
+/// why. Ordered by badness so the heap pops the worst facet first.
+#[derive(Copy, Clone, Debug)]
+struct Candidate {
+    badness: f64,
+    slot: u32,
+    stamp: u32,
+    center: DVec3,
+    reason: usize,
+}
+
+impl PartialEq for Candidate {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other) == Ordering::Equal
+    }
+}
+impl Eq for Candidate {}
+impl PartialOrd for Candidate {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for Candidate {
+    fn cmp(&self, other: &Self) -> Ordering {
+        self.badness
+            .total_cmp(&other.badness)
+            .then(self.slot.cmp(&other.slot))
+    }
+}
+
+/// The criteria of a run, built from its parameters.
+pub(crate) struct CriteriaSet {
+    pub criteria: Vec<Arc<dyn FacetCriterion>>,
+    pub min_size: f64,
+}
+
+impl CriteriaSet {
+    pub fn new<S: Surface + ?Sized>(
+        surface: &S,
+        lfs: Option<Arc<dyn FeatureSize>>,
+        params: &MeshingParams,
+    ) -> Result<Self, MeshingError> {
+        let diag = surface.bbox().diagonal();
+        let mut criteria: Vec<Arc<dyn FacetCriterion>> = Vec::new();
+        let size = match (&params.size, params.distance) {
+            (None, None) => Some(SizeSpec::Uniform(diag / 40.0)),
+            (s, _) => s.clone(),
+        };
+        match size {
+            Some(SizeSpec::Uniform(h)) => {
+                if !(h > 0.0 && h.is_finite()) {
+                    return Err(MeshingError::InvalidParameter(format!(
+                        "size must be a positive number, got {h}"
+                    )));
+                }
+                criteria.push(Arc::new(UniformSize(h)));
+            }
+            Some(SizeSpec::LfsRelative(eps)) => {
+                if !(eps > 0.0 && eps.is_finite()) {
+                    return Err(MeshingError::InvalidParameter(format!(
+                        "eps must be a positive number, got {eps}"
+                    )));
+                }
+                let lfs = lfs.ok_or_else(|| {
+                    MeshingError::InvalidParameter(
+                        "an lfs-relative size needs a feature size estimate (FeatureSize)".into(),
+                    )
+                })?;
+                criteria.push(Arc::new(LfsSize { eps, lfs }));
+            }
+            Some(SizeSpec::Field(h)) => criteria.push(Arc::new(FieldSize(h))),
+            None => {}
+        }
+        if params.angle_deg > 0.0 {
+            if !(params.angle_deg <= 30.0 + 1e-9) {
+                return Err(MeshingError::InvalidParameter(format!(
+                    "angle bound {}° is above 30°, where Delaunay refinement is not guaranteed to terminate",
+                    params.angle_deg
+                )));
+            }
+            criteria.push(Arc::new(Shape::from_min_angle_deg(params.angle_deg)));
+        }
+        if let Some(d) = params.distance {
+            if !(d > 0.0 && d.is_finite()) {
+                return Err(MeshingError::InvalidParameter(format!(
+                    "distance must be a positive number, got {d}"
+                )));
+            }
+            criteria.push(Arc::new(Distance(d)));
+        }
+        criteria.extend(params.extra_criteria.iter().cloned());
+        let min_size = params.min_size.unwrap_or(1e-4 * diag);
+        Ok(CriteriaSet { criteria, min_size })
+    }
+
+    /// The worst violation of any criterion by the facet in `slot`, and the
+    /// ball center to insert for it (the largest bad ball).
+    fn evaluate<S: Surface + ?Sized>(
+        &self,
+        rd: &RestrictedDelaunay<'_, S>,
+        slot: u32,
+        skipped: &mut usize,
+    ) -> Option<Candidate> {
+        let f = rd.facet(slot)?;
+        if f.stuck {
+            return None;
+        }
+        let dt = rd.triangulation();
+        let corners = f.vertices.map(|v| dt.point(v));
+        let mut best: Option<(f64, usize)> = None;
+        let mut center = None;
+        let mut center_r2 = -1.0;
+        for ball in &f.balls {
+            let view = FacetView { corners, ball };
+            for (ci, c) in self.criteria.iter().enumerate() {
+                if c.ball_independent() && !std::ptr::eq(ball, f.largest_ball()) {
+                    continue;
+                }
+                if let Some(b) = c.badness(&view) {
+                    if best.is_none_or(|(bb, _)| b > bb) {
+                        best = Some((b, ci));
+                    }
+                    let target = if c.ball_independent() {
+                        f.largest_ball()
+                    } else {
+                        ball
+                    };
+                    if target.squared_radius > center_r2 {
+                        center_r2 = target.squared_radius;
+                        center = Some(target.center);
+                    }
+                }
+            }
+        }
+        let (badness, reason) = best?;
+        if center_r2.sqrt() < self.min_size {
+            *skipped += 1;
+            return None;
+        }
+        Some(Candidate {
+            badness,
+            slot,
+            stamp: f.stamp,
+            center: center?,
+            reason,
+        })
+    }
+}
+
+/// Run DelSmSurf1 on `surface`.
+pub(crate) fn run<S: Surface + ?Sized>(
+    surface: &S,
+    lfs: Option<Arc<dyn FeatureSize>>,
+    params: &MeshingParams,
+    progress: &mut dyn FnMut(Progress),
+) -> Result<(TriMesh, Report), MeshingError> {
+    let start = Instant::now();
+    let criteria = CriteriaSet::new(surface, lfs.clone(), params)?;
+    let mut report = Report::default();
+    let names: Vec<&'static str> = criteria.criteria.iter().map(|c| c.name()).collect();
+
+    let mut rd = RestrictedDelaunay::new(surface);
+    let spacing = initial_spacing(surface, lfs.as_deref(), params);
+    let mut initial = initial_sample(surface, &spacing, params.seed);
+    if initial.is_empty() {
+        return Err(MeshingError::NoSurface);
+    }
+    let mut inserted = 0usize;
+    for p in initial.drain(..) {
+        if let InsertOutcome::Inserted(_) = rd.insert(p, None)? {
+            inserted += 1;
+        }
+    }
+    if rd.triangulation().dimension() < 3 {
+        for p in spanning_points(surface) {
+            if let InsertOutcome::Inserted(_) = rd.insert(p, None)? {
+                inserted += 1;
+            }
+        }
+    }
+    *report.insertions.entry("initial".into()).or_default() += inserted;
+    progress(Progress {
+        phase: "initial",
+        vertices: rd.triangulation().num_vertices(),
+        restricted_facets: rd.num_restricted_facets(),
+        queued: 0,
+        max_vertices: params.max_vertices,
+    });
+
+    let mut heap: BinaryHeap<Candidate> = BinaryHeap::new();
+    let mut skipped = 0usize;
+    let mut dirty: Vec<VertexId> = Vec::new();
+    let mut is_dirty: Vec<bool> = Vec::new();
+    let mark_dirty = |vs: &[VertexId], dirty: &mut Vec<VertexId>, is_dirty: &mut Vec<bool>| {
+        for &v in vs {
+            if v.index() >= is_dirty.len() {
+                is_dirty.resize(v.index() + 1, false);
+            }
+            if !is_dirty[v.index()] {
+                is_dirty[v.index()] = true;
+                dirty.push(v);
+            }
+        }
+    };
+    let all: Vec<u32> = rd.facets().map(|(s, _)| s).collect();
+    for s in all {
+        if let Some(c) = criteria.evaluate(&rd, s, &mut skipped) {
+            heap.push(c);
+        }
+        if let Some(f) = rd.facet(s) {
+            mark_dirty(&f.vertices, &mut dirty, &mut is_dirty);
+        }
+    }
+
+    let mut stop_reason: Option<String> = None;
+    let mut since_progress = 0usize;
+    'outer: loop {
+        // Phase 1: the criteria, worst facet first.
+        while let Some(c) = heap.pop() {
+            let Some(f) = rd.facet(c.slot) else { continue };
+            if f.stamp != c.stamp {
+                continue;
+            }
+            if rd.triangulation().num_vertices() >= params.max_vertices {
+                stop_reason = Some(format!(
+                    "vertex budget of {} reached with {} facets still violating the criteria",
+                    params.max_vertices,
+                    heap.len() + 1
+                ));
+                break 'outer;
+            }
+            let hint = Some(f.facet.tet);
+            match rd.insert(c.center, hint)? {
+                InsertOutcome::Inserted(_) => {
+                    *report.insertions.entry(names[c.reason].into()).or_default() += 1;
+                }
+                InsertOutcome::Duplicate(_) => {
+                    rd.mark_stuck(c.slot);
+                    continue;
+                }
+            }
+            mark_dirty(rd.touched_vertices(), &mut dirty, &mut is_dirty);
+            for i in 0..rd.created_facets().len() {
+                let s = rd.created_facets()[i];
+                if let Some(c) = criteria.evaluate(&rd, s, &mut skipped) {
+                    heap.push(c);
+                }
+            }
+            since_progress += 1;
+            if since_progress >= PROGRESS_EVERY {
+                since_progress = 0;
+                progress(Progress {
+                    phase: "refine",
+                    vertices: rd.triangulation().num_vertices(),
+                    restricted_facets: rd.num_restricted_facets(),
+                    queued: heap.len(),
+                    max_vertices: params.max_vertices,
+                });
+            }
+        }
+        // Phase 2: one manifold repair, then back to the criteria.
+        let mut worst: Option<(f64, u32, DVec3)> = None;
+        let mut still_bad = Vec::new();
+        for v in dirty.drain(..) {
+            is_dirty[v.index()] = false;
+            if vertex_is_manifold(&rd, v) {
+                continue;
+            }
+            still_bad.push(v);
+            for &s in rd.vertex_facets(v) {
+                let f = rd.facet(s).expect("vertex lists hold alive facets");
+                if f.stuck {
+                    continue;
+                }
+                let b = f.largest_ball();
+                if worst.is_none_or(|(r2, _, _)| b.squared_radius > r2) {
+                    worst = Some((b.squared_radius, s, b.center));
+                }
+            }
+        }
+        let Some((_, slot, center)) = worst else {
+            if !still_bad.is_empty() {
+                stop_reason = Some(format!(
+                    "{} vertices are not manifold and cannot be refined further",
+                    still_bad.len()
+                ));
+            }
+            break;
+        };
+        mark_dirty(&still_bad, &mut dirty, &mut is_dirty);
+        if rd.triangulation().num_vertices() >= params.max_vertices {
+            stop_reason = Some(format!(
+                "vertex budget of {} reached with {} non-manifold vertices",
+                params.max_vertices,
+                still_bad.len()
+            ));
+            break;
+        }
+        let hint = rd.facet(slot).map(|f| f.facet.tet);
+        match rd.insert(center, hint)? {
+            InsertOutcome::Inserted(_) => {
+                *report.insertions.entry("manifold".into()).or_default() += 1;
+            }
+            InsertOutcome::Duplicate(_) => rd.mark_stuck(slot),
+        }
+        mark_dirty(rd.touched_vertices(), &mut dirty, &mut is_dirty);
+        for i in 0..rd.created_facets().len() {
+            let s = rd.created_facets()[i];
+            if let Some(c) = criteria.evaluate(&rd, s, &mut skipped) {
+                heap.push(c);
+            }
+        }
+    }
+
+    let mesh = extract_mesh(&rd);
+    describe_mesh(&mesh, &mut report);
+    report.skipped_below_min_size = skipped;
+    if mesh.triangles.is_empty() && stop_reason.is_none() {
+        stop_reason = Some("no restricted facets: the sample never saw the surface".into());
+    }
+    if stop_reason.is_none() && !(report.closed && report.manifold) {
+        stop_reason = Some("output is not a closed 2-manifold".into());
+    }
+    report.complete = stop_reason.is_none();
+    report.stop_reason = stop_reason;
+    report.seconds = start.elapsed().as_secs_f64();
+    progress(Progress {
+        phase: "done",
+        vertices: rd.triangulation().num_vertices(),
+        restricted_facets: rd.num_restricted_facets(),
+        queued: 0,
+        max_vertices: params.max_vertices,
+    });
+    Ok((mesh, report))
+}
+
+/// Spacing of the initial ring around each seed: the size bound there,
+/// capped at a twentieth of the bounding-box diagonal.
+fn initial_spacing<'a, S: Surface + ?Sized>(
+    surface: &S,
+    lfs: Option<&'a dyn FeatureSize>,
+    params: &'a MeshingParams,
+) -> impl Fn(DVec3) -> f64 + 'a {
+    let cap = surface.bbox().diagonal() / 20.0;
+    move |p: DVec3| {
+        let h = match &params.size {
+            Some(SizeSpec::Uniform(h)) => *h,
+            Some(SizeSpec::LfsRelative(eps)) => lfs.map_or(cap, |l| eps * l.lfs(p)),
+            Some(SizeSpec::Field(h)) => h(p),
+            None => cap,
+        };
+        if h.is_finite() && h > 0.0 {
+            h.min(cap)
+        } else {
+            cap
+        }
+    }
+}
+
+/// TopoDisk's test: the restricted facets around `v` form one disk, or there
+/// are none (then `v` is not part of the output).
+pub(crate) fn vertex_is_manifold<S: Surface + ?Sized>(
+    rd: &RestrictedDelaunay<'_, S>,
+    v: VertexId,
+) -> bool {
+    let slots = rd.vertex_facets(v);
+    if slots.is_empty() {
+        return true;
+    }
+    let mut link: Vec<[VertexId; 2]> = Vec::with_capacity(slots.len());
+    for &s in slots {
+        let f = rd.facet(s).expect("vertex lists hold alive facets");
+        let others: Vec<VertexId> = f.vertices.iter().copied().filter(|&w| w != v).collect();
+        link.push([others[0], others[1]]);
+    }
+    link_is_disk(&link)
+}

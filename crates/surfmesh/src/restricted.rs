@@ -1,0 +1,414 @@
+//! The restricted Delaunay triangulation: the Delaunay facets whose dual
+//! Voronoi edge meets the surface, with their surface Delaunay balls,
+//! maintained incrementally from del3d's change reports.
+
+use del3d::{Changes, Dual, Facet, InsertOutcome, TetId, Triangulation, VertexId};
+use glam::DVec3;
+use oracle::{Crossing, CrossingKind, Surface};
+use rayon::prelude::*;
+
+use crate::criteria::SurfaceBall;
+use crate::MeshingError;
+
+/// Marker for "no restricted facet here".
+const NONE: u32 = u32::MAX;
+
+/// Below this many facets to test, crossings are computed sequentially:
+/// a rayon fork costs more than a handful of oracle calls.
+const PARALLEL_BATCH: usize = 512;
+
+/// One restricted facet and its surface Delaunay balls.
+#[derive(Clone, Debug)]
+pub struct RestrictedFacet {
+    /// The three vertices, in the order del3d gives for `facet`.
+    pub vertices: [VertexId; 3],
+    /// The Delaunay facet, seen from one of its two tets.
+    pub facet: Facet,
+    /// The same facet seen from the other tet.
+    pub mirror: Facet,
+    /// One ball per crossing of the dual edge, in order along the edge.
+    pub balls: Vec<SurfaceBall>,
+    /// Changes whenever the slot is reused; queue entries compare it.
+    pub stamp: u32,
+    /// Set when refining this facet failed (its ball center duplicates a
+    /// vertex), so the driver never retries it.
+    pub stuck: bool,
+}
+
+impl RestrictedFacet {
+    /// Index of the largest surface Delaunay ball (cmax in the survey).
+    pub fn largest_ball(&self) -> &SurfaceBall {
+        self.balls
+            .iter()
+            .max_by(|a, b| a.squared_radius.total_cmp(&b.squared_radius))
+            .expect("a restricted facet has at least one ball")
+    }
+}
+
+/// Restricted Delaunay triangulation of a point sample of a surface.
+///
+/// Only the facets of tets created by the last insertion or removal are
+/// re-tested against the surface; the facets of removed tets leave.
+pub struct RestrictedDelaunay<'s, S: Surface + ?Sized> {
+    surface: &'s S,
+    dt: Triangulation,
+    /// For every tet slot and local face: the restricted-facet slot, or NONE.
+    tet_facet: Vec<[u32; 4]>,
+    slots: Vec<Option<RestrictedFacet>>,
+    free_slots: Vec<u32>,
+    num_restricted: usize,
+    /// Restricted facets incident to each vertex (slot indices).
+    vertex_facets: Vec<Vec<u32>>,
+    next_stamp: u32,
+    /// Round counter marking tets created by the current operation.
+    round: u32,
+    tet_round: Vec<u32>,
+    changes: Changes,
+    pending: Vec<(Facet, Facet)>,
+    crossings: Vec<Vec<Crossing>>,
+    created_facets: Vec<u32>,
+    touched_vertices: Vec<VertexId>,
+}
+
+impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
+    /// An empty restricted triangulation of `surface`.
+    pub fn new(surface: &'s S) -> Self {
+        RestrictedDelaunay {
+            surface,
+            dt: Triangulation::new(),
+            tet_facet: Vec::new(),
+            slots: Vec::new(),
+            free_slots: Vec::new(),
+            num_restricted: 0,
+            vertex_facets: Vec::new(),
+            next_stamp: 1,
+            round: 0,
+            tet_round: Vec::new(),
+            changes: Changes::default(),
+            pending: Vec::new(),
+            crossings: Vec::new(),
+            created_facets: Vec::new(),
+            touched_vertices: Vec::new(),
+        }
+    }
+
+    /// The surface being meshed.
+    pub fn surface(&self) -> &'s S {
+        self.surface
+    }
+
+    /// The underlying Delaunay triangulation.
+    pub fn triangulation(&self) -> &Triangulation {
+        &self.dt
+    }
+
+    /// Number of restricted facets.
+    pub fn num_restricted_facets(&self) -> usize {
+        self.num_restricted
+    }
+
+    /// The restricted facet in `slot`, if alive.
+    pub fn facet(&self, slot: u32) -> Option<&RestrictedFacet> {
+        self.slots.get(slot as usize).and_then(|s| s.as_ref())
+    }
+
+    /// Mark a facet as impossible to refine.
+    pub fn mark_stuck(&mut self, slot: u32) {
+        if let Some(Some(f)) = self.slots.get_mut(slot as usize) {
+            f.stuck = true;
+        }
+    }
+
+    /// All alive restricted facets with their slots.
+    pub fn facets(&self) -> impl Iterator<Item = (u32, &RestrictedFacet)> + '_ {
+        self.slots
+            .iter()
+            .enumerate()
+            .filter_map(|(i, s)| s.as_ref().map(|f| (i as u32, f)))
+    }
+
+    /// Slots of the restricted facets incident to `v`.
+    pub fn vertex_facets(&self, v: VertexId) -> &[u32] {
+        self.vertex_facets
+            .get(v.index())
+            .map(|v| v.as_slice())
+            .unwrap_or(&[])
+    }
+
+    /// Restricted facets created by the last operation.
+    pub fn created_facets(&self) -> &[u32] {
+        &self.created_facets
+    }
+
+    /// Vertices of restricted facets created or destroyed by the last operation.
+    pub fn touched_vertices(&self) -> &[VertexId] {
+        &self.touched_vertices
+    }
+
+    /// Insert a point and update the restricted facets from the change report.
+    ///
+    /// # Errors
+    /// Fails when del3d rejects the point (non-finite coordinates).
+    pub fn insert(&mut self, p: DVec3, hint: Option<TetId>) -> Result<InsertOutcome, MeshingError> {
+        let out = self.dt.insert(p, hint, &mut self.changes)?;
+        self.apply_changes();
+        Ok(out)
+    }
+
+    /// Remove a vertex and update the restricted facets.
+    ///
+    /// # Errors
+    /// Fails when del3d cannot remove the vertex.
+    pub fn remove(&mut self, v: VertexId) -> Result<(), MeshingError> {
+        self.dt.remove(v, &mut self.changes)?;
+        self.apply_changes();
+        Ok(())
+    }
+
+    fn apply_changes(&mut self) {
+        self.created_facets.clear();
+        self.touched_vertices.clear();
+        self.round = self.round.wrapping_add(1);
+        let changes = std::mem::take(&mut self.changes);
+        // Facets of removed tets leave first: their dual edge changed.
+        for &t in &changes.removed {
+            let ti = t.index();
+            if ti >= self.tet_facet.len() {
+                continue;
+            }
+            for lf in 0..4 {
+                let slot = self.tet_facet[ti][lf];
+                if slot != NONE {
+                    self.remove_slot(slot);
+                }
+            }
+        }
+        let max_tet = changes
+            .created
+            .iter()
+            .map(|t| t.index() + 1)
+            .max()
+            .unwrap_or(0);
+        if self.tet_facet.len() < max_tet {
+            self.tet_facet.resize(max_tet, [NONE; 4]);
+            self.tet_round.resize(max_tet, 0);
+        }
+        for &t in &changes.created {
+            self.tet_facet[t.index()] = [NONE; 4];
+            self.tet_round[t.index()] = self.round;
+        }
+        // Each new facet once: facets between two new tets from the smaller id.
+        self.pending.clear();
+        for &t in &changes.created {
+            for lf in 0..4u8 {
+                let f = Facet { tet: t, lf };
+                let m = self.dt.mirror_facet(f);
+                let mi = m.tet.index();
+                let mirror_is_new = mi < self.tet_round.len() && self.tet_round[mi] == self.round;
+                if mirror_is_new && m.tet < t {
+                    continue;
+                }
+                let vs = self.dt.facet_vertices(f);
+                if vs.iter().any(|v| v.is_infinite()) {
+                    continue;
+                }
+                self.pending.push((f, m));
+            }
+        }
+        self.compute_pending_crossings();
+        for i in 0..self.pending.len() {
+            if self.crossings[i].is_empty() {
+                continue;
+            }
+            let (f, m) = self.pending[i];
+            let crossings = std::mem::take(&mut self.crossings[i]);
+            self.add_facet(f, m, &crossings);
+            self.crossings[i] = crossings;
+        }
+        self.changes = changes;
+    }
+
+    fn compute_pending_crossings(&mut self) {
+        let n = self.pending.len();
+        if self.crossings.len() < n {
+            self.crossings.resize_with(n, Vec::new);
+        }
+        let dt = &self.dt;
+        let surface = self.surface;
+        let query = |&(f, _): &(Facet, Facet), out: &mut Vec<Crossing>| match dt.facet_dual(f) {
+            Dual::Segment(a, b) => {
+                if a == b {
+                    out.clear();
+                } else {
+                    surface.segment_crossings(a, b, out)
+                }
+            }
+            Dual::Ray { origin, direction } => surface.ray_crossings(origin, direction, out),
+        };
+        if n >= PARALLEL_BATCH {
+            self.pending
+                .par_iter()
+                .zip(self.crossings[..n].par_iter_mut())
+                .for_each(|(p, out)| query(p, out));
+        } else {
+            for (p, out) in self.pending.iter().zip(self.crossings[..n].iter_mut()) {
+                query(p, out);
+            }
+        }
+    }
+
+    fn add_facet(&mut self, f: Facet, m: Facet, crossings: &[Crossing]) {
+        let vertices = self.dt.facet_vertices(f);
+        let p0 = self.dt.point(vertices[0]);
+        let balls = crossings
+            .iter()
+            .map(|c| SurfaceBall {
+                center: c.point,
+                normal: c.normal,
+                squared_radius: (c.point - p0).length_squared(),
+                tangential: c.kind == CrossingKind::Tangential,
+            })
+            .collect();
+        let stamp = self.next_stamp;
+        self.next_stamp = self.next_stamp.wrapping_add(1).max(1);
+        let rec = RestrictedFacet {
+            vertices,
+            facet: f,
+            mirror: m,
+            balls,
+            stamp,
+            stuck: false,
+        };
+        let slot = match self.free_slots.pop() {
+            Some(s) => {
+                self.slots[s as usize] = Some(rec);
+                s
+            }
+            None => {
+                self.slots.push(Some(rec));
+                (self.slots.len() - 1) as u32
+            }
+        };
+        self.num_restricted += 1;
+        self.tet_facet[f.tet.index()][f.lf as usize] = slot;
+        let mi = m.tet.index();
+        if mi >= self.tet_facet.len() {
+            self.tet_facet.resize(mi + 1, [NONE; 4]);
+            self.tet_round.resize(mi + 1, 0);
+        }
+        self.tet_facet[mi][m.lf as usize] = slot;
+        for v in vertices {
+            let vi = v.index();
+            if vi >= self.vertex_facets.len() {
+                self.vertex_facets.resize_with(vi + 1, Vec::new);
+            }
+            self.vertex_facets[vi].push(slot);
+            self.touched_vertices.push(v);
+        }
+        self.created_facets.push(slot);
+    }
+
+    fn remove_slot(&mut self, slot: u32) {
+        let Some(rec) = self.slots[slot as usize].take() else {
+            return;
+        };
+        for h in [rec.facet, rec.mirror] {
+            if let Some(e) = self.tet_facet.get_mut(h.tet.index()) {
+                if e[h.lf as usize] == slot {
+                    e[h.lf as usize] = NONE;
+                }
+            }
+        }
+        for v in rec.vertices {
+            let list = &mut self.vertex_facets[v.index()];
+            if let Some(pos) = list.iter().position(|&s| s == slot) {
+                list.swap_remove(pos);
+            }
+            self.touched_vertices.push(v);
+        }
+        self.free_slots.push(slot);
+        self.num_restricted -= 1;
+    }
+}
+
+/// Whether the restricted facets around a vertex form one topological disk:
+/// every link vertex is shared by exactly two facets and the link is a single
+/// cycle. `facets` holds the other two vertices of each facet around the vertex.
+pub fn link_is_disk(facets: &[[VertexId; 2]]) -> bool {
+    let n = facets.len();
+    if n < 3 {
+        return false;
+    }
+    // Each link vertex must appear exactly twice.
+    let mut ends: Vec<VertexId> = facets.iter().flat_map(|e| e.iter().copied()).collect();
+    ends.sort_unstable();
+    if ends.len() != 2 * n {
+        return false;
+    }
+    for pair in ends.chunks(2) {
+        if pair[0] != pair[1] {
+            return false;
+        }
+    }
+    if ends.windows(3).any(|w| w[0] == w[2]) {
+        return false;
+    }
+    // Walk the cycle from the first edge; it must visit every edge.
+    let mut used = vec![false; n];
+    used[0] = true;
+    let start = facets[0][0];
+    let mut cur = facets[0][1];
+    let mut visited = 1;
+    while cur != start {
+        let Some(next) = (0..n).find(|&i| !used[i] && (facets[i][0] == cur || facets[i][1] == cur))
+        else {
+            return false;
+        };
+        used[next] = true;
+        visited += 1;
+        cur = if facets[next][0] == cur {
+            facets[next][1]
+        } else {
+            facets[next][0]
+        };
+    }
+    visited == n
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn v(i: u32) -> VertexId {
+        VertexId(i)
+    }
+
+    #[test]
+    fn a_closed_fan_is_a_disk() {
+        let fan = [[v(1), v(2)], [v(2), v(3)], [v(3), v(4)], [v(4), v(1)]];
+        assert!(link_is_disk(&fan));
+    }
+
+    #[test]
+    fn two_fans_an_open_fan_and_a_fin_are_not_disks() {
+        let two = [
+            [v(1), v(2)],
+            [v(2), v(3)],
+            [v(3), v(1)],
+            [v(4), v(5)],
+            [v(5), v(6)],
+            [v(6), v(4)],
+        ];
+        assert!(!link_is_disk(&two));
+        let open = [[v(1), v(2)], [v(2), v(3)], [v(3), v(4)]];
+        assert!(!link_is_disk(&open));
+        let fin = [
+            [v(1), v(2)],
+            [v(2), v(3)],
+            [v(3), v(1)],
+            [v(1), v(4)],
+            [v(4), v(1)],
+        ];
+        assert!(!link_is_disk(&fin));
+    }
+}

@@ -1,0 +1,149 @@
+//! End-to-end DelSmSurf1 runs on surfaces with known answers.
+
+use glam::DVec3;
+use oracle::implicit::builtin;
+use oracle::{Surface, TriMesh};
+use surfmesh::{mesh_surface, MeshingParams, Report};
+
+fn run(surface: &dyn Surface, params: &MeshingParams) -> (TriMesh, Report) {
+    mesh_surface(surface, None, params, &mut |_| {}).expect("meshing runs")
+}
+
+/// Largest distance from dense samples of the mesh triangles to the surface.
+fn mesh_to_surface_distance(mesh: &TriMesh, surface: &dyn Surface) -> f64 {
+    let mut worst: f64 = 0.0;
+    const K: usize = 6;
+    for t in &mesh.triangles {
+        let [a, b, c] = t.map(|i| mesh.positions[i as usize]);
+        for i in 0..=K {
+            for j in 0..=(K - i) {
+                let (u, v) = (i as f64 / K as f64, j as f64 / K as f64);
+                let p = a + u * (b - a) + v * (c - a);
+                let (q, _) = surface.closest_point(p);
+                worst = worst.max((p - q).length());
+            }
+        }
+    }
+    worst
+}
+
+fn assert_good(name: &str, surface: &dyn Surface, genus: i64, size: f64, hausdorff_bound: f64) {
+    let params = MeshingParams::default()
+        .with_angle(30.0)
+        .with_uniform_size(size)
+        .with_distance(0.005);
+    let (mesh, report) = run(surface, &params);
+    assert!(
+        report.complete,
+        "{name}: incomplete: {:?}",
+        report.stop_reason
+    );
+    mesh.validate()
+        .unwrap_or_else(|e| panic!("{name}: invalid mesh: {e}"));
+    assert!(report.closed && report.manifold, "{name}: {report:?}");
+    assert_eq!(report.genus, Some(genus), "{name}: genus");
+    assert_eq!(report.components, 1, "{name}: components");
+    assert!(
+        report.min_angle_deg >= 30.0 - 1e-6,
+        "{name}: min angle {}",
+        report.min_angle_deg
+    );
+    for p in &mesh.positions {
+        let (q, _) = surface.closest_point(*p);
+        assert!(
+            (*p - q).length() < 1e-9,
+            "{name}: vertex {p} is off the surface"
+        );
+    }
+    let h = mesh_to_surface_distance(&mesh, surface);
+    assert!(
+        h <= hausdorff_bound,
+        "{name}: Hausdorff {h} above {hausdorff_bound}"
+    );
+}
+
+// Hausdorff bounds: CGAL's Surface_mesher at the same criteria
+// (../shared/anchors/cgal/README.md).
+#[test]
+fn sphere_is_a_genus_0_manifold_with_30_degree_angles() {
+    assert_good("sphere", &builtin::sphere(), 0, 0.05, 1.25e-3);
+}
+
+#[test]
+fn torus_is_genus_1() {
+    assert_good("torus", &builtin::torus(), 1, 0.05, 3.54e-3);
+}
+
+#[test]
+fn genus2_is_genus_2() {
+    assert_good("genus2", &builtin::genus2(), 2, 0.05, 5.10e-3);
+}
+
+#[test]
+fn tanglecube_is_genus_5() {
+    assert_good("tanglecube", &builtin::tanglecube(), 5, 0.05, 5.39e-3);
+}
+
+#[test]
+fn three_disjoint_spheres_give_three_closed_components() {
+    use oracle::implicit::ImplicitSurface;
+    use oracle::Aabb;
+    let centers = [
+        DVec3::new(-3.0, 0.0, 0.0),
+        DVec3::ZERO,
+        DVec3::new(2.5, 1.0, 0.0),
+    ];
+    let f = move |p: DVec3| {
+        centers
+            .iter()
+            .map(|c| (p - *c).length() - 0.8)
+            .fold(f64::INFINITY, f64::min)
+    };
+    let s = ImplicitSurface::new(
+        f,
+        Aabb::new(DVec3::new(-4.0, -1.0, -1.0), DVec3::new(3.5, 2.0, 1.0)),
+    )
+    .with_lipschitz(1.0);
+    let params = MeshingParams::default()
+        .with_uniform_size(0.15)
+        .with_distance(0.02);
+    let (mesh, report) = run(&s, &params);
+    assert!(report.complete, "{:?}", report.stop_reason);
+    assert_eq!(report.components, 3);
+    assert_eq!(report.genus, Some(0));
+    mesh.validate().unwrap();
+}
+
+#[test]
+fn a_vertex_budget_stops_the_run_and_says_so() {
+    let params = MeshingParams::default()
+        .with_uniform_size(0.01)
+        .with_max_vertices(300);
+    let (_, report) = run(&builtin::torus(), &params);
+    assert!(!report.complete);
+    assert!(report
+        .stop_reason
+        .as_deref()
+        .unwrap_or("")
+        .contains("budget"));
+    assert!(report.vertices <= 300);
+}
+
+#[test]
+fn finer_sizes_give_more_vertices_and_smaller_error() {
+    let s = builtin::sphere();
+    let coarse = run(
+        &s,
+        &MeshingParams::default()
+            .with_uniform_size(0.2)
+            .with_distance(0.02),
+    );
+    let fine = run(
+        &s,
+        &MeshingParams::default()
+            .with_uniform_size(0.05)
+            .with_distance(0.005),
+    );
+    assert!(fine.1.vertices > 4 * coarse.1.vertices);
+    assert!(mesh_to_surface_distance(&fine.0, &s) < mesh_to_surface_distance(&coarse.0, &s));
+}
