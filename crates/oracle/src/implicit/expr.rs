@@ -674,6 +674,25 @@ impl FromStr for Expr {
     }
 }
 
+/// Integer power by repeated squaring (`f64::powi` is a library call on some targets).
+#[inline]
+fn powi(v: f64, n: i32) -> f64 {
+    let mut e = n.unsigned_abs();
+    let (mut base, mut acc) = (v, 1.0);
+    while e > 0 {
+        if e & 1 == 1 {
+            acc *= base;
+        }
+        base *= base;
+        e >>= 1;
+    }
+    if n < 0 {
+        1.0 / acc
+    } else {
+        acc
+    }
+}
+
 #[inline]
 fn run(ops: &[Op], p: DVec3, st: &mut [f64]) -> f64 {
     let vars = [p.x, p.y, p.z];
@@ -722,7 +741,7 @@ fn run(ops: &[Op], p: DVec3, st: &mut [f64]) -> f64 {
                 let v = st[sp - 1];
                 st[sp - 1] = v * v * v;
             }
-            Op::PowI(n) => st[sp - 1] = st[sp - 1].powi(n),
+            Op::PowI(n) => st[sp - 1] = powi(st[sp - 1], n),
             Op::F1(f) => st[sp - 1] = f(st[sp - 1]),
             Op::F2(f) => {
                 sp -= 1;
@@ -779,6 +798,7 @@ mod tests {
         assert_eq!(ev("10 - x", p), 8.0);
         assert_eq!(ev("z % y", p), 2.0);
         assert_eq!(ev("x^-1", p), 0.5);
+        assert_eq!(ev("x^4 + x^5 - y^-2", p), 48.0 - 1.0 / 9.0);
         assert_eq!(ev("min(x, y, z) + max(x, y)", p), 5.0);
         assert_eq!(ev("clamp(z, 0, 4)", p), 4.0);
         assert_eq!(ev("atan2(0, -1)", p), std::f64::consts::PI);
