@@ -56,6 +56,7 @@
 
 #![warn(missing_docs)]
 
+mod exact;
 mod hilbert;
 pub mod predicates;
 mod remove;

@@ -37,10 +37,118 @@ pub fn orient3d(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> f64 {
 }
 
 /// Exact in-sphere test: positive when `e` is strictly inside the sphere through the
-/// positively oriented (`orient3d(a,b,c,d) > 0`) tetrahedron `a, b, c, d`, negative outside, zero on it.
+/// positively oriented (`orient3d(a,b,c,d) > 0`) tetrahedron `a, b, c, d`, negative outside, zero
+/// on it. Only the sign is meaningful.
+///
+/// Shewchuk's floating-point filter first; when it cannot decide, an exact fixed-width integer
+/// evaluation ([`crate::exact`]), and `robust::insphere`'s adaptive arithmetic as the last resort.
 #[inline]
 pub fn insphere(a: DVec3, b: DVec3, c: DVec3, d: DVec3, e: DVec3) -> f64 {
+    let (det, errbound) = insphere_filter(a, b, c, d, e);
+    if det > errbound || -det > errbound {
+        return det;
+    }
+    insphere_slow(a, b, c, d, e)
+}
+
+#[cold]
+#[inline(never)]
+fn insphere_slow(a: DVec3, b: DVec3, c: DVec3, d: DVec3, e: DVec3) -> f64 {
+    match crate::exact::insphere_sign([a, b, c, d, e]) {
+        Some(s) => s as f64,
+        None => insphere_robust(a, b, c, d, e),
+    }
+}
+
+/// `robust::insphere` unchanged (the reference implementation).
+#[inline]
+pub(crate) fn insphere_robust(a: DVec3, b: DVec3, c: DVec3, d: DVec3, e: DVec3) -> f64 {
     robust::insphere(c3(a), c3(b), c3(c), c3(d), c3(e))
+}
+
+/// Shewchuk's stage-A in-sphere filter (the same formula and bound as `robust::insphere`):
+/// returns the floating-point determinant and its error bound.
+#[inline(always)]
+fn insphere_filter(pa: DVec3, pb: DVec3, pc: DVec3, pd: DVec3, pe: DVec3) -> (f64, f64) {
+    const EPSILON: f64 = f64::EPSILON * 0.5;
+    const ISPERRBOUND_A: f64 = (16.0 + 224.0 * EPSILON) * EPSILON;
+    let aex = pa.x - pe.x;
+    let bex = pb.x - pe.x;
+    let cex = pc.x - pe.x;
+    let dex = pd.x - pe.x;
+    let aey = pa.y - pe.y;
+    let bey = pb.y - pe.y;
+    let cey = pc.y - pe.y;
+    let dey = pd.y - pe.y;
+    let aez = pa.z - pe.z;
+    let bez = pb.z - pe.z;
+    let cez = pc.z - pe.z;
+    let dez = pd.z - pe.z;
+
+    let aexbey = aex * bey;
+    let bexaey = bex * aey;
+    let ab = aexbey - bexaey;
+    let bexcey = bex * cey;
+    let cexbey = cex * bey;
+    let bc = bexcey - cexbey;
+    let cexdey = cex * dey;
+    let dexcey = dex * cey;
+    let cd = cexdey - dexcey;
+    let dexaey = dex * aey;
+    let aexdey = aex * dey;
+    let da = dexaey - aexdey;
+    let aexcey = aex * cey;
+    let cexaey = cex * aey;
+    let ac = aexcey - cexaey;
+    let bexdey = bex * dey;
+    let dexbey = dex * bey;
+    let bd = bexdey - dexbey;
+
+    let abc = aez * bc - bez * ac + cez * ab;
+    let bcd = bez * cd - cez * bd + dez * bc;
+    let cda = cez * da + dez * ac + aez * cd;
+    let dab = dez * ab + aez * bd + bez * da;
+
+    let alift = aex * aex + aey * aey + aez * aez;
+    let blift = bex * bex + bey * bey + bez * bez;
+    let clift = cex * cex + cey * cey + cez * cez;
+    let dlift = dex * dex + dey * dey + dez * dez;
+
+    let det = (dlift * abc - clift * dab) + (blift * cda - alift * bcd);
+
+    let aezplus = aez.abs();
+    let bezplus = bez.abs();
+    let cezplus = cez.abs();
+    let dezplus = dez.abs();
+    let aexbeyplus = aexbey.abs();
+    let bexaeyplus = bexaey.abs();
+    let bexceyplus = bexcey.abs();
+    let cexbeyplus = cexbey.abs();
+    let cexdeyplus = cexdey.abs();
+    let dexceyplus = dexcey.abs();
+    let dexaeyplus = dexaey.abs();
+    let aexdeyplus = aexdey.abs();
+    let aexceyplus = aexcey.abs();
+    let cexaeyplus = cexaey.abs();
+    let bexdeyplus = bexdey.abs();
+    let dexbeyplus = dexbey.abs();
+    let permanent = ((cexdeyplus + dexceyplus) * bezplus
+        + (dexbeyplus + bexdeyplus) * cezplus
+        + (bexceyplus + cexbeyplus) * dezplus)
+        * alift
+        + ((dexaeyplus + aexdeyplus) * cezplus
+            + (aexceyplus + cexaeyplus) * dezplus
+            + (cexdeyplus + dexceyplus) * aezplus)
+            * blift
+        + ((aexbeyplus + bexaeyplus) * dezplus
+            + (bexdeyplus + dexbeyplus) * aezplus
+            + (dexaeyplus + aexdeyplus) * bezplus)
+            * clift
+        + ((bexceyplus + cexbeyplus) * aezplus
+            + (cexaeyplus + aexceyplus) * bezplus
+            + (aexbeyplus + bexaeyplus) * cezplus)
+            * dlift;
+    (det, ISPERRBOUND_A * permanent)
 }
 
 /// Exact 2D orientation of `(a.0,a.1), (b.0,b.1), (c.0,c.1)`: positive when counter-clockwise.

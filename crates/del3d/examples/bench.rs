@@ -1,0 +1,92 @@
+//! Construction benchmark. Prints one JSON line:
+//! `{"n":..,"points":"cube","seconds":..,"tets":..,"bytes_per_point":..}`
+//!
+//! `cargo run --release -p del3d --example bench -- --n 1000000 --points cube|sphere --seed 1`
+//!
+//! `seconds` times only `Triangulation::from_points`; `tets` counts finite tets;
+//! `bytes_per_point` is the triangulation's heap capacity (`memory_bytes`) divided by n.
+
+use del3d::Triangulation;
+use glam::DVec3;
+use rand::{Rng, SeedableRng};
+use rand_pcg::Pcg64;
+
+fn main() {
+    let mut n = 1_000_000usize;
+    let mut kind = "cube".to_string();
+    let mut seed = 1u64;
+    let mut check = false;
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let mut i = 0;
+    while i < args.len() {
+        let val = args.get(i + 1).cloned().unwrap_or_default();
+        match args[i].as_str() {
+            "--n" => n = val.parse().expect("--n <count>"),
+            "--points" => kind = val,
+            "--seed" => seed = val.parse().expect("--seed <u64>"),
+            "--check" => {
+                check = true;
+                i += 1;
+                continue;
+            }
+            other => {
+                eprintln!("unknown argument {other}");
+                std::process::exit(2);
+            }
+        }
+        i += 2;
+    }
+    let mut rng = Pcg64::seed_from_u64(seed);
+    let pts: Vec<DVec3> = match kind.as_str() {
+        "cube" => (0..n)
+            .map(|_| DVec3::new(rng.gen(), rng.gen(), rng.gen()))
+            .collect(),
+        "sphere" => (0..n)
+            .map(|_| loop {
+                // Box–Muller Gaussians, normalised.
+                let mut g = [0.0f64; 3];
+                for v in &mut g {
+                    let u1: f64 = rng.gen::<f64>().max(1e-300);
+                    let u2: f64 = rng.gen();
+                    *v = (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos();
+                }
+                let d = DVec3::from_array(g);
+                if d.length() > 1e-12 {
+                    break d.normalize();
+                }
+            })
+            .collect(),
+        other => {
+            eprintln!("unknown point set {other} (cube|sphere)");
+            std::process::exit(2);
+        }
+    };
+    let t0 = std::time::Instant::now();
+    let (dt, _ids) = Triangulation::from_points(&pts).expect("finite points");
+    let seconds = t0.elapsed().as_secs_f64();
+    let rss_mb = std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines().find(|l| l.starts_with("VmHWM:")).and_then(|l| {
+                l.split_whitespace()
+                    .nth(1)
+                    .and_then(|k| k.parse::<f64>().ok())
+            })
+        })
+        .map(|kb| kb / 1024.0)
+        .unwrap_or(0.0);
+    let mut valid = String::new();
+    if check {
+        valid = format!(",\"valid\":{}", dt.validate().is_ok());
+    }
+    println!(
+        "{{\"n\":{},\"points\":\"{}\",\"seconds\":{:.4},\"tets\":{},\"bytes_per_point\":{:.1},\"max_rss_mb\":{:.0}{}}}",
+        n,
+        kind,
+        seconds,
+        dt.num_finite_tets(),
+        dt.memory_bytes() as f64 / n.max(1) as f64,
+        rss_mb,
+        valid
+    );
+}
