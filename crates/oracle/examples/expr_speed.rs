@@ -79,12 +79,37 @@ fn main() {
     let q_builtin = queries(&tangle_builtin, &seg_pts);
     let q_expr = queries(&tangle_surface, &seg_pts);
 
+    // Short segments (length 0.05) centred on torus surface points: typical Voronoi edges.
+    let torus = builtin::torus();
+    let short: Vec<DVec3> = points(20_001)
+        .iter()
+        .enumerate()
+        .flat_map(|(i, p)| {
+            let (u, v) = (p.x * 3.0, p.y * 3.0);
+            let c = DVec3::new(
+                (1.0 + 0.35 * v.cos()) * u.cos(),
+                (1.0 + 0.35 * v.cos()) * u.sin(),
+                0.35 * v.sin(),
+            );
+            let d =
+                DVec3::new(p.z, (i as f64 * 0.1).sin(), (i as f64 * 0.3).cos()).normalize() * 0.025;
+            [c - d, c + d]
+        })
+        .collect();
+    let mut out = Vec::new();
+    let start = Instant::now();
+    for pair in short.chunks(2) {
+        torus.segment_crossings(pair[0], pair[1], &mut out);
+        black_box(out.len());
+    }
+    let q_torus_short = (short.len() / 2) as f64 / start.elapsed().as_secs_f64();
+
     println!(
         "{{\"sphere_native_evals_per_s\":{s_native:.3e},\"sphere_builtin_evals_per_s\":{s_builtin:.3e},\
 \"sphere_expr_evals_per_s\":{s_expr:.3e},\"sphere_expr_slowdown\":{:.2},\
 \"tanglecube_native_evals_per_s\":{t_native:.3e},\"tanglecube_builtin_evals_per_s\":{t_builtin:.3e},\
 \"tanglecube_expr_evals_per_s\":{t_expr:.3e},\"tanglecube_expr_slowdown\":{:.2},\
-\"tanglecube_segment_queries_per_s_builtin\":{q_builtin:.3e},\"tanglecube_segment_queries_per_s_expr\":{q_expr:.3e}}}",
+\"tanglecube_segment_queries_per_s_builtin\":{q_builtin:.3e},\"tanglecube_segment_queries_per_s_expr\":{q_expr:.3e},\"torus_short_segment_queries_per_s\":{q_torus_short:.3e}}}",
         s_native / s_expr,
         t_native / t_expr
     );

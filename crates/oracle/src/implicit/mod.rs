@@ -284,7 +284,15 @@ impl ImplicitSurface {
     }
 
     fn estimate(&self) -> &LipschitzGrid {
-        self.estimate.get_or_init(|| LipschitzGrid::build(self))
+        // Not `get_or_init`: the build runs under rayon, and a worker waiting inside it may
+        // steal another query of this surface that needs the estimate — a re-entrant
+        // `get_or_init` would deadlock. A rare duplicate build is harmless.
+        if let Some(e) = self.estimate.get() {
+            return e;
+        }
+        let e = LipschitzGrid::build(self);
+        let _ = self.estimate.set(e);
+        self.estimate.get().expect("set above")
     }
 
     /// Absolute distance tolerance of crossings.
@@ -525,15 +533,17 @@ impl Surface for ImplicitSurface {
     /// share one seed: raise the resolution for such surfaces. Seeds lie on f = 0 to the
     /// root tolerance (bisection on a sign-change edge). Computed once and cached.
     fn seed_points(&self) -> Vec<DVec3> {
-        self.seeds
-            .get_or_init(|| {
-                seeds::seed_points(
-                    self,
-                    self.params.seed_resolution,
-                    self.params.seed_subdivision,
-                )
-            })
-            .clone()
+        // get/set rather than get_or_init, for the re-entrancy reason given in `estimate`.
+        if let Some(s) = self.seeds.get() {
+            return s.clone();
+        }
+        let s = seeds::seed_points(
+            self,
+            self.params.seed_resolution,
+            self.params.seed_subdivision,
+        );
+        let _ = self.seeds.set(s.clone());
+        s
     }
 }
 

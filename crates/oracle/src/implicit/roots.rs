@@ -144,12 +144,31 @@ fn examine_run(
     let outside = !inside(nodes[0].1);
     let sigma = if outside { 1.0 } else { -1.0 };
     let h = |t: f64| sigma * g(t);
-    // Start from the best node, searching between its neighbours.
-    let (k, _) = nodes
-        .iter()
-        .enumerate()
-        .min_by(|x, y| (sigma * x.1 .1).total_cmp(&(sigma * y.1 .1)))
-        .unwrap_or((0, &nodes[0]));
+    // Search around the best node that is a local minimum of σf among the nodes. An end
+    // node next to a bracket is only the approach to that bracket's root (the values fall
+    // towards it), so it is not a candidate: skipping it avoids a needless minimisation
+    // beside every transversal crossing.
+    let last = nodes.len() - 1;
+    let hv = |i: usize| sigma * nodes[i].1;
+    let candidate = |i: usize| {
+        let left_ok = if i == 0 {
+            !bracket_sides.0
+        } else {
+            hv(i) <= hv(i - 1)
+        };
+        let right_ok = if i == last {
+            !bracket_sides.1
+        } else {
+            hv(i) <= hv(i + 1)
+        };
+        left_ok && right_ok
+    };
+    let Some(k) = (0..nodes.len())
+        .filter(|&i| candidate(i))
+        .min_by(|&x, &y| hv(x).total_cmp(&hv(y)))
+    else {
+        return;
+    };
     let lo = nodes[k.saturating_sub(1)].0;
     let hi = nodes[(k + 1).min(nodes.len() - 1)].0;
     let (t_star, m) = golden_min(&h, lo, hi, tol_t);
