@@ -92,6 +92,17 @@ def _tangle_g(p):
     return 4 * p**3 - 10 * p
 
 
+def _two_spheres_f(p):
+    q = p - np.array([3.0, 0.0, 0.0])
+    return np.minimum(np.einsum("ij,ij->i", p, p), np.einsum("ij,ij->i", q, q)) - 1.0
+
+
+def _two_spheres_g(p):
+    q = p - np.array([3.0, 0.0, 0.0])
+    first = np.einsum("ij,ij->i", p, p) <= np.einsum("ij,ij->i", q, q)
+    return 2.0 * np.where(first[:, None], p, q)
+
+
 BUILTINS: dict[str, Implicit] = {
     "sphere": Implicit("sphere", _sphere_f, _sphere_g, ((-1.0,) * 3, (1.0,) * 3), 0, 1),
     "torus": Implicit("torus", _torus_f, _torus_g, ((-1.35, -1.35, -0.35), (1.35, 1.35, 0.35)), 1, 1),
@@ -100,12 +111,20 @@ BUILTINS: dict[str, Implicit] = {
 }
 
 
+# Surfaces the CLI meshes from an expression (not CLI built-ins); the corpus names them as `reference`.
+EXTRA: dict[str, Implicit] = {
+    # min(x^2+y^2+z^2-1, (x-3)^2+y^2+z^2-1): two unit spheres, 2 components
+    "two_spheres": Implicit("two_spheres", _two_spheres_f, _two_spheres_g, ((-1.0, -1.0, -1.0), (4.0, 1.0, 1.0)), 0, 2),
+}
+ALL: dict[str, Implicit] = {**BUILTINS, **EXTRA}
+
+
 def get(name: str) -> Implicit:
     """The built-in implicit surface called `name` (KeyError with the known names otherwise)."""
     try:
-        return BUILTINS[name]
+        return ALL[name]
     except KeyError:
-        raise KeyError(f"unknown implicit {name!r}; known: {', '.join(sorted(BUILTINS))}") from None
+        raise KeyError(f"unknown implicit {name!r}; known: {', '.join(sorted(ALL))}") from None
 
 
 def first_order_distance(imp: Implicit, p: np.ndarray) -> np.ndarray:

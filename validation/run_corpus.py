@@ -125,6 +125,8 @@ def build_command(binary: str, case: dict, out_mesh: str, ref_diag: float | None
             args += ["--size", f"{case['size_rel'] * ref_diag:.6g}"]
         if "distance_rel" in case and "--distance" not in args:
             args += ["--distance", f"{case['distance_rel'] * ref_diag:.6g}"]
+    if case.get("bbox") and "--bbox" not in args:
+        args += ["--bbox", ",".join(f"{float(x):g}" for x in case["bbox"])]
     if "--angle" not in args:
         args += ["--angle", f"{float(case['angle']):g}"]
     cmd += args
@@ -132,11 +134,21 @@ def build_command(binary: str, case: dict, out_mesh: str, ref_diag: float | None
     return cmd
 
 
+def implicit_reference(case: dict) -> str | None:
+    """The validator's implicit surface for an implicit case: `reference`, else the built-in of that name."""
+    if case["kind"] != "implicit":
+        return None
+    if case.get("reference"):
+        return case["reference"]
+    return case["input"] if case["input"] in implicits.BUILTINS else None
+
+
 def expected_topology(case: dict, input_report: dict | None) -> tuple[int | None, int | None]:
     genus = case.get("genus")
     comps = case.get("components")
-    if case["kind"] == "implicit" and case["input"] in implicits.BUILTINS:
-        imp = implicits.BUILTINS[case["input"]]
+    ref = implicit_reference(case)
+    if ref in implicits.ALL:
+        imp = implicits.ALL[ref]
         genus = imp.genus if genus is None else genus
         comps = imp.components if comps is None else comps
     elif input_report is not None:
@@ -187,9 +199,11 @@ def run_case(binary: str, case: dict, out_dir: str) -> dict:
         if case.get("auto") and not (input_report["closed"] and input_report["manifold"]):
             row["skipped"] = "input is not a closed manifold"
             return row
-    elif case["input"] not in implicits.BUILTINS:
-        fail.append(f"unknown implicit {case['input']!r} (validator knows {sorted(implicits.BUILTINS)})")
-        return row
+    else:
+        ref_name = implicit_reference(case)
+        if ref_name is not None and ref_name not in implicits.ALL:
+            fail.append(f"unknown reference implicit {ref_name!r} (validator knows {sorted(implicits.ALL)})")
+            return row
 
     out_mesh = os.path.join(out_dir, f"{name}.obj")
     if os.path.exists(out_mesh):
@@ -208,6 +222,20 @@ def run_case(binary: str, case: dict, out_dir: str) -> dict:
     row["wall_seconds"] = time.time() - t0
     cli = parse_cli_json(res.stdout)
     row["cli"] = cli
+    if "expect_exit" in case:
+        # A rejected input: the CLI must exit with this code and explain itself on stderr.
+        row["expected_exit"] = int(case["expect_exit"])
+        row["stderr"] = _tail(res.stderr, 2000)
+        if res.returncode != int(case["expect_exit"]):
+            fail.append(f"surfmesh exited {res.returncode}, expected {case['expect_exit']}")
+        elif not res.stderr.strip():
+            fail.append("surfmesh gave no message on stderr")
+        elif case.get("stderr_contains") and case["stderr_contains"] not in res.stderr:
+            fail.append(f"stderr lacks {case['stderr_contains']!r}")
+        with open(os.path.join(out_dir, f"{name}.report.json"), "w") as f:
+            json.dump(validate._clean({"case": case, "command": row["command"], "exit": res.returncode,
+                                       "stderr": row["stderr"], "input": input_report, "failures": fail}), f, indent=1)
+        return row
     if res.returncode != 0:
         fail.append(f"surfmesh exited {res.returncode}: {_tail(res.stderr) or _tail(res.stdout)}")
     if cli is None:
@@ -218,8 +246,7 @@ def run_case(binary: str, case: dict, out_dir: str) -> dict:
 
     V, F = validate.load_mesh(out_mesh)
     rep = validate.validate_arrays(
-        V, F, reference=ref_mesh, implicit=case["input"] if case["kind"] == "implicit" else None,
-        samples=case.get("samples"),
+        V, F, reference=ref_mesh, implicit=implicit_reference(case), samples=case.get("samples"),
     )
     rep["file"] = out_mesh
     row["report"] = rep
@@ -291,6 +318,8 @@ def summary_fields(row: dict) -> dict:
         return "" if v is None else f.format(v)
 
     result = "skipped" if row.get("skipped") else ("PASS" if not row["failures"] else "FAIL")
+    if "expected_exit" in row and not row["failures"]:
+        result = f"PASS (exit {row['expected_exit']})"
     return {
         "case": row["case"],
         "kind": row["kind"],

@@ -474,7 +474,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("mesh")
     g = ap.add_mutually_exclusive_group()
     g.add_argument("--reference", help="reference mesh file for the distance measures")
-    g.add_argument("--implicit", choices=sorted(implicits.BUILTINS), help="built-in implicit reference surface")
+    g.add_argument("--implicit", choices=sorted(implicits.ALL), help="built-in implicit reference surface")
     ap.add_argument("--samples", type=int, default=None, help="random samples per side (default 10 per face, 50k..300k)")
     ap.add_argument("--json", action="store_true", help="print exactly one JSON object")
     args = ap.parse_args(argv)

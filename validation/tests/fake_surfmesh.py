@@ -37,11 +37,19 @@ def main(argv):
             V, F = np.asarray(m.vertices), np.asarray(m.faces)
         elif src == "torus":
             V, F = torus(nu=96, nv=40)
+        elif src.startswith("min("):  # the two-spheres expression
+            m = trimesh.creation.icosphere(subdivisions=4)
+            V = np.concatenate([m.vertices, np.asarray(m.vertices) + [3.0, 0.0, 0.0]])
+            F = np.concatenate([m.faces, np.asarray(m.faces) + len(m.vertices)])
         else:
             print(f"fake surfmesh: no implicit {src}", file=sys.stderr)
             return 1
     elif kind == "remesh":
         V, F = validate.load_mesh(src)
+        r = validate.topology(V, F)
+        if not (r["closed"] and r["manifold"]):
+            print(f"error: {src}: the input is not closed (hint: close the holes)", file=sys.stderr)
+            return 2
     else:
         return 2
     if mode == "hole":

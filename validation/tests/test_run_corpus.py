@@ -92,6 +92,35 @@ def test_corpus_reports_a_crashing_binary(tmp_path, fake_binary):
     assert "surfmesh exited 3" in res.stdout
 
 
+def test_expected_rejections_and_expression_reference(tmp_path, fake_binary):
+    V, F = cube()
+    open_mesh = tmp_path / "open.obj"
+    write_obj(open_mesh, V, F[2:])
+    closed = tmp_path / "closed.obj"
+    write_obj(closed, V, F)
+    corpus = tmp_path / "c.toml"
+    corpus.write_text(
+        "cases = [\n"
+        f'  {{ name = "open", kind = "remesh", input = "{open_mesh}", expect_exit = 2, stderr_contains = "hint" }},\n'
+        f'  {{ name = "closed", kind = "remesh", input = "{closed}", expect_exit = 2 }},\n'
+        '  { name = "two", kind = "implicit", input = "min(x^2+y^2+z^2-1, (x-3)^2+y^2+z^2-1)", '
+        'bbox = [-1.5, -1.5, -1.5, 4.5, 1.5, 1.5], reference = "two_spheres", hausdorff_rel = 0.01 },\n'
+        "]\n"
+    )
+    out = tmp_path / "out"
+    res = run(fake_binary, str(corpus), out)
+    assert res.returncode == 1
+    rows = {r["case"]: r for r in csv.DictReader(open(out / "summary.csv"))}
+    assert rows["open"]["result"] == "PASS (exit 2)"
+    assert rows["closed"]["result"] == "FAIL"
+    assert "surfmesh exited 0, expected 2" in rows["closed"]["failures"]
+    assert rows["two"]["result"] == "PASS", rows["two"]["failures"]
+    assert rows["two"]["components"] == "2 (2)"  # expected count taken from the reference surface
+    rep = json.loads((out / "two.report.json").read_text())
+    assert "--bbox -1.5,-1.5,-1.5,4.5,1.5,1.5" in rep["command"]
+    assert rep["validation"]["distance"]["hausdorff_rel"] < 0.01
+
+
 def test_missing_binary_is_a_setup_error(tmp_path):
     res = subprocess.run([sys.executable, RUN, "--binary", str(tmp_path / "nope"), "--corpus",
                           write_corpus(tmp_path), "--out", str(tmp_path / "o")], capture_output=True, text=True)
@@ -103,7 +132,12 @@ def test_repository_corpus_parses():
     names = {c["name"] for c in cases}
     assert {"sphere", "torus", "genus2", "tanglecube", "spot", "rocker-arm", "fandisk"} <= names
     for c in cases:
+        ref = run_corpus.implicit_reference(c)
+        if c["kind"] == "implicit":
+            assert ref is not None, f"{c['name']}: no reference surface for the distance check"
+    for c in cases:
         assert c["kind"] in ("implicit", "remesh")
         if c["kind"] == "remesh":
             assert os.path.exists(run_corpus.resolve_input(c)), c["input"]
-        assert c["angle"] > 0 and c["hausdorff_rel"] > 0
+        if "expect_exit" not in c:
+            assert c["angle"] > 0 and c["hausdorff_rel"] > 0
