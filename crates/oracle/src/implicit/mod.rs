@@ -526,11 +526,13 @@ impl Surface for ImplicitSurface {
     ///
     /// # Guarantees
     /// With a valid Lipschitz bound, a cell is discarded only when it provably holds no
-    /// surface. Every component that crosses an edge of the grid, or of the
-    /// [`ImplicitParams::seed_subdivision`]-times refined grid inside undecided cells, gets
-    /// a seed, and components more than one cell apart get separate seeds. Components
-    /// smaller than a refined cell may be missed, and components closer than a cell may
-    /// share one seed: raise the resolution for such surfaces. Seeds lie on f = 0 to the
+    /// surface. Every component that crosses an edge of the grid gets a seed; so does a
+    /// component hidden inside cells (crossing no grid edge) that crosses an edge of the
+    /// [`ImplicitParams::seed_subdivision`]-times refined grid, provided it lies more than
+    /// one cell away from other surface. Components more than one cell apart get separate
+    /// seeds. Components smaller than a refined cell may be missed, and components closer
+    /// than a cell (two for hidden ones) may share one seed: raise the resolution for such
+    /// surfaces. Seeds lie on f = 0 to the
     /// root tolerance (bisection on a sign-change edge). Computed once and cached.
     fn seed_points(&self) -> Vec<DVec3> {
         // get/set rather than get_or_init, for the re-entrancy reason given in `estimate`.

@@ -125,22 +125,49 @@ pub(crate) fn seed_points(s: &ImplicitSurface, resolution: usize, levels: u32) -
     };
 
     let num_cells = n[0] * n[1] * n[2];
-    let edges: Vec<Option<Edge>> = (0..num_cells)
+    let split = |c: usize| (c % n[0], (c / n[0]) % n[1], c / (n[0] * n[1]));
+    let mut edges: Vec<Option<Edge>> = (0..num_cells)
         .into_par_iter()
         .with_min_len(256)
         .map(|c| {
-            let (i, j, k) = (c % n[0], (c / n[0]) % n[1], c / (n[0] * n[1]));
+            let (i, j, k) = split(c);
+            sign_change_edge(node(i, j, k), cell, &corners(i, j, k))
+        })
+        .collect();
+    // Undecided cells are refined only away from sign-change cells: next to one, a
+    // sub-cell component would share its cluster (and seed) anyway, and these cells are
+    // the bulk of the undecided ones.
+    let near_sign_change = |i: usize, j: usize, k: usize| {
+        for dk in k.saturating_sub(1)..(k + 2).min(n[2]) {
+            for dj in j.saturating_sub(1)..(j + 2).min(n[1]) {
+                for di in i.saturating_sub(1)..(i + 2).min(n[0]) {
+                    if edges[di + n[0] * (dj + n[1] * dk)].is_some() {
+                        return true;
+                    }
+                }
+            }
+        }
+        false
+    };
+    let hidden: Vec<(usize, Edge)> = (0..num_cells)
+        .into_par_iter()
+        .with_min_len(256)
+        .filter_map(|c| {
+            let (i, j, k) = split(c);
+            if levels == 0 || near_sign_change(i, j, k) {
+                return None;
+            }
             let v = corners(i, j, k);
             let lo = node(i, j, k);
-            if let Some(e) = sign_change_edge(lo, cell, &v) {
-                return Some(e);
-            }
             if culled(s, lo, cell, &v) {
                 return None;
             }
-            subdivide(s, lo, cell, &v, levels)
+            subdivide(s, lo, cell, &v, levels).map(|e| (c, e))
         })
         .collect();
+    for (c, e) in hidden {
+        edges[c] = Some(e);
+    }
 
     // Cluster surface cells through shared faces the surface may cross.
     let mut uf = UnionFind::new(num_cells);
