@@ -12,6 +12,10 @@ VENV="$HERE/.venv"
 PYTHON="${PYTHON:-python3}"
 CORPUS="${SURFMESH_CORPUS:-auto}"
 
+if ! "$PYTHON" -c 'import sys; sys.exit(sys.version_info < (3, 11))' 2>/dev/null; then
+  echo "validation: needs Python >= 3.11 as \$PYTHON or python3 (found: $("$PYTHON" --version 2>&1 || echo none))" >&2
+  exit 1
+fi
 if [ ! -x "$VENV/bin/python" ]; then
   echo "validation: creating $VENV"
   "$PYTHON" -m venv "$VENV"
