@@ -187,6 +187,24 @@ pub(crate) const FACET: [[usize; 3]; 4] = [[1, 3, 2], [0, 2, 3], [0, 3, 1], [0, 
 const IN: u8 = 1;
 const OUT: u8 = 2;
 
+/// Entry of the edge hash used to link the new tetrahedra of a cavity.
+#[derive(Copy, Clone, Debug, Default)]
+struct HashEntry {
+    key: u64,
+    val: u32,
+    stamp: u32,
+}
+
+/// A tetrahedron record: 32 bytes, half a cache line.
+#[derive(Copy, Clone, Debug, Default)]
+#[repr(C, align(32))]
+pub(crate) struct Tet {
+    /// Vertices (`INF` for the infinite vertex, `DEAD` in `v[0]` for a free slot).
+    pub v: [u32; 4],
+    /// Neighbours encoded `4 * tet + face of the neighbour`.
+    pub n: [u32; 4],
+}
+
 /// One boundary facet of a cavity: the new tetrahedron's vertices and the outer neighbour.
 #[derive(Copy, Clone, Debug, Default)]
 struct Boundary {
@@ -202,8 +220,8 @@ pub struct Triangulation {
     /// Vertex → incident tetrahedron (NONE for removed / pending vertices).
     pub(crate) vtet: Vec<u32>,
     pub(crate) alive_v: Vec<bool>,
-    pub(crate) tv: Vec<[u32; 4]>,
-    pub(crate) tn: Vec<[u32; 4]>,
+    /// Tetrahedra: vertices and neighbours (`4 * tet + face`) side by side (one cache access).
+    pub(crate) tets: Vec<Tet>,
     pub(crate) flags: Vec<u8>,
     pub(crate) free: Vec<u32>,
     pub(crate) inf_tet: u32,
@@ -218,12 +236,9 @@ pub struct Triangulation {
     // Scratch (reused; never shrinks).
     cavity: Vec<u32>,
     outs: Vec<u32>,
-    stack: Vec<u32>,
     bnd: Vec<Boundary>,
     new_tets: Vec<u32>,
-    hash_keys: Vec<u64>,
-    hash_vals: Vec<u32>,
-    hash_stamp: Vec<u32>,
+    hash: Vec<HashEntry>,
     stamp: u32,
 }
 
@@ -268,13 +283,14 @@ impl Triangulation {
         dt.vtet.reserve_exact(n);
         dt.alive_v.reserve_exact(n);
         let est = n * 13 / 2 + 64;
-        dt.tv.reserve_exact(est);
-        dt.tn.reserve_exact(est);
+        dt.tets.reserve_exact(est);
         dt.flags.reserve_exact(est);
         let order = hilbert::brio_hilbert_order(points, 1);
+        // Gather in insertion order first: the random reads overlap in a tight loop.
+        let sorted: Vec<DVec3> = order.iter().map(|&i| points[i as usize]).collect();
         let mut ids = vec![VertexId::INFINITE; n];
-        for &i in &order {
-            let out = dt.insert_impl(points[i as usize], None, None)?;
+        for (k, &i) in order.iter().enumerate() {
+            let out = dt.insert_impl(sorted[k], None, None)?;
             ids[i as usize] = match out {
                 InsertOutcome::Inserted(v) | InsertOutcome::Duplicate(v) => v,
             };
@@ -331,7 +347,7 @@ impl Triangulation {
         let t0 = self.walk(p, start, &mut rng);
         self.rng = rng.0;
         if !self.is_infinite_tet(TetId(t0)) {
-            for &v in &self.tv[t0 as usize] {
+            for &v in &self.tets[t0 as usize].v {
                 if self.points[v as usize] == p {
                     return Ok(InsertOutcome::Duplicate(VertexId(v)));
                 }
@@ -402,13 +418,13 @@ impl Triangulation {
             b.swap(0, 1);
         }
         let t0 = self.alloc_tet();
-        self.tv[t0 as usize] = b;
+        self.tets[t0 as usize].v = b;
         let mut ids = [t0; 5];
         for f in 0..4 {
             let fv = FACET[f].map(|k| b[k]);
             let t = self.alloc_tet();
             // Swap two vertices so that the infinite tet is oriented outward.
-            self.tv[t as usize] = [fv[1], fv[0], fv[2], INF];
+            self.tets[t as usize].v = [fv[1], fv[0], fv[2], INF];
             ids[f + 1] = t;
         }
         self.link_by_matching(&ids);
@@ -437,15 +453,15 @@ impl Triangulation {
     fn link_by_matching(&mut self, ids: &[u32]) {
         for (i, &a) in ids.iter().enumerate() {
             for fa in 0..4 {
-                let mut ka = FACET[fa].map(|k| self.tv[a as usize][k]);
+                let mut ka = FACET[fa].map(|k| self.tets[a as usize].v[k]);
                 ka.sort_unstable();
                 for &b in &ids[i + 1..] {
                     for fb in 0..4 {
-                        let mut kb = FACET[fb].map(|k| self.tv[b as usize][k]);
+                        let mut kb = FACET[fb].map(|k| self.tets[b as usize].v[k]);
                         kb.sort_unstable();
                         if ka == kb {
-                            self.tn[a as usize][fa] = 4 * b + fb as u32;
-                            self.tn[b as usize][fb] = 4 * a + fa as u32;
+                            self.tets[a as usize].n[fa] = 4 * b + fb as u32;
+                            self.tets[b as usize].n[fb] = 4 * a + fa as u32;
                         }
                     }
                 }
@@ -457,22 +473,23 @@ impl Triangulation {
         if let Some(t) = self.free.pop() {
             return t;
         }
-        let t = self.tv.len() as u32;
-        if self.tv.len() == self.tv.capacity() {
+        let t = self.tets.len() as u32;
+        if self.tets.len() == self.tets.capacity() {
             // Grow by 1/4 instead of doubling: the arrays dominate memory.
-            let extra = self.tv.len() / 4 + 64;
-            self.tv.reserve_exact(extra);
-            self.tn.reserve_exact(extra);
+            let extra = self.tets.len() / 4 + 64;
+            self.tets.reserve_exact(extra);
             self.flags.reserve_exact(extra);
         }
-        self.tv.push([NONE; 4]);
-        self.tn.push([NONE; 4]);
+        self.tets.push(Tet {
+            v: [NONE; 4],
+            n: [NONE; 4],
+        });
         self.flags.push(0);
         t
     }
 
     pub(crate) fn free_tet(&mut self, t: u32) {
-        self.tv[t as usize] = [DEAD; 4];
+        self.tets[t as usize].v = [DEAD; 4];
         self.free.push(t);
     }
 
@@ -481,25 +498,25 @@ impl Triangulation {
     pub(crate) fn walk(&self, p: DVec3, start: u32, rng: &mut XorShift) -> u32 {
         let mut t = start;
         if let Some(i) = self.inf_pos(t) {
-            let fv = FACET[i].map(|k| self.points[self.tv[t as usize][k] as usize]);
+            let fv = FACET[i].map(|k| self.points[self.tets[t as usize].v[k] as usize]);
             if orient3d(fv[0], fv[1], fv[2], p) > 0.0 {
                 return t;
             }
-            t = self.tn[t as usize][i] >> 2;
+            t = self.tets[t as usize].n[i] >> 2;
         }
         let mut prev = NONE;
         let mut steps = 0usize;
         'outer: loop {
             steps += 1;
-            if steps > 1_000_000 + 4 * self.tv.len() {
+            if steps > 1_000_000 + 4 * self.tets.len() {
                 return self.locate_brute_force(p);
             }
-            let tv = self.tv[t as usize];
+            let tv = self.tets[t as usize].v;
             let pts = tv.map(|v| self.points[v as usize]);
             let r = (rng.next_u64() >> 40) as usize;
             for ii in 0..4 {
                 let f = (r + ii) & 3;
-                let n = self.tn[t as usize][f] >> 2;
+                let n = self.tets[t as usize].n[f] >> 2;
                 if n == prev {
                     continue;
                 }
@@ -508,7 +525,7 @@ impl Triangulation {
                 if orient3d(q[0], q[1], q[2], q[3]) < 0.0 {
                     prev = t;
                     t = n;
-                    if self.tv[t as usize].contains(&INF) {
+                    if self.tets[t as usize].v.contains(&INF) {
                         return t;
                     }
                     continue 'outer;
@@ -520,8 +537,8 @@ impl Triangulation {
 
     #[cold]
     fn locate_brute_force(&self, p: DVec3) -> u32 {
-        for t in 0..self.tv.len() as u32 {
-            let tv = self.tv[t as usize];
+        for t in 0..self.tets.len() as u32 {
+            let tv = self.tets[t as usize].v;
             if tv[0] == DEAD {
                 continue;
             }
@@ -546,13 +563,13 @@ impl Triangulation {
 
     #[inline(always)]
     pub(crate) fn inf_pos(&self, t: u32) -> Option<usize> {
-        self.tv[t as usize].iter().position(|&v| v == INF)
+        self.tets[t as usize].v.iter().position(|&v| v == INF)
     }
 
     /// Perturbed conflict test of vertex `qi` at `q` with tet `t`.
     #[inline]
     pub(crate) fn in_conflict(&self, t: u32, q: DVec3, qi: u32) -> bool {
-        let tv = self.tv[t as usize];
+        let tv = self.tets[t as usize].v;
         if let Some(i) = tv.iter().position(|&v| v == INF) {
             let fi = FACET[i].map(|k| tv[k]);
             let fp = fi.map(|v| self.points[v as usize]);
@@ -560,8 +577,8 @@ impl Triangulation {
             if o != 0.0 {
                 return o > 0.0;
             }
-            let n = self.tn[t as usize][i];
-            let off = self.tv[(n >> 2) as usize][(n & 3) as usize];
+            let n = self.tets[t as usize].n[i];
+            let off = self.tets[(n >> 2) as usize].v[(n & 3) as usize];
             coplanar_incircle_sos(fp, fi, q, qi, self.points[off as usize])
         } else {
             let pts = tv.map(|v| self.points[v as usize]);
@@ -576,46 +593,52 @@ impl Triangulation {
         self.cavity.clear();
         self.outs.clear();
         self.bnd.clear();
-        self.stack.clear();
         self.flags[t0 as usize] = IN;
         self.cavity.push(t0);
-        self.stack.push(t0);
-        while let Some(t) = self.stack.pop() {
+        // Breadth-first over the cavity list itself.
+        let mut head = 0;
+        while head < self.cavity.len() {
+            let t = self.cavity[head];
+            head += 1;
+            let tet = self.tets[t as usize];
+            // Start the memory loads of the four neighbours' points before testing any of them.
             for f in 0..4 {
-                let nc = self.tn[t as usize][f];
+                let n = (tet.n[f] >> 2) as usize;
+                if self.flags[n] == 0 {
+                    for &u in &self.tets[n].v {
+                        prefetch(self.points.as_ptr().wrapping_add(u as usize));
+                    }
+                }
+            }
+            for f in 0..4 {
+                let nc = tet.n[f];
                 let n = nc >> 2;
                 let fl = self.flags[n as usize];
                 if fl == IN {
                     continue;
                 }
-                let outside = if fl == OUT {
-                    true
-                } else if self.in_conflict(n, q, v) {
-                    self.flags[n as usize] = IN;
-                    self.cavity.push(n);
-                    self.stack.push(n);
-                    false
-                } else {
+                if fl == 0 {
+                    if self.in_conflict(n, q, v) {
+                        self.flags[n as usize] = IN;
+                        self.cavity.push(n);
+                        for &m in &self.tets[n as usize].n {
+                            prefetch(self.tets.as_ptr().wrapping_add((m >> 2) as usize));
+                        }
+                        continue;
+                    }
                     self.flags[n as usize] = OUT;
                     self.outs.push(n);
-                    true
-                };
-                if outside {
-                    let mut verts = self.tv[t as usize];
-                    verts[f] = v;
-                    self.bnd.push(Boundary {
-                        verts,
-                        outer: nc,
-                        f: f as u8,
-                    });
                 }
+                self.bnd.push(Boundary {
+                    verts: tet.v,
+                    outer: nc,
+                    f: f as u8,
+                });
             }
         }
         for &t in &self.cavity {
             self.flags[t as usize] = 0;
-            if self.tv[t as usize].contains(&INF) {
-                // counted below
-            } else {
+            if !self.tets[t as usize].v.contains(&INF) {
                 self.n_finite_tets -= 1;
             }
         }
@@ -632,39 +655,46 @@ impl Triangulation {
         self.new_tets.clear();
         // Hash table keyed by the edge opposite (apex, face) — every edge is shared by two.
         let need = (nb * 4).next_power_of_two().max(64);
-        if self.hash_keys.len() < need {
-            self.hash_keys = vec![0; need];
-            self.hash_vals = vec![0; need];
-            self.hash_stamp = vec![0; need];
+        if self.hash.len() < need {
+            self.hash = vec![HashEntry::default(); need];
             self.stamp = 0;
         }
         self.stamp = self.stamp.wrapping_add(1);
         if self.stamp == 0 {
-            self.hash_stamp.iter_mut().for_each(|s| *s = 0);
+            self.hash.iter_mut().for_each(|e| e.stamp = 0);
             self.stamp = 1;
         }
-        let mask = self.hash_keys.len() - 1;
+        let stamp = self.stamp;
+        let mask = self.hash.len() - 1;
         let shift = 64 - mask.count_ones();
-        let mut reused = 0usize;
+        let ncav = self.cavity.len();
         for i in 0..nb {
             let b = self.bnd[i];
-            let t = if reused < self.cavity.len() {
-                reused += 1;
-                self.cavity[reused - 1]
+            let t = if i < ncav {
+                self.cavity[i]
             } else {
                 self.alloc_tet()
             };
             self.new_tets.push(t);
             let tu = t as usize;
-            self.tv[tu] = b.verts;
-            self.tn[tu][b.f as usize] = b.outer;
-            self.tn[(b.outer >> 2) as usize][(b.outer & 3) as usize] = 4 * t + b.f as u32;
-            let mut finite = true;
-            for (k, &u) in b.verts.iter().enumerate() {
+            let f = b.f as usize;
+            {
+                let tet = &mut self.tets[tu];
+                tet.v = b.verts;
+                tet.v[f] = apex;
+                tet.n[f] = b.outer;
+            }
+            self.tets[(b.outer >> 2) as usize].n[(b.outer & 3) as usize] = 4 * t + f as u32;
+            let mut finite = apex != INF;
+            for k in 0..4 {
+                let u = b.verts[k];
+                if k == f {
+                    continue;
+                }
                 if u == INF {
                     finite = false;
                     self.inf_tet = t;
-                } else if k != b.f as usize {
+                } else {
                     self.vtet[u as usize] = t;
                 }
             }
@@ -672,11 +702,11 @@ impl Triangulation {
                 self.n_finite_tets += 1;
             }
             for j in 0..4 {
-                if j == b.f as usize {
+                if j == f {
                     continue;
                 }
                 // The two vertices other than positions f and j.
-                let (e0, e1) = OTHER2[b.f as usize][j];
+                let (e0, e1) = OTHER2[f][j];
                 let (a, c) = (b.verts[e0], b.verts[e1]);
                 let key = if a < c {
                     ((a as u64) << 32) | c as u64
@@ -685,18 +715,21 @@ impl Triangulation {
                 };
                 let mut h = (key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> shift) as usize;
                 loop {
-                    if self.hash_stamp[h] != self.stamp {
-                        self.hash_stamp[h] = self.stamp;
-                        self.hash_keys[h] = key;
-                        self.hash_vals[h] = 4 * t + j as u32;
+                    let e = &mut self.hash[h];
+                    if e.stamp != stamp {
+                        *e = HashEntry {
+                            key,
+                            val: 4 * t + j as u32,
+                            stamp,
+                        };
                         break;
                     }
-                    if self.hash_keys[h] == key {
-                        let o = self.hash_vals[h];
-                        self.tn[tu][j] = o;
-                        self.tn[(o >> 2) as usize][(o & 3) as usize] = 4 * t + j as u32;
+                    if e.key == key {
+                        let o = e.val;
                         // Leave the slot occupied with an impossible key.
-                        self.hash_keys[h] = u64::MAX;
+                        e.key = u64::MAX;
+                        self.tets[tu].n[j] = o;
+                        self.tets[(o >> 2) as usize].n[(o & 3) as usize] = 4 * t + j as u32;
                         break;
                     }
                     h = (h + 1) & mask;
@@ -706,7 +739,7 @@ impl Triangulation {
         if apex != INF {
             self.vtet[apex as usize] = self.new_tets[0];
         }
-        for k in reused..self.cavity.len() {
+        for k in nb..ncav {
             let t = self.cavity[k];
             self.free_tet(t);
         }
@@ -745,36 +778,36 @@ impl Triangulation {
 
     /// True when `t` is a live tetrahedron.
     pub fn is_tet_alive(&self, t: TetId) -> bool {
-        self.tv.get(t.index()).is_some_and(|v| v[0] != DEAD)
+        self.tets.get(t.index()).is_some_and(|t| t.v[0] != DEAD)
     }
 
     /// The four vertices of `t`.
     pub fn tet_vertices(&self, t: TetId) -> [VertexId; 4] {
-        self.tv[t.index()].map(VertexId)
+        self.tets[t.index()].v.map(VertexId)
     }
 
     /// True when `t` has the infinite vertex.
     pub fn is_infinite_tet(&self, t: TetId) -> bool {
-        self.tv[t.index()].contains(&INF)
+        self.tets[t.index()].v.contains(&INF)
     }
 
     /// Live tetrahedra, infinite ones included.
     pub fn tets(&self) -> impl Iterator<Item = TetId> + '_ {
-        self.tv
+        self.tets
             .iter()
             .enumerate()
-            .filter(|(_, v)| v[0] != DEAD)
+            .filter(|(_, t)| t.v[0] != DEAD)
             .map(|(i, _)| TetId(i as u32))
     }
 
     /// The tetrahedron across the face of `t` opposite local vertex `lf`.
     pub fn neighbor(&self, t: TetId, lf: usize) -> TetId {
-        TetId(self.tn[t.index()][lf] >> 2)
+        TetId(self.tets[t.index()].n[lf] >> 2)
     }
 
     /// The same facet seen from the other tetrahedron.
     pub fn mirror_facet(&self, f: Facet) -> Facet {
-        let n = self.tn[f.tet.index()][f.lf as usize];
+        let n = self.tets[f.tet.index()].n[f.lf as usize];
         Facet {
             tet: TetId(n >> 2),
             lf: (n & 3) as u8,
@@ -785,13 +818,13 @@ impl Triangulation {
     /// `(a, b, c)` returned and `d` the opposite vertex, `orient3d(a, b, c, d) > 0` and the
     /// normal `(b − a) × (c − a)` points away from `d`. May contain [`VertexId::INFINITE`].
     pub fn facet_vertices(&self, f: Facet) -> [VertexId; 3] {
-        let tv = self.tv[f.tet.index()];
+        let tv = self.tets[f.tet.index()].v;
         FACET[f.lf as usize].map(|k| VertexId(tv[k]))
     }
 
     /// Circumcenter of a finite tetrahedron (computed relative to its first vertex).
     pub fn circumcenter(&self, t: TetId) -> DVec3 {
-        let p = self.tv[t.index()].map(|v| self.points[v as usize]);
+        let p = self.tets[t.index()].v.map(|v| self.points[v as usize]);
         predicates::circumcenter(p[0], p[1], p[2], p[3])
     }
 
@@ -853,7 +886,7 @@ impl Triangulation {
         let mut t = start.0;
         loop {
             out.push(TetId(t));
-            let tv = self.tv[t as usize];
+            let tv = self.tets[t as usize].v;
             let (Some(ia), Some(ib)) = (
                 tv.iter().position(|&v| v == a.0),
                 tv.iter().position(|&v| v == b.0),
@@ -863,8 +896,8 @@ impl Triangulation {
             let (i, j) = OTHER2[ia][ib];
             // Cross the face opposite the third vertex of the even permutation (a, b, c, d).
             let c = if is_even([ia, ib, i, j]) { i } else { j };
-            t = self.tn[t as usize][c] >> 2;
-            if t == start.0 || out.len() > self.tv.len() {
+            t = self.tets[t as usize].n[c] >> 2;
+            if t == start.0 || out.len() > self.tets.len() {
                 return;
             }
         }
@@ -888,12 +921,12 @@ impl Triangulation {
         while i < out.len() {
             let t = out[i].0;
             i += 1;
-            let tv = self.tv[t as usize];
+            let tv = self.tets[t as usize].v;
             for f in 0..4 {
                 if tv[f] == v.0 {
                     continue;
                 }
-                let n = TetId(self.tn[t as usize][f] >> 2);
+                let n = TetId(self.tets[t as usize].n[f] >> 2);
                 if !use_set && out.len() > 48 {
                     use_set = true;
                     seen.extend(out.iter().copied());
@@ -939,11 +972,22 @@ impl Triangulation {
         self.points.capacity() * size_of::<DVec3>()
             + self.vtet.capacity() * 4
             + self.alive_v.capacity()
-            + self.tv.capacity() * 16
-            + self.tn.capacity() * 16
+            + self.tets.capacity() * size_of::<Tet>()
             + self.flags.capacity()
             + self.free.capacity() * 4
     }
+}
+
+/// Hint the CPU to start loading `p` (no effect on other architectures). Never dereferences.
+#[inline(always)]
+fn prefetch<T>(p: *const T) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: prefetch instructions never fault, whatever the address.
+    unsafe {
+        core::arch::x86_64::_mm_prefetch(p as *const i8, core::arch::x86_64::_MM_HINT_T0);
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = p;
 }
 
 /// For local indices `(i, j)`, `i != j`: the other two local indices (in increasing order).

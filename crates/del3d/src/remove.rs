@@ -53,7 +53,7 @@ impl Triangulation {
         let mut link: Vec<u32> = Vec::with_capacity(star.len());
         let mut finite_in_star = 0usize;
         for &s in &star {
-            let tv = self.tv[s as usize];
+            let tv = self.tets[s as usize].v;
             if !tv.contains(&INF) {
                 finite_in_star += 1;
             }
@@ -77,19 +77,19 @@ impl Triangulation {
         // Hole boundary facets, oriented as seen from the hole.
         let mut boundary: HashMap<([u32; 3], bool), u32> = HashMap::with_capacity(star.len());
         for &s in &star {
-            let tv = self.tv[s as usize];
+            let tv = self.tets[s as usize].v;
             let iv = tv.iter().position(|&u| u == vi).unwrap_or(0);
             let tri = FACET[iv].map(|k| tv[k]);
-            boundary.insert(oriented_key(tri), self.tn[s as usize][iv]);
+            boundary.insert(oriented_key(tri), self.tets[s as usize].n[iv]);
         }
         let to_global = |u: u32| if u == INF { INF } else { link[u as usize] };
         // Seeds: sub tets with a hole boundary facet on the hole side.
-        let nsub = sub.tv.len();
+        let nsub = sub.tets.len();
         let mut map = vec![NONE; nsub];
         let mut hole: Vec<u32> = Vec::new();
         let mut matched = 0usize;
         for k in 0..nsub as u32 {
-            let tv = sub.tv[k as usize];
+            let tv = sub.tets[k as usize].v;
             if tv[0] == crate::DEAD {
                 continue;
             }
@@ -114,13 +114,13 @@ impl Triangulation {
         while i < hole.len() {
             let k = hole[i];
             i += 1;
-            let tv = sub.tv[k as usize];
+            let tv = sub.tets[k as usize].v;
             for j in 0..4 {
                 let tri = FACET[j].map(|i| to_global(tv[i]));
                 if boundary.contains_key(&oriented_key(tri)) {
                     continue;
                 }
-                let n = sub.tn[k as usize][j] >> 2;
+                let n = sub.tets[k as usize].n[j] >> 2;
                 if map[n as usize] == NONE {
                     map[n as usize] = 0;
                     hole.push(n);
@@ -130,7 +130,7 @@ impl Triangulation {
         // Commit: allocate, then link.
         changes.removed.extend(star.iter().map(|&t| TetId(t)));
         for &s in &star {
-            if !self.tv[s as usize].contains(&INF) {
+            if !self.tets[s as usize].v.contains(&INF) {
                 self.n_finite_tets -= 1;
             }
         }
@@ -145,8 +145,8 @@ impl Triangulation {
         }
         for &k in &hole {
             let t = map[k as usize];
-            let tv = sub.tv[k as usize].map(to_global);
-            self.tv[t as usize] = tv;
+            let tv = sub.tets[k as usize].v.map(to_global);
+            self.tets[t as usize].v = tv;
             let mut finite = true;
             for j in 0..4 {
                 if tv[j] == INF {
@@ -157,11 +157,11 @@ impl Triangulation {
                 }
                 let tri = FACET[j].map(|i| tv[i]);
                 if let Some(&outer) = boundary.get(&oriented_key(tri)) {
-                    self.tn[t as usize][j] = outer;
-                    self.tn[(outer >> 2) as usize][(outer & 3) as usize] = 4 * t + j as u32;
+                    self.tets[t as usize].n[j] = outer;
+                    self.tets[(outer >> 2) as usize].n[(outer & 3) as usize] = 4 * t + j as u32;
                 } else {
-                    let nc = sub.tn[k as usize][j];
-                    self.tn[t as usize][j] = 4 * map[(nc >> 2) as usize] + (nc & 3);
+                    let nc = sub.tets[k as usize].n[j];
+                    self.tets[t as usize].n[j] = 4 * map[(nc >> 2) as usize] + (nc & 3);
                 }
             }
             if finite {
@@ -191,8 +191,7 @@ impl Triangulation {
     /// The remaining vertices are coplanar: back to the lower-dimensional state.
     fn drop_to_low_dim(&mut self, v: u32, changes: &mut Changes) {
         changes.removed.extend(self.tets());
-        self.tv.clear();
-        self.tn.clear();
+        self.tets.clear();
         self.flags.clear();
         self.free.clear();
         self.n_finite_tets = 0;
@@ -225,7 +224,7 @@ impl Triangulation {
         let mut created = Vec::new();
         let mut infinite_star = Vec::new();
         for &s in star {
-            let tv = self.tv[s as usize];
+            let tv = self.tets[s as usize].v;
             let iv = tv.iter().position(|&u| u == v).unwrap_or(0);
             if tv.contains(&INF) {
                 infinite_star.push((s, iv));
@@ -236,16 +235,16 @@ impl Triangulation {
         }
         // Outer infinite tets across the star's infinite facets keep their place.
         for &(s, iv) in &infinite_star {
-            let tv = self.tv[s as usize];
+            let tv = self.tets[s as usize].v;
             let ip = tv.iter().position(|&u| u == INF).unwrap_or(0);
             let (a, b) = OTHER2[iv][ip];
-            pair_up(&mut edges, tv[a], tv[b], self.tn[s as usize][iv]);
+            pair_up(&mut edges, tv[a], tv[b], self.tets[s as usize].n[iv]);
         }
         for &(s, iv) in &created {
             // Same slot: replace v by the infinite vertex (orientation stays right).
-            let mut tv = self.tv[s as usize];
+            let mut tv = self.tets[s as usize].v;
             tv[iv] = INF;
-            self.tv[s as usize] = tv;
+            self.tets[s as usize].v = tv;
             for j in 0..4 {
                 if j == iv {
                     continue;
@@ -262,8 +261,8 @@ impl Triangulation {
             changes.created.push(TetId(s));
         }
         for (a, b) in pairs {
-            self.tn[(a >> 2) as usize][(a & 3) as usize] = b;
-            self.tn[(b >> 2) as usize][(b & 3) as usize] = a;
+            self.tets[(a >> 2) as usize].n[(a & 3) as usize] = b;
+            self.tets[(b >> 2) as usize].n[(b & 3) as usize] = a;
         }
         for &(s, _) in &infinite_star {
             self.free_tet(s);

@@ -52,9 +52,9 @@ impl Triangulation {
     /// # Errors
     /// The first violated invariant.
     pub fn validate(&self) -> Result<(), ValidationError> {
-        let nt = self.tv.len();
+        let nt = self.tets.len();
         if self.dim < 3 {
-            if self.tv.iter().any(|t| t[0] != DEAD) {
+            if self.tets.iter().any(|t| t.v[0] != DEAD) {
                 return Err(ValidationError::Counts(
                     "tets exist in a lower-dimensional state".into(),
                 ));
@@ -66,7 +66,7 @@ impl Triangulation {
         }
         let mut finite = 0usize;
         for t in 0..nt {
-            let tv = self.tv[t];
+            let tv = self.tets[t].v;
             if tv[0] == DEAD {
                 continue;
             }
@@ -95,23 +95,26 @@ impl Triangulation {
                 }
             }
             for f in 0..4 {
-                let nc = self.tn[t][f];
+                let nc = self.tets[t].n[f];
                 if nc == NONE || (nc >> 2) as usize >= nt {
                     return Err(ValidationError::BadNeighbor { tet: tid, face: f });
                 }
                 let (n, nf) = ((nc >> 2) as usize, (nc & 3) as usize);
-                if self.tv[n][0] == DEAD || self.tn[n][nf] != 4 * t as u32 + f as u32 || n == t {
+                if self.tets[n].v[0] == DEAD
+                    || self.tets[n].n[nf] != 4 * t as u32 + f as u32
+                    || n == t
+                {
                     return Err(ValidationError::BadNeighbor { tet: tid, face: f });
                 }
                 let mut a = FACET[f].map(|k| tv[k]);
-                let mut b = FACET[nf].map(|k| self.tv[n][k]);
+                let mut b = FACET[nf].map(|k| self.tets[n].v[k]);
                 a.sort_unstable();
                 b.sort_unstable();
                 if a != b {
                     return Err(ValidationError::FacetMismatch { tet: tid, face: f });
                 }
                 // Local Delaunay: the opposite vertex of the neighbour is not in conflict.
-                let w = self.tv[n][nf];
+                let w = self.tets[n].v[nf];
                 if w != INF && self.in_conflict(t as u32, self.points[w as usize], w) {
                     return Err(ValidationError::NotDelaunay { tet: tid, face: f });
                 }
@@ -133,7 +136,7 @@ impl Triangulation {
             }
             alive += 1;
             let t = self.vtet[v];
-            if t == NONE || t as usize >= nt || !self.tv[t as usize].contains(&(v as u32)) {
+            if t == NONE || t as usize >= nt || !self.tets[t as usize].v.contains(&(v as u32)) {
                 return Err(ValidationError::BadVertexTet(VertexId(v as u32)));
             }
         }
@@ -142,7 +145,7 @@ impl Triangulation {
         }
         if self.inf_tet == NONE
             || self.inf_tet as usize >= nt
-            || !self.tv[self.inf_tet as usize].contains(&INF)
+            || !self.tets[self.inf_tet as usize].v.contains(&INF)
         {
             return Err(ValidationError::BadVertexTet(VertexId::INFINITE));
         }
@@ -171,16 +174,16 @@ mod tests {
     fn validate_detects_corruption() {
         let dt = sample();
         dt.validate().unwrap();
-        let t = (0..dt.tv.len())
-            .find(|&t| dt.tv[t][0] != DEAD && !dt.tv[t].contains(&INF))
+        let t = (0..dt.tets.len())
+            .find(|&t| dt.tets[t].v[0] != DEAD && !dt.tets[t].v.contains(&INF))
             .unwrap();
         // Flipped orientation.
         let mut bad = dt.clone();
-        bad.tv[t].swap(0, 1);
+        bad.tets[t].v.swap(0, 1);
         assert!(bad.validate().is_err());
         // Broken neighbour link.
         let mut bad = dt.clone();
-        bad.tn[t][0] = bad.tn[t][1];
+        bad.tets[t].n[0] = bad.tets[t].n[1];
         assert!(bad.validate().is_err());
         // Moving a vertex a little breaks the empty-sphere property somewhere.
         let mut found = false;
@@ -199,9 +202,9 @@ mod tests {
         assert!(matches!(bad.validate(), Err(ValidationError::Counts(_))));
         // Wrong vertex -> tet.
         let mut bad = dt;
-        let v = bad.tv[t][0] as usize;
-        let other = (0..bad.tv.len())
-            .find(|&u| bad.tv[u][0] != DEAD && !bad.tv[u].contains(&(v as u32)))
+        let v = bad.tets[t].v[0] as usize;
+        let other = (0..bad.tets.len())
+            .find(|&u| bad.tets[u].v[0] != DEAD && !bad.tets[u].v.contains(&(v as u32)))
             .unwrap();
         bad.vtet[v] = other as u32;
         assert!(matches!(
