@@ -194,7 +194,8 @@ def topology(V: np.ndarray, F: np.ndarray) -> dict:
             ci["outward"] = None
             continue
         depth = 0
-        if len(comps) > 1:
+        # Nesting by winding numbers costs one query per pair of components: only for a few.
+        if 1 < len(comps) <= 64:
             p = V[F[ci["_seed"]]].mean(axis=0)[None, :]
             for j, cj in enumerate(comps):
                 if j == i or not cj["closed"]:
