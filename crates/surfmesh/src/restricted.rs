@@ -63,6 +63,9 @@ pub struct RestrictedDelaunay<'s, S: Surface + ?Sized> {
     /// Round counter marking tets created by the current operation.
     round: u32,
     tet_round: Vec<u32>,
+    /// Circumcenter of every finite tet, computed once when the tet is created
+    /// (each tet serves up to four dual edges).
+    tet_circumcenter: Vec<DVec3>,
     changes: Changes,
     pending: Vec<(Facet, Facet)>,
     crossings: Vec<Vec<Crossing>>,
@@ -84,6 +87,7 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
             next_stamp: 1,
             round: 0,
             tet_round: Vec::new(),
+            tet_circumcenter: Vec::new(),
             changes: Changes::default(),
             pending: Vec::new(),
             crossings: Vec::new(),
@@ -192,10 +196,16 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
         if self.tet_facet.len() < max_tet {
             self.tet_facet.resize(max_tet, [NONE; 4]);
             self.tet_round.resize(max_tet, 0);
+            self.tet_circumcenter.resize(max_tet, DVec3::NAN);
         }
         for &t in &changes.created {
             self.tet_facet[t.index()] = [NONE; 4];
             self.tet_round[t.index()] = self.round;
+            self.tet_circumcenter[t.index()] = if self.dt.is_infinite_tet(t) {
+                DVec3::NAN
+            } else {
+                self.dt.circumcenter(t)
+            };
         }
         // Each new facet once: facets between two new tets from the smaller id.
         self.pending.clear();
@@ -235,7 +245,8 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
         }
         let dt = &self.dt;
         let surface = self.surface;
-        let query = |&(f, _): &(Facet, Facet), out: &mut Vec<Crossing>| match dt.facet_dual(f) {
+        let cc = &self.tet_circumcenter;
+        let query = |&(f, m): &(Facet, Facet), out: &mut Vec<Crossing>| match dual(dt, cc, f, m) {
             Dual::Segment(a, b) => {
                 if a == b {
                     out.clear();
@@ -295,6 +306,7 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
         if mi >= self.tet_facet.len() {
             self.tet_facet.resize(mi + 1, [NONE; 4]);
             self.tet_round.resize(mi + 1, 0);
+            self.tet_circumcenter.resize(mi + 1, DVec3::NAN);
         }
         self.tet_facet[mi][m.lf as usize] = slot;
         for v in vertices {
@@ -328,6 +340,32 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
         }
         self.free_slots.push(slot);
         self.num_restricted -= 1;
+    }
+}
+
+/// The dual Voronoi edge of facet `f` (mirror `m`) from cached circumcenters:
+/// a segment, or for a hull facet a ray from the finite tet's circumcenter
+/// along the facet's outward normal.
+fn dual(dt: &Triangulation, cc: &[DVec3], f: Facet, m: Facet) -> Dual {
+    match (dt.is_infinite_tet(f.tet), dt.is_infinite_tet(m.tet)) {
+        (false, false) => {
+            let (a, b) = (cc[f.tet.index()], cc[m.tet.index()]);
+            debug_assert!(
+                !a.is_nan() && !b.is_nan(),
+                "every finite tet was reported as created"
+            );
+            Dual::Segment(a, b)
+        }
+        // Both sides infinite only happens for a flat triangulation.
+        (true, true) => dt.facet_dual(f),
+        (a_inf, _) => {
+            let fin = if a_inf { m } else { f };
+            let [p, q, r] = dt.facet_vertices(fin).map(|v| dt.point(v));
+            Dual::Ray {
+                origin: cc[fin.tet.index()],
+                direction: (q - p).cross(r - p).normalize_or_zero(),
+            }
+        }
     }
 }
 
