@@ -7,11 +7,15 @@
 //! capability traits [`FeatureSize`] and [`TopologyOracle`].
 
 pub mod implicit;
+pub mod lfs;
 pub mod mesh_surface;
 pub mod surface;
 pub mod trimesh;
 
 pub use implicit::{ImplicitParams, ImplicitSurface};
+pub use lfs::{
+    sample_surface, ConstantFeatureSize, ExactFeatureSize, LfsError, LfsParams, PoleFeatureSize,
+};
 pub use mesh_surface::{
     MeshInputReport, MeshSurface, MeshSurfaceError, MeshSurfaceParams, SelfIntersectionReport,
 };
