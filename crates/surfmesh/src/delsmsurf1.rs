@@ -11,6 +11,7 @@ use std::time::Instant;
 use del3d::{InsertOutcome, VertexId};
 use glam::DVec3;
 use oracle::{FeatureSize, Surface, TriMesh};
+use rayon::prelude::*;
 
 use crate::criteria::{
     Distance, FacetCriterion, FacetView, FieldSize, LfsSize, Shape, UniformSize,
@@ -24,6 +25,12 @@ use crate::MeshingError;
 
 /// How often (in insertions) the progress callback is called.
 const PROGRESS_EVERY: usize = 512;
+
+/// Largest number of insertions whose new facets are tested together.
+const MAX_BATCH: usize = 64;
+
+/// Below this many new facets, criteria are evaluated sequentially.
+const PARALLEL_EVALUATION: usize = 256;
 
 /// A refinement candidate: a restricted facet, the ball center to insert and
 /// why. Ordered by badness so the heap pops the worst facet first.
@@ -242,38 +249,43 @@ pub(crate) fn run<S: Surface + ?Sized>(
     let mut stop_reason: Option<String> = None;
     let mut since_progress = 0usize;
     'outer: loop {
-        // Phase 1: the criteria, worst facet first.
-        while let Some(c) = heap.pop() {
-            let Some(f) = rd.facet(c.slot) else { continue };
-            if f.stamp != c.stamp {
-                continue;
-            }
-            if rd.triangulation().num_vertices() >= params.max_vertices {
-                stop_reason = Some(format!(
-                    "vertex budget of {} reached with {} facets still violating the criteria",
-                    params.max_vertices,
-                    heap.len() + 1
-                ));
-                break 'outer;
-            }
-            let hint = Some(f.facet.tet);
-            match rd.insert(c.center, hint)? {
-                InsertOutcome::Inserted(_) => {
-                    *report.insertions.entry(names[c.reason].into()).or_default() += 1;
-                }
-                InsertOutcome::Duplicate(_) => {
-                    rd.mark_stuck(c.slot);
+        // Phase 1: the criteria, worst facet first. Candidates are inserted in
+        // batches whose new facets are tested against the surface in parallel;
+        // a candidate whose facet an earlier insertion of the batch destroyed
+        // is dropped, exactly as in one-at-a-time refinement.
+        while !heap.is_empty() {
+            let batch = (heap.len() / 8).clamp(1, MAX_BATCH);
+            rd.begin_batch();
+            let mut done = 0;
+            while done < batch {
+                let Some(c) = heap.pop() else { break };
+                let Some(f) = rd.facet(c.slot) else { continue };
+                if f.stamp != c.stamp {
                     continue;
                 }
-            }
-            mark_dirty(rd.touched_vertices(), &mut dirty, &mut is_dirty);
-            for i in 0..rd.created_facets().len() {
-                let s = rd.created_facets()[i];
-                if let Some(c) = criteria.evaluate(&rd, s, &mut skipped) {
-                    heap.push(c);
+                if rd.triangulation().num_vertices() >= params.max_vertices {
+                    stop_reason = Some(format!(
+                        "vertex budget of {} reached with facets still violating the criteria",
+                        params.max_vertices,
+                    ));
+                    break;
+                }
+                let hint = Some(f.facet.tet);
+                match rd.insert_deferred(c.center, hint)? {
+                    InsertOutcome::Inserted(_) => {
+                        *report.insertions.entry(names[c.reason].into()).or_default() += 1;
+                        done += 1;
+                    }
+                    InsertOutcome::Duplicate(_) => rd.mark_stuck(c.slot),
                 }
             }
-            since_progress += 1;
+            rd.finish_batch();
+            mark_dirty(rd.touched_vertices(), &mut dirty, &mut is_dirty);
+            evaluate_created(&criteria, &rd, &mut heap, &mut skipped);
+            if stop_reason.is_some() {
+                break 'outer;
+            }
+            since_progress += done;
             if since_progress >= PROGRESS_EVERY {
                 since_progress = 0;
                 progress(Progress {
@@ -331,12 +343,7 @@ pub(crate) fn run<S: Surface + ?Sized>(
             InsertOutcome::Duplicate(_) => rd.mark_stuck(slot),
         }
         mark_dirty(rd.touched_vertices(), &mut dirty, &mut is_dirty);
-        for i in 0..rd.created_facets().len() {
-            let s = rd.created_facets()[i];
-            if let Some(c) = criteria.evaluate(&rd, s, &mut skipped) {
-                heap.push(c);
-            }
-        }
+        evaluate_created(&criteria, &rd, &mut heap, &mut skipped);
     }
 
     let mesh = extract_mesh(&rd);
@@ -359,6 +366,36 @@ pub(crate) fn run<S: Surface + ?Sized>(
         max_vertices: params.max_vertices,
     });
     Ok((mesh, report))
+}
+
+/// Judge the facets the last operation created and queue the bad ones;
+/// in parallel when there are many (criteria may query an lfs estimate).
+fn evaluate_created<S: Surface + ?Sized>(
+    criteria: &CriteriaSet,
+    rd: &RestrictedDelaunay<'_, S>,
+    heap: &mut BinaryHeap<Candidate>,
+    skipped: &mut usize,
+) {
+    let created = rd.created_facets();
+    if created.len() < PARALLEL_EVALUATION {
+        for &s in created {
+            if let Some(c) = criteria.evaluate(rd, s, skipped) {
+                heap.push(c);
+            }
+        }
+        return;
+    }
+    let results: Vec<(Option<Candidate>, usize)> = created
+        .par_iter()
+        .map(|&s| {
+            let mut k = 0;
+            (criteria.evaluate(rd, s, &mut k), k)
+        })
+        .collect();
+    for (c, k) in results {
+        *skipped += k;
+        heap.extend(c);
+    }
 }
 
 /// Spacing of the initial ring around each seed: the size bound there,

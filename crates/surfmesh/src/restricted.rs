@@ -66,6 +66,8 @@ pub struct RestrictedDelaunay<'s, S: Surface + ?Sized> {
     /// Circumcenter of every finite tet, computed once when the tet is created
     /// (each tet serves up to four dual edges).
     tet_circumcenter: Vec<DVec3>,
+    /// Tets created during the current batch (each once).
+    batch_created: Vec<TetId>,
     changes: Changes,
     pending: Vec<(Facet, Facet)>,
     crossings: Vec<Vec<Crossing>>,
@@ -88,6 +90,7 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
             round: 0,
             tet_round: Vec::new(),
             tet_circumcenter: Vec::new(),
+            batch_created: Vec::new(),
             changes: Changes::default(),
             pending: Vec::new(),
             crossings: Vec::new(),
@@ -154,9 +157,10 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
     /// # Errors
     /// Fails when del3d rejects the point (non-finite coordinates).
     pub fn insert(&mut self, p: DVec3, hint: Option<TetId>) -> Result<InsertOutcome, MeshingError> {
-        let out = self.dt.insert(p, hint, &mut self.changes)?;
-        self.apply_changes();
-        Ok(out)
+        self.begin_batch();
+        let out = self.insert_deferred(p, hint);
+        self.finish_batch();
+        out
     }
 
     /// Remove a vertex and update the restricted facets.
@@ -164,17 +168,46 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
     /// # Errors
     /// Fails when del3d cannot remove the vertex.
     pub fn remove(&mut self, v: VertexId) -> Result<(), MeshingError> {
-        self.dt.remove(v, &mut self.changes)?;
-        self.apply_changes();
-        Ok(())
+        self.begin_batch();
+        let out = self.dt.remove(v, &mut self.changes);
+        if out.is_ok() {
+            self.record_changes();
+        }
+        self.finish_batch();
+        Ok(out?)
     }
 
-    fn apply_changes(&mut self) {
+    /// Start a batch of insertions whose new facets are tested against the
+    /// surface together (in parallel) by [`Self::finish_batch`].
+    ///
+    /// Between the two calls the Delaunay triangulation is current, facets
+    /// destroyed by the batch's insertions are gone, and facets it creates are
+    /// not yet known.
+    pub fn begin_batch(&mut self) {
         self.created_facets.clear();
         self.touched_vertices.clear();
+        self.batch_created.clear();
         self.round = self.round.wrapping_add(1);
+    }
+
+    /// Insert a point inside a batch.
+    ///
+    /// # Errors
+    /// Fails when del3d rejects the point (non-finite coordinates).
+    pub fn insert_deferred(
+        &mut self,
+        p: DVec3,
+        hint: Option<TetId>,
+    ) -> Result<InsertOutcome, MeshingError> {
+        let out = self.dt.insert(p, hint, &mut self.changes)?;
+        self.record_changes();
+        Ok(out)
+    }
+
+    /// Take in one change report: facets of removed tets leave (their dual
+    /// edge changed), created tets wait for the end of the batch.
+    fn record_changes(&mut self) {
         let changes = std::mem::take(&mut self.changes);
-        // Facets of removed tets leave first: their dual edge changed.
         for &t in &changes.removed {
             let ti = t.index();
             if ti >= self.tet_facet.len() {
@@ -200,7 +233,22 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
         }
         for &t in &changes.created {
             self.tet_facet[t.index()] = [NONE; 4];
-            self.tet_round[t.index()] = self.round;
+            if self.tet_round[t.index()] != self.round {
+                self.tet_round[t.index()] = self.round;
+                self.batch_created.push(t);
+            }
+        }
+        self.changes = changes;
+    }
+
+    /// Test the facets of the batch's surviving new tets against the surface
+    /// and add the restricted ones.
+    pub fn finish_batch(&mut self) {
+        let created = std::mem::take(&mut self.batch_created);
+        for &t in &created {
+            if !self.dt.is_tet_alive(t) {
+                continue;
+            }
             self.tet_circumcenter[t.index()] = if self.dt.is_infinite_tet(t) {
                 DVec3::NAN
             } else {
@@ -209,7 +257,10 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
         }
         // Each new facet once: facets between two new tets from the smaller id.
         self.pending.clear();
-        for &t in &changes.created {
+        for &t in &created {
+            if !self.dt.is_tet_alive(t) {
+                continue;
+            }
             for lf in 0..4u8 {
                 let f = Facet { tet: t, lf };
                 let m = self.dt.mirror_facet(f);
@@ -225,6 +276,7 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
                 self.pending.push((f, m));
             }
         }
+        self.batch_created = created;
         self.compute_pending_crossings();
         for i in 0..self.pending.len() {
             if self.crossings[i].is_empty() {
@@ -235,7 +287,6 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
             self.add_facet(f, m, &crossings);
             self.crossings[i] = crossings;
         }
-        self.changes = changes;
     }
 
     fn compute_pending_crossings(&mut self) {
