@@ -1,12 +1,15 @@
 //! Local feature size: [`PoleFeatureSize`] (Voronoi poles, Amenta–Bern), plus the
 //! test helpers [`ExactFeatureSize`] and [`ConstantFeatureSize`].
 //!
-//! ```no_run
+//! ```
 //! use oracle::{FeatureSize, LfsParams, PoleFeatureSize, Surface};
-//! # fn demo(surface: &dyn Surface) -> Result<(), oracle::LfsError> {
-//! let lfs = PoleFeatureSize::build(surface, &LfsParams::default().with_min_size(1e-3))?;
-//! let size_here = lfs.lfs(surface.seed_points()[0]);
-//! # Ok(()) }
+//!
+//! let sphere = oracle::implicit::builtin::sphere();
+//! let params = LfsParams::default().with_num_samples(2000).with_min_size(1e-3);
+//! let lfs = PoleFeatureSize::build(&sphere, &params).unwrap();
+//! // The unit sphere's medial axis is its centre: lfs = 1 on the surface.
+//! let size_here = lfs.lfs(sphere.seed_points()[0]);
+//! assert!((size_here - 1.0).abs() < 0.15);
 //! ```
 //!
 //! # How the estimate is made
