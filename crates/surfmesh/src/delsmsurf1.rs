@@ -20,7 +20,7 @@ use crate::initial::{initial_sample, spanning_points};
 use crate::output::{describe_mesh, extract_mesh};
 use crate::params::{MeshingParams, SizeSpec};
 use crate::report::{Progress, Report};
-use crate::restricted::{link_is_disk, RestrictedDelaunay};
+use crate::restricted::{link_shape, LinkShape, RestrictedDelaunay};
 use crate::MeshingError;
 
 /// How often (in insertions) the progress callback is called.
@@ -302,7 +302,7 @@ pub(crate) fn run<S: Surface + ?Sized>(
         let mut still_bad = Vec::new();
         for v in dirty.drain(..) {
             is_dirty[v.index()] = false;
-            if vertex_is_manifold(&rd, v) {
+            if vertex_link_ok(&rd, v, params.allow_boundary) {
                 continue;
             }
             still_bad.push(v);
@@ -352,8 +352,11 @@ pub(crate) fn run<S: Surface + ?Sized>(
     if mesh.triangles.is_empty() && stop_reason.is_none() {
         stop_reason = Some("no restricted facets: the sample never saw the surface".into());
     }
-    if stop_reason.is_none() && !(report.closed && report.manifold) {
-        stop_reason = Some("output is not a closed 2-manifold".into());
+    if stop_reason.is_none() && !report.manifold {
+        stop_reason = Some("output is not a 2-manifold".into());
+    }
+    if stop_reason.is_none() && !report.closed && !params.allow_boundary {
+        stop_reason = Some("output is not closed".into());
     }
     report.complete = stop_reason.is_none();
     report.stop_reason = stop_reason;
@@ -427,6 +430,15 @@ pub(crate) fn vertex_is_manifold<S: Surface + ?Sized>(
     rd: &RestrictedDelaunay<'_, S>,
     v: VertexId,
 ) -> bool {
+    vertex_link_ok(rd, v, false)
+}
+
+/// TopoDisk's test, also accepting one open fan when `allow_boundary`.
+pub(crate) fn vertex_link_ok<S: Surface + ?Sized>(
+    rd: &RestrictedDelaunay<'_, S>,
+    v: VertexId,
+    allow_boundary: bool,
+) -> bool {
     let slots = rd.vertex_facets(v);
     if slots.is_empty() {
         return true;
@@ -437,5 +449,9 @@ pub(crate) fn vertex_is_manifold<S: Surface + ?Sized>(
         let others: Vec<VertexId> = f.vertices.iter().copied().filter(|&w| w != v).collect();
         link.push([others[0], others[1]]);
     }
-    link_is_disk(&link)
+    match link_shape(&link) {
+        LinkShape::Disk => true,
+        LinkShape::HalfDisk => allow_boundary,
+        LinkShape::NonManifold => false,
+    }
 }

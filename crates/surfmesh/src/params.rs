@@ -65,6 +65,11 @@ pub struct MeshingParams {
     pub seed: u64,
     /// Extra user criteria, evaluated beside the built-in ones.
     pub extra_criteria: Vec<Arc<dyn FacetCriterion>>,
+    /// Accept vertices whose restricted facets form an open fan, so an open
+    /// input surface (a scan with holes) gives a manifold mesh with boundary
+    /// instead of endless refinement at its border (CGAL's
+    /// `Manifold_with_boundary_tag`). Off by default: closed output.
+    pub allow_boundary: bool,
 }
 
 impl Default for MeshingParams {
@@ -79,6 +84,7 @@ impl Default for MeshingParams {
             max_vertices: 5_000_000,
             seed: 0,
             extra_criteria: Vec::new(),
+            allow_boundary: false,
         }
     }
 }
@@ -126,6 +132,11 @@ impl MeshingParams {
     /// Random seed.
     pub fn with_seed(mut self, seed: u64) -> Self {
         self.seed = seed;
+        self
+    }
+    /// Accept a manifold with boundary (for open inputs).
+    pub fn with_allow_boundary(mut self, allow: bool) -> Self {
+        self.allow_boundary = allow;
         self
     }
     /// Add a user criterion.

@@ -420,48 +420,77 @@ fn dual(dt: &Triangulation, cc: &[DVec3], f: Facet, m: Facet) -> Dual {
     }
 }
 
-/// Whether the restricted facets around a vertex form one topological disk:
-/// every link vertex is shared by exactly two facets and the link is a single
-/// cycle. `facets` holds the other two vertices of each facet around the vertex.
-pub fn link_is_disk(facets: &[[VertexId; 2]]) -> bool {
+/// The shape of the restricted facets around one vertex.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum LinkShape {
+    /// One closed fan: the vertex is interior to a 2-manifold.
+    Disk,
+    /// One open fan: the vertex is on the boundary of a 2-manifold with boundary.
+    HalfDisk,
+    /// Anything else (several fans, an edge with three or more triangles, ...).
+    NonManifold,
+}
+
+/// Classify the link of a vertex. `facets` holds the other two vertices of
+/// each restricted facet around it; the link is the graph of those edges.
+pub fn link_shape(facets: &[[VertexId; 2]]) -> LinkShape {
     let n = facets.len();
-    if n < 3 {
-        return false;
+    if n == 0 {
+        return LinkShape::NonManifold;
     }
-    // Each link vertex must appear exactly twice.
     let mut ends: Vec<VertexId> = facets.iter().flat_map(|e| e.iter().copied()).collect();
     ends.sort_unstable();
-    if ends.len() != 2 * n {
-        return false;
-    }
-    for pair in ends.chunks(2) {
-        if pair[0] != pair[1] {
-            return false;
+    // Link vertices used once are the ends of an open fan; more than twice is a fin.
+    let mut open_ends = Vec::new();
+    let mut i = 0;
+    while i < ends.len() {
+        let mut j = i + 1;
+        while j < ends.len() && ends[j] == ends[i] {
+            j += 1;
         }
+        match j - i {
+            1 => open_ends.push(ends[i]),
+            2 => {}
+            _ => return LinkShape::NonManifold,
+        }
+        i = j;
     }
-    if ends.windows(3).any(|w| w[0] == w[2]) {
-        return false;
-    }
-    // Walk the cycle from the first edge; it must visit every edge.
+    let (start, expected) = match open_ends.len() {
+        0 if n >= 3 => (facets[0][0], LinkShape::Disk),
+        2 => (open_ends[0], LinkShape::HalfDisk),
+        _ => return LinkShape::NonManifold,
+    };
+    // Walk the fan from `start`; it must use every edge exactly once.
     let mut used = vec![false; n];
-    used[0] = true;
-    let start = facets[0][0];
-    let mut cur = facets[0][1];
-    let mut visited = 1;
-    while cur != start {
-        let Some(next) = (0..n).find(|&i| !used[i] && (facets[i][0] == cur || facets[i][1] == cur))
+    let mut cur = start;
+    for _ in 0..n {
+        let Some(next) = (0..n).find(|&k| !used[k] && (facets[k][0] == cur || facets[k][1] == cur))
         else {
-            return false;
+            return LinkShape::NonManifold;
         };
         used[next] = true;
-        visited += 1;
         cur = if facets[next][0] == cur {
             facets[next][1]
         } else {
             facets[next][0]
         };
     }
-    visited == n
+    let closed_where_expected = match expected {
+        LinkShape::Disk => cur == start,
+        _ => cur == open_ends[1],
+    };
+    if closed_where_expected {
+        expected
+    } else {
+        LinkShape::NonManifold
+    }
+}
+
+/// Whether the restricted facets around a vertex form one topological disk:
+/// every link vertex is shared by exactly two facets and the link is a single
+/// cycle. `facets` holds the other two vertices of each facet around the vertex.
+pub fn link_is_disk(facets: &[[VertexId; 2]]) -> bool {
+    link_shape(facets) == LinkShape::Disk
 }
 
 #[cfg(test)]
