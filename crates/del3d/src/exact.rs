@@ -97,14 +97,43 @@ fn to_sign_mag<const N: usize>(mut a: [u64; N]) -> (bool, [u64; N]) {
     (n, a)
 }
 
-#[inline(always)]
-fn i128_mag(x: i128) -> (bool, [u64; 2]) {
-    let m = x.unsigned_abs();
-    (x < 0, [m as u64, (m >> 64) as u64])
+/// 256-bit two's-complement integer (little-endian limbs).
+#[derive(Copy, Clone)]
+struct I256([u64; 4]);
+
+impl I256 {
+    const ZERO: I256 = I256([0; 4]);
+
+    /// self += z * m (exact; the caller keeps |result| < 2^255).
+    #[inline(always)]
+    fn add_mul_64_128(&mut self, z: i64, m: i128) {
+        let neg = (z < 0) != (m < 0);
+        let a = z.unsigned_abs() as u128;
+        let b = m.unsigned_abs();
+        let p0 = a * (b as u64 as u128);
+        let p1 = a * (b >> 64);
+        let lo = p0 as u64;
+        let t = (p0 >> 64) + (p1 as u64 as u128);
+        let mid = t as u64;
+        let hi = ((p1 >> 64) + (t >> 64)) as u64;
+        let mut p = [lo, mid, hi, 0];
+        if neg {
+            neg_in_place(&mut p);
+        }
+        add_in_place(&mut self.0, &p);
+    }
+
+    /// (negative, magnitude in 3 limbs) — the magnitude is < 2^192 by construction.
+    #[inline(always)]
+    fn sign_mag(self) -> (bool, [u64; 3]) {
+        let (n, m) = to_sign_mag(self.0);
+        (n, [m[0], m[1], m[2]])
+    }
 }
 
 /// Sign of Shewchuk's `insphere(a, b, c, d, e)` computed exactly, or `None` when the
 /// coordinates do not fit the integer grid.
+#[inline(always)]
 pub(crate) fn insphere_sign(p: [DVec3; 5]) -> Option<i32> {
     let coords: [f64; 15] = [
         p[0].x, p[0].y, p[0].z, p[1].x, p[1].y, p[1].z, p[2].x, p[2].y, p[2].z, p[3].x, p[3].y,
@@ -154,16 +183,15 @@ pub(crate) fn insphere_sign(p: [DVec3; 5]) -> Option<i32> {
     let da = m2(3, 0);
     let ac = m2(0, 2);
     let bd = m2(1, 3);
-    // 3x3 minors: z_i * m_jk combos, accumulated in 4 limbs (< 2^193).
-    let minor3 = |terms: [(i64, i128); 3]| -> (bool, [u64; 4]) {
-        let mut acc = [0u64; 4];
+    // 3x3 minors: sums of three i64 * i128 products (< 2^192), as I256.
+    #[inline(always)]
+    fn minor3(terms: [(i64, i128); 3]) -> I256 {
+        let mut acc = I256::ZERO;
         for (z, m) in terms {
-            let (mn, mm) = i128_mag(m);
-            let zm = [z.unsigned_abs()];
-            acc_product(&mut acc, (z < 0) ^ mn, &zm, &mm);
+            acc.add_mul_64_128(z, m);
         }
-        to_sign_mag(acc)
-    };
+        acc
+    }
     let (az, bz, cz, dz) = (d[0][2], d[1][2], d[2][2], d[3][2]);
     // abc = az*bc - bz*ac + cz*ab
     let abc = minor3([(az, bc), (-bz, ac), (cz, ab)]);
@@ -173,11 +201,10 @@ pub(crate) fn insphere_sign(p: [DVec3; 5]) -> Option<i32> {
     let cda = minor3([(cz, da), (dz, ac), (az, cd)]);
     // dab = dz*ab + az*bd + bz*da
     let dab = minor3([(dz, ab), (az, bd), (bz, da)]);
-    let lift = |i: usize| -> [u64; 2] {
-        let s = (d[i][0] as i128 * d[i][0] as i128) as u128
+    let lift = |i: usize| -> u128 {
+        (d[i][0] as i128 * d[i][0] as i128) as u128
             + (d[i][1] as i128 * d[i][1] as i128) as u128
-            + (d[i][2] as i128 * d[i][2] as i128) as u128;
-        [s as u64, (s >> 64) as u64]
+            + (d[i][2] as i128 * d[i][2] as i128) as u128
     };
     // det = (dlift*abc - clift*dab) + (blift*cda - alift*bcd)
     let mut acc = [0u64; 6];
@@ -187,8 +214,10 @@ pub(crate) fn insphere_sign(p: [DVec3; 5]) -> Option<i32> {
         (lift(1), cda, false),
         (lift(0), bcd, true),
     ];
-    for (l, (mn, mm), flip) in terms {
-        acc_product(&mut acc, mn ^ flip, &l, &mm[..3]);
+    for (l, m, flip) in terms {
+        let (mn, mm) = m.sign_mag();
+        let lm = [l as u64, (l >> 64) as u64];
+        acc_product(&mut acc, mn ^ flip, &lm, &mm);
     }
     if acc.iter().all(|&x| x == 0) {
         Some(0)

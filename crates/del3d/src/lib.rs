@@ -506,26 +506,33 @@ impl Triangulation {
         }
         let mut prev = NONE;
         let mut steps = 0usize;
+        let pts = &self.points;
         'outer: loop {
             steps += 1;
             if steps > 1_000_000 + 4 * self.tets.len() {
                 return self.locate_brute_force(p);
             }
-            let tv = self.tets[t as usize].v;
-            let pts = tv.map(|v| self.points[v as usize]);
+            let tet = self.tets[t as usize];
             let r = (rng.next_u64() >> 40) as usize;
             for ii in 0..4 {
                 let f = (r + ii) & 3;
-                let n = self.tets[t as usize].n[f] >> 2;
+                let n = tet.n[f] >> 2;
                 if n == prev {
                     continue;
                 }
-                let mut q = pts;
-                q[f] = p;
-                if orient3d(q[0], q[1], q[2], q[3]) < 0.0 {
+                let fa = FACET[f];
+                let o = orient3d(
+                    pts[tet.v[fa[0]] as usize],
+                    pts[tet.v[fa[1]] as usize],
+                    pts[tet.v[fa[2]] as usize],
+                    p,
+                );
+                // The facet is listed with the tet on its positive side: negative = beyond it.
+                if o < 0.0 {
                     prev = t;
                     t = n;
-                    if self.tets[t as usize].v.contains(&INF) {
+                    let nv = self.tets[t as usize].v;
+                    if nv[0] == INF || nv[1] == INF || nv[2] == INF || nv[3] == INF {
                         return t;
                     }
                     continue 'outer;
@@ -567,23 +574,55 @@ impl Triangulation {
     }
 
     /// Perturbed conflict test of vertex `qi` at `q` with tet `t`.
-    #[inline]
+    #[inline(always)]
     pub(crate) fn in_conflict(&self, t: u32, q: DVec3, qi: u32) -> bool {
         let tv = self.tets[t as usize].v;
-        if let Some(i) = tv.iter().position(|&v| v == INF) {
-            let fi = FACET[i].map(|k| tv[k]);
-            let fp = fi.map(|v| self.points[v as usize]);
-            let o = orient3d(fp[0], fp[1], fp[2], q);
-            if o != 0.0 {
-                return o > 0.0;
-            }
-            let n = self.tets[t as usize].n[i];
-            let off = self.tets[(n >> 2) as usize].v[(n & 3) as usize];
-            coplanar_incircle_sos(fp, fi, q, qi, self.points[off as usize])
-        } else {
-            let pts = tv.map(|v| self.points[v as usize]);
-            insphere_sos(pts, tv, q, qi)
+        if tv[0] == INF || tv[1] == INF || tv[2] == INF || tv[3] == INF {
+            return self.in_conflict_infinite(t, q, qi);
         }
+        // Points read straight from the array (no temporary arrays: they cost
+        // store-forwarding stalls on this hot path).
+        let pts = &self.points;
+        let (det, eb) = predicates::insphere_filter(
+            pts[tv[0] as usize],
+            pts[tv[1] as usize],
+            pts[tv[2] as usize],
+            pts[tv[3] as usize],
+            q,
+        );
+        if det > eb {
+            return true;
+        }
+        if -det > eb {
+            return false;
+        }
+        self.in_conflict_slow(tv, q, qi)
+    }
+
+    /// The filter failed: exact sign, then the perturbation when it is zero.
+    #[inline(never)]
+    fn in_conflict_slow(&self, tv: [u32; 4], q: DVec3, qi: u32) -> bool {
+        let pts = tv.map(|v| self.points[v as usize]);
+        let s = predicates::insphere_exact(pts[0], pts[1], pts[2], pts[3], q);
+        if s != 0.0 {
+            return s > 0.0;
+        }
+        insphere_sos(pts, tv, q, qi)
+    }
+
+    #[inline(never)]
+    fn in_conflict_infinite(&self, t: u32, q: DVec3, qi: u32) -> bool {
+        let tv = self.tets[t as usize].v;
+        let i = tv.iter().position(|&v| v == INF).unwrap_or(3);
+        let fi = FACET[i].map(|k| tv[k]);
+        let fp = fi.map(|v| self.points[v as usize]);
+        let o = orient3d(fp[0], fp[1], fp[2], q);
+        if o != 0.0 {
+            return o > 0.0;
+        }
+        let n = self.tets[t as usize].n[i];
+        let off = self.tets[(n >> 2) as usize].v[(n & 3) as usize];
+        coplanar_incircle_sos(fp, fi, q, qi, self.points[off as usize])
     }
 
     /// Bowyer–Watson insertion of the existing vertex `v` whose location tet is `t0`

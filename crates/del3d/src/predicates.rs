@@ -31,8 +31,42 @@ fn c3(p: DVec3) -> Coord3D<f64> {
 }
 
 /// Exact orientation of `d` relative to the plane `a, b, c` (see the module docs for the sign).
-#[inline]
+///
+/// Shewchuk's stage-A filter inline (the same formula and bound as `robust::orient3d`), then
+/// `robust::orient3d` when the filter cannot decide.
+#[inline(always)]
 pub fn orient3d(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> f64 {
+    const EPSILON: f64 = f64::EPSILON * 0.5;
+    const O3DERRBOUND_A: f64 = (7.0 + 56.0 * EPSILON) * EPSILON;
+    let adx = a.x - d.x;
+    let bdx = b.x - d.x;
+    let cdx = c.x - d.x;
+    let ady = a.y - d.y;
+    let bdy = b.y - d.y;
+    let cdy = c.y - d.y;
+    let adz = a.z - d.z;
+    let bdz = b.z - d.z;
+    let cdz = c.z - d.z;
+    let bdxcdy = bdx * cdy;
+    let cdxbdy = cdx * bdy;
+    let cdxady = cdx * ady;
+    let adxcdy = adx * cdy;
+    let adxbdy = adx * bdy;
+    let bdxady = bdx * ady;
+    let det = adz * (bdxcdy - cdxbdy) + bdz * (cdxady - adxcdy) + cdz * (adxbdy - bdxady);
+    let permanent = (bdxcdy.abs() + cdxbdy.abs()) * adz.abs()
+        + (cdxady.abs() + adxcdy.abs()) * bdz.abs()
+        + (adxbdy.abs() + bdxady.abs()) * cdz.abs();
+    let errbound = O3DERRBOUND_A * permanent;
+    if det > errbound || -det > errbound {
+        return det;
+    }
+    orient3d_robust(a, b, c, d)
+}
+
+#[cold]
+#[inline(never)]
+fn orient3d_robust(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> f64 {
     robust::orient3d(c3(a), c3(b), c3(c), c3(d))
 }
 
@@ -48,20 +82,22 @@ pub fn insphere(a: DVec3, b: DVec3, c: DVec3, d: DVec3, e: DVec3) -> f64 {
     if det > errbound || -det > errbound {
         return det;
     }
-    insphere_slow(a, b, c, d, e)
+    insphere_exact(a, b, c, d, e)
 }
 
+/// Exact in-sphere sign without the floating-point filter (for callers whose filter failed).
 #[cold]
 #[inline(never)]
-fn insphere_slow(a: DVec3, b: DVec3, c: DVec3, d: DVec3, e: DVec3) -> f64 {
+pub(crate) fn insphere_exact(a: DVec3, b: DVec3, c: DVec3, d: DVec3, e: DVec3) -> f64 {
     match crate::exact::insphere_sign([a, b, c, d, e]) {
         Some(s) => s as f64,
         None => insphere_robust(a, b, c, d, e),
     }
 }
 
-/// `robust::insphere` unchanged (the reference implementation).
-#[inline]
+/// `robust::insphere` unchanged (the reference implementation). Never inlined: its large
+/// stack frame would slow down its callers.
+#[inline(never)]
 pub(crate) fn insphere_robust(a: DVec3, b: DVec3, c: DVec3, d: DVec3, e: DVec3) -> f64 {
     robust::insphere(c3(a), c3(b), c3(c), c3(d), c3(e))
 }
@@ -69,7 +105,7 @@ pub(crate) fn insphere_robust(a: DVec3, b: DVec3, c: DVec3, d: DVec3, e: DVec3) 
 /// Shewchuk's stage-A in-sphere filter (the same formula and bound as `robust::insphere`):
 /// returns the floating-point determinant and its error bound.
 #[inline(always)]
-fn insphere_filter(pa: DVec3, pb: DVec3, pc: DVec3, pd: DVec3, pe: DVec3) -> (f64, f64) {
+pub(crate) fn insphere_filter(pa: DVec3, pb: DVec3, pc: DVec3, pd: DVec3, pe: DVec3) -> (f64, f64) {
     const EPSILON: f64 = f64::EPSILON * 0.5;
     const ISPERRBOUND_A: f64 = (16.0 + 224.0 * EPSILON) * EPSILON;
     let aex = pa.x - pe.x;
@@ -116,38 +152,14 @@ fn insphere_filter(pa: DVec3, pb: DVec3, pc: DVec3, pd: DVec3, pe: DVec3) -> (f6
 
     let det = (dlift * abc - clift * dab) + (blift * cda - alift * bcd);
 
-    let aezplus = aez.abs();
-    let bezplus = bez.abs();
-    let cezplus = cez.abs();
-    let dezplus = dez.abs();
-    let aexbeyplus = aexbey.abs();
-    let bexaeyplus = bexaey.abs();
-    let bexceyplus = bexcey.abs();
-    let cexbeyplus = cexbey.abs();
-    let cexdeyplus = cexdey.abs();
-    let dexceyplus = dexcey.abs();
-    let dexaeyplus = dexaey.abs();
-    let aexdeyplus = aexdey.abs();
-    let aexceyplus = aexcey.abs();
-    let cexaeyplus = cexaey.abs();
-    let bexdeyplus = bexdey.abs();
-    let dexbeyplus = dexbey.abs();
-    let permanent = ((cexdeyplus + dexceyplus) * bezplus
-        + (dexbeyplus + bexdeyplus) * cezplus
-        + (bexceyplus + cexbeyplus) * dezplus)
-        * alift
-        + ((dexaeyplus + aexdeyplus) * cezplus
-            + (aexceyplus + cexaeyplus) * dezplus
-            + (cexdeyplus + dexceyplus) * aezplus)
-            * blift
-        + ((aexbeyplus + bexaeyplus) * dezplus
-            + (bexdeyplus + dexbeyplus) * aezplus
-            + (dexaeyplus + aexdeyplus) * bezplus)
-            * clift
-        + ((bexceyplus + cexbeyplus) * aezplus
-            + (cexaeyplus + aexceyplus) * bezplus
-            + (aexbeyplus + bexaeyplus) * cezplus)
-            * dlift;
+    // An upper bound of Shewchuk's permanent that is cheaper to evaluate: every bracket
+    // (|x_i y_j| + |x_j y_i|)|z_k| summed three times is <= 6 mx my mz, and every lift <= max
+    // lift; 25 instead of 24 absorbs the rounding of this bound itself.
+    let mx = aex.abs().max(bex.abs()).max(cex.abs().max(dex.abs()));
+    let my = aey.abs().max(bey.abs()).max(cey.abs().max(dey.abs()));
+    let mz = aez.abs().max(bez.abs()).max(cez.abs().max(dez.abs()));
+    let ml = alift.max(blift).max(clift.max(dlift));
+    let permanent = 25.0 * (mx * my) * (mz * ml);
     (det, ISPERRBOUND_A * permanent)
 }
 
