@@ -82,3 +82,22 @@ fn fandisk_uniform() {
 fn fandisk_lfs() {
     check_remesh("fandisk.obj", 0, true);
 }
+
+#[test]
+fn open_bunny_gives_a_manifold_with_boundary_when_allowed() {
+    let surface = load("stanford-bunny.obj");
+    assert!(!surface.is_closed());
+    let diag = surface.bbox().diagonal();
+    let params = MeshingParams::default()
+        .with_uniform_size(diag / 40.0)
+        .with_distance(diag / 500.0)
+        .with_allow_boundary(true);
+    let (mesh, report) = mesh_surface(&surface, None, &params, &mut |_| {}).expect("meshing runs");
+    eprintln!("bunny: {report:?}");
+    assert!(report.complete, "{:?}", report.stop_reason);
+    assert!(report.manifold);
+    let topo = mesh.topology();
+    assert!(topo.edge_manifold && topo.vertex_manifold);
+    assert!(topo.boundary_loops >= 1, "the bunny's holes stay open");
+    assert_eq!(topo.components, 1);
+}
