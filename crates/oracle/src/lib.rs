@@ -10,6 +10,7 @@ pub mod implicit;
 pub mod lfs;
 pub mod mesh_surface;
 pub mod surface;
+pub mod topology;
 pub mod trimesh;
 
 pub use implicit::{ImplicitParams, ImplicitSurface};

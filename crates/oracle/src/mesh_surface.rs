@@ -1102,6 +1102,10 @@ impl Surface for MeshSurface {
         self.bbox
     }
 
+    fn as_topology_oracle(&self) -> Option<&dyn crate::TopologyOracle> {
+        Some(self)
+    }
+
     /// All crossings of the closed segment `[a, b]`, sorted by `t`; a contact at a shared
     /// edge or vertex is reported once (see the module docs for the kind and for coplanar
     /// grazing). A degenerate segment (`a == b`) reports nothing.

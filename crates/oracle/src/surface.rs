@@ -2,6 +2,8 @@
 
 use glam::DVec3;
 
+pub use crate::topology::TopologyQueries;
+
 /// An axis-aligned bounding box.
 #[derive(Copy, Clone, Debug, PartialEq)]
 pub struct Aabb {
@@ -148,6 +150,11 @@ pub trait Surface: Send + Sync {
 
     /// Points on the surface, at least one on every connected component.
     fn seed_points(&self) -> Vec<DVec3>;
+
+    /// This surface as a [`TopologyOracle`], when it implements one (DelSmSurf2 needs it).
+    fn as_topology_oracle(&self) -> Option<&dyn TopologyOracle> {
+        None
+    }
 }
 
 /// An estimate of the local feature size lfs(x): the distance from x to the medial axis.
@@ -159,6 +166,13 @@ pub trait FeatureSize: Send + Sync {
     fn lfs(&self, p: DVec3) -> f64;
 }
 
-/// Topological queries used by DelSmSurf2 (critical points of height functions,
-/// plane sections, silhouettes). Its methods are added with DelSmSurf2.
-pub trait TopologyOracle: Surface {}
+/// Topological queries used by DelSmSurf2 (Cheng–Dey–Ramos–Ray): critical points of
+/// height functions, of plane sections and of silhouettes.
+///
+/// The queries live on a prepared [`TopologyQueries`] object so that an implementation
+/// can build acceleration structures once per meshing run (a mesh surface indexes its
+/// triangles and edges); implicit surfaces answer directly. Object-safe.
+pub trait TopologyOracle: Surface {
+    /// A query object for this surface; build it once and reuse it.
+    fn topology_queries(&self) -> Box<dyn TopologyQueries + '_>;
+}

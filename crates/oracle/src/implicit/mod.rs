@@ -428,6 +428,10 @@ impl Surface for ImplicitSurface {
         self.bbox
     }
 
+    fn as_topology_oracle(&self) -> Option<&dyn crate::TopologyOracle> {
+        Some(self)
+    }
+
     fn segment_crossings(&self, a: DVec3, b: DVec3, out: &mut Vec<Crossing>) {
         out.clear();
         if !a.is_finite() || !b.is_finite() {

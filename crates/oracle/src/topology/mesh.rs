@@ -1,0 +1,484 @@
+//! [`TopologyQueries`] for triangle meshes: the discrete versions of the smooth queries.
+//!
+//! * Height critical points: mesh vertices whose one-ring has 0 (extremum) or ≥ 4
+//!   (saddle) sign changes of `h(w) − h(v)`; ties broken by vertex index (simulation of
+//!   simplicity), so every vertex is classified.
+//! * Section curves `Π ∩ mesh` are polylines with one vertex on every mesh edge the plane
+//!   crosses (edge endpoints on the plane count as above it). A polyline vertex is a
+//!   critical point in direction `d` when both of its polyline neighbours (across the two
+//!   faces of its edge) lie on the same side in `d`.
+//! * The silhouette `J_d` is the set of mesh edges whose two faces have normals on
+//!   opposite sides of `d` (`n · d = 0` counts as positive). SilhouettePlane reports
+//!   where such edges cross the polygon; SilhouetteCritical reports the silhouette's mesh
+//!   vertices that are local extrema in `d2` among their silhouette neighbours.
+//!
+//! Queries touch only the triangles of a uniform grid's cells overlapping the query box.
+//! Non-manifold edges use two of their faces; boundary edges have one and are never
+//! silhouette or section-turning edges.
+
+use std::collections::HashMap;
+
+use glam::DVec3;
+
+use super::{push_unique, ConvexCell, PolygonFrame, SurfacePoint, TopologyQueries};
+use crate::mesh_surface::MeshSurface;
+use crate::surface::{Aabb, Surface, TopologyOracle};
+
+const NONE: u32 = u32::MAX;
+
+impl TopologyOracle for MeshSurface {
+    fn topology_queries(&self) -> Box<dyn TopologyQueries + '_> {
+        Box::new(MeshTopology::new(self))
+    }
+}
+
+/// The topology queries of a [`MeshSurface`]: edge/face tables and a triangle grid.
+pub struct MeshTopology<'a> {
+    s: &'a MeshSurface,
+    /// Edge endpoints (smaller index first).
+    edges: Vec<[u32; 2]>,
+    /// The (up to) two faces of each edge.
+    edge_faces: Vec<[u32; 2]>,
+    /// Edge ids of each face (edge k joins corners k and k+1).
+    face_edges: Vec<[u32; 3]>,
+    /// Faces around each vertex.
+    vertex_faces: Vec<Vec<u32>>,
+    grid_min: DVec3,
+    grid_cell: f64,
+    grid_dims: [usize; 3],
+    grid: Vec<Vec<u32>>,
+    diag: f64,
+}
+
+impl<'a> MeshTopology<'a> {
+    /// Build the tables for `surface` (linear time in the mesh size).
+    pub fn new(surface: &'a MeshSurface) -> Self {
+        let mesh = surface.mesh();
+        let nf = mesh.triangles.len();
+        let mut map: HashMap<(u32, u32), u32> = HashMap::with_capacity(nf * 3 / 2 + 1);
+        let mut edges = Vec::new();
+        let mut edge_faces: Vec<[u32; 2]> = Vec::new();
+        let mut face_edges = vec![[NONE; 3]; nf];
+        let mut vertex_faces = vec![Vec::new(); mesh.positions.len()];
+        for (fi, t) in mesh.triangles.iter().enumerate() {
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                let key = (a.min(b), a.max(b));
+                let id = *map.entry(key).or_insert_with(|| {
+                    edges.push([key.0, key.1]);
+                    edge_faces.push([NONE; 2]);
+                    (edges.len() - 1) as u32
+                });
+                let ef = &mut edge_faces[id as usize];
+                if ef[0] == NONE {
+                    ef[0] = fi as u32;
+                } else if ef[1] == NONE {
+                    ef[1] = fi as u32;
+                }
+                face_edges[fi][k] = id;
+                vertex_faces[t[k] as usize].push(fi as u32);
+            }
+        }
+        let bbox = surface.bbox();
+        let diag = bbox.diagonal().max(f64::MIN_POSITIVE);
+        let ext = bbox.max - bbox.min;
+        let volume = ext.x.max(1e-9 * diag) * ext.y.max(1e-9 * diag) * ext.z.max(1e-9 * diag);
+        let mut cell = (volume / nf.max(1) as f64).cbrt() * 2.0;
+        if !(cell > 0.0 && cell.is_finite()) {
+            cell = diag;
+        }
+        let dims = [0, 1, 2].map(|k| ((ext[k] / cell).ceil() as usize).clamp(1, 256));
+        let mut grid = vec![Vec::new(); dims[0] * dims[1] * dims[2]];
+        let mut this = MeshTopology {
+            s: surface,
+            edges,
+            edge_faces,
+            face_edges,
+            vertex_faces,
+            grid_min: bbox.min,
+            grid_cell: cell,
+            grid_dims: dims,
+            grid: Vec::new(),
+            diag,
+        };
+        for fi in 0..nf {
+            let [a, b, c] = this.tri(fi);
+            let fb = Aabb::new(a.min(b).min(c), a.max(b).max(c));
+            let (lo, hi) = this.cell_range(&fb);
+            for z in lo[2]..=hi[2] {
+                for y in lo[1]..=hi[1] {
+                    for x in lo[0]..=hi[0] {
+                        grid[(z * dims[1] + y) * dims[0] + x].push(fi as u32);
+                    }
+                }
+            }
+        }
+        this.grid = grid;
+        this
+    }
+
+    fn tri(&self, f: usize) -> [DVec3; 3] {
+        let m = self.s.mesh();
+        m.triangles[f].map(|i| m.positions[i as usize])
+    }
+
+    fn pos(&self, v: u32) -> DVec3 {
+        self.s.mesh().positions[v as usize]
+    }
+
+    fn cell_range(&self, b: &Aabb) -> ([usize; 3], [usize; 3]) {
+        let mut lo = [0; 3];
+        let mut hi = [0; 3];
+        for k in 0..3 {
+            let to = |x: f64| {
+                let i = ((x - self.grid_min[k]) / self.grid_cell).floor();
+                (i.max(0.0) as usize).min(self.grid_dims[k] - 1)
+            };
+            lo[k] = to(b.min[k]);
+            hi[k] = to(b.max[k]);
+        }
+        (lo, hi)
+    }
+
+    /// Faces whose grid cells overlap `b` (a superset of the faces meeting `b`).
+    fn faces_in(&self, b: &Aabb, out: &mut Vec<u32>) {
+        out.clear();
+        let mb = self.s.bbox();
+        if b.max.cmplt(mb.min).any() || b.min.cmpgt(mb.max).any() {
+            return;
+        }
+        let (lo, hi) = self.cell_range(b);
+        for z in lo[2]..=hi[2] {
+            for y in lo[1]..=hi[1] {
+                for x in lo[0]..=hi[0] {
+                    out.extend_from_slice(
+                        &self.grid[(z * self.grid_dims[1] + y) * self.grid_dims[0] + x],
+                    );
+                }
+            }
+        }
+        out.sort_unstable();
+        out.dedup();
+    }
+
+    fn polygon_box(polygon: &[DVec3]) -> Option<Aabb> {
+        Aabb::from_points(polygon.iter().copied())
+    }
+
+    /// Whether face normal `f` is on the positive side of `d` (zero counts as positive).
+    fn face_side(&self, f: u32, d: DVec3) -> bool {
+        self.s.face_normals()[f as usize].dot(d) >= 0.0
+    }
+
+    fn is_silhouette_edge(&self, e: u32, d: DVec3) -> bool {
+        let [f0, f1] = self.edge_faces[e as usize];
+        f0 != NONE && f1 != NONE && self.face_side(f0, d) != self.face_side(f1, d)
+    }
+
+    fn silhouette_normal(&self, e: u32, d: DVec3) -> DVec3 {
+        let [f0, f1] = self.edge_faces[e as usize];
+        let n = self.s.face_normals()[f0 as usize] + self.s.face_normals()[f1 as usize];
+        let n = n - n.dot(d) * d;
+        n.try_normalize()
+            .unwrap_or(self.s.face_normals()[f0 as usize])
+    }
+}
+
+/// Signed distance of a point to a plane, with exact zeros moved to the positive side.
+fn side(p: DVec3, n: DVec3, c: f64) -> f64 {
+    let s = n.dot(p) - c;
+    if s == 0.0 {
+        f64::MIN_POSITIVE
+    } else {
+        s
+    }
+}
+
+impl TopologyQueries for MeshTopology<'_> {
+    fn height_critical_points(&self, d: DVec3, out: &mut Vec<SurfacePoint>) {
+        out.clear();
+        let mesh = self.s.mesh();
+        let above = |w: u32, v: u32| {
+            let (hw, hv) = (self.pos(w).dot(d), self.pos(v).dot(d));
+            hw > hv || (hw == hv && w > v)
+        };
+        for (v, faces) in self.vertex_faces.iter().enumerate() {
+            if faces.is_empty() {
+                continue;
+            }
+            let v = v as u32;
+            let mut changes = 0;
+            for &f in faces {
+                let t = mesh.triangles[f as usize];
+                let k = t.iter().position(|&x| x == v).unwrap_or(0);
+                let (a, b) = (t[(k + 1) % 3], t[(k + 2) % 3]);
+                if above(a, v) != above(b, v) {
+                    changes += 1;
+                }
+            }
+            if changes == 0 || changes >= 4 {
+                out.push(SurfacePoint {
+                    point: self.pos(v),
+                    normal: self.s.vertex_normals()[v as usize],
+                });
+            }
+        }
+    }
+
+    fn section_critical_points(&self, polygon: &[DVec3], d: DVec3, out: &mut Vec<SurfacePoint>) {
+        out.clear();
+        let (Some(frame), Some(pb)) = (PolygonFrame::new(polygon), Self::polygon_box(polygon))
+        else {
+            return;
+        };
+        let n = frame.normal;
+        let c = n.dot(frame.origin);
+        let d = d - d.dot(n) * n;
+        if d.length_squared() == 0.0 {
+            return;
+        }
+        let tol = 1e-9 * self.diag;
+        let mut faces = Vec::new();
+        self.faces_in(&pb.expanded(tol), &mut faces);
+        let crossing = |e: u32| -> Option<DVec3> {
+            let [a, b] = self.edges[e as usize];
+            let (pa, pb) = (self.pos(a), self.pos(b));
+            let (sa, sb) = (side(pa, n, c), side(pb, n, c));
+            if (sa > 0.0) == (sb > 0.0) {
+                return None;
+            }
+            let t = sa / (sa - sb);
+            Some(pa + t * (pb - pa))
+        };
+        // The other crossed edge of face f, besides e.
+        let other = |f: u32, e: u32| -> Option<DVec3> {
+            self.face_edges[f as usize]
+                .iter()
+                .filter(|&&x| x != e)
+                .find_map(|&x| crossing(x))
+        };
+        let mut seen = Vec::new();
+        for &f in &faces {
+            for &e in &self.face_edges[f as usize] {
+                seen.push(e);
+            }
+        }
+        seen.sort_unstable();
+        seen.dedup();
+        for e in seen {
+            let Some(x) = crossing(e) else { continue };
+            let q = frame.to2(x);
+            if frame.violation(q[0], q[1]) > tol {
+                continue;
+            }
+            let [f0, f1] = self.edge_faces[e as usize];
+            if f0 == NONE || f1 == NONE {
+                continue;
+            }
+            let (Some(y0), Some(y1)) = (other(f0, e), other(f1, e)) else {
+                continue;
+            };
+            let h = x.dot(d);
+            let (h0, h1) = (y0.dot(d) - h, y1.dot(d) - h);
+            if (h0 > 0.0) == (h1 > 0.0) {
+                let nn = self.s.face_normals()[f0 as usize] + self.s.face_normals()[f1 as usize];
+                push_unique(
+                    out,
+                    SurfacePoint {
+                        point: x,
+                        normal: nn.try_normalize().unwrap_or(n),
+                    },
+                    tol,
+                );
+            }
+        }
+    }
+
+    fn silhouette_plane_points(&self, polygon: &[DVec3], d: DVec3, out: &mut Vec<SurfacePoint>) {
+        out.clear();
+        let (Some(frame), Some(pb)) = (PolygonFrame::new(polygon), Self::polygon_box(polygon))
+        else {
+            return;
+        };
+        let Some(d) = d.try_normalize() else { return };
+        let n = frame.normal;
+        let c = n.dot(frame.origin);
+        let tol = 1e-9 * self.diag;
+        let mut faces = Vec::new();
+        self.faces_in(&pb.expanded(tol), &mut faces);
+        let mut seen = Vec::new();
+        for &f in &faces {
+            seen.extend_from_slice(&self.face_edges[f as usize]);
+        }
+        seen.sort_unstable();
+        seen.dedup();
+        for e in seen {
+            if !self.is_silhouette_edge(e, d) {
+                continue;
+            }
+            let [a, b] = self.edges[e as usize];
+            let (pa, pb) = (self.pos(a), self.pos(b));
+            let (sa, sb) = (side(pa, n, c), side(pb, n, c));
+            if (sa > 0.0) == (sb > 0.0) {
+                continue;
+            }
+            let x = pa + (sa / (sa - sb)) * (pb - pa);
+            let q = frame.to2(x);
+            if frame.violation(q[0], q[1]) <= tol {
+                push_unique(
+                    out,
+                    SurfacePoint {
+                        point: x,
+                        normal: self.silhouette_normal(e, d),
+                    },
+                    tol,
+                );
+            }
+        }
+    }
+
+    fn silhouette_critical_points(
+        &self,
+        cell: &ConvexCell,
+        d: DVec3,
+        d2: DVec3,
+        out: &mut Vec<SurfacePoint>,
+    ) {
+        out.clear();
+        let Some(d) = d.try_normalize() else { return };
+        let tol = 1e-9 * self.diag;
+        let b = cell.bbox.unwrap_or_else(|| self.s.bbox());
+        let mut faces = Vec::new();
+        self.faces_in(&b.expanded(tol), &mut faces);
+        let mesh = self.s.mesh();
+        let mut verts: Vec<u32> = faces
+            .iter()
+            .flat_map(|&f| mesh.triangles[f as usize])
+            .collect();
+        verts.sort_unstable();
+        verts.dedup();
+        let h = |v: u32| self.pos(v).dot(d2);
+        for v in verts {
+            let p = self.pos(v);
+            if !cell.contains(p, tol) {
+                continue;
+            }
+            let (mut up, mut down) = (0, 0);
+            let mut some_edge = None;
+            for &f in &self.vertex_faces[v as usize] {
+                for &e in &self.face_edges[f as usize] {
+                    let [a, b] = self.edges[e as usize];
+                    if a != v && b != v {
+                        continue;
+                    }
+                    if !self.is_silhouette_edge(e, d) {
+                        continue;
+                    }
+                    let w = if a == v { b } else { a };
+                    some_edge = Some(e);
+                    if h(w) > h(v) || (h(w) == h(v) && w > v) {
+                        up += 1;
+                    } else {
+                        down += 1;
+                    }
+                }
+            }
+            // Each silhouette edge was seen from both of its faces.
+            let Some(e) = some_edge else { continue };
+            if up == 0 || down == 0 {
+                push_unique(
+                    out,
+                    SurfacePoint {
+                        point: p,
+                        normal: self.silhouette_normal(e, d),
+                    },
+                    tol,
+                );
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::trimesh::TriMesh;
+
+    /// An axis-aligned cube [-1, 1]³ split into triangles (2 per face).
+    fn cube() -> MeshSurface {
+        let p: Vec<DVec3> = (0..8)
+            .map(|i| {
+                DVec3::new(
+                    if i & 1 == 0 { -1.0 } else { 1.0 },
+                    if i & 2 == 0 { -1.0 } else { 1.0 },
+                    if i & 4 == 0 { -1.0 } else { 1.0 },
+                )
+            })
+            .collect();
+        let quads = [
+            [0, 2, 3, 1],
+            [4, 5, 7, 6],
+            [0, 1, 5, 4],
+            [2, 6, 7, 3],
+            [0, 4, 6, 2],
+            [1, 3, 7, 5],
+        ];
+        let mut t = Vec::new();
+        for q in quads {
+            t.push([q[0], q[1], q[2]]);
+            t.push([q[0], q[2], q[3]]);
+        }
+        MeshSurface::new(TriMesh::new(p, t)).unwrap()
+    }
+
+    #[test]
+    fn cube_queries() {
+        let s = cube();
+        let q = s.topology_queries();
+        let mut out = Vec::new();
+        // Generic height: one max and one min vertex.
+        let d = DVec3::new(0.3, 0.2, 1.0);
+        q.height_critical_points(d, &mut out);
+        assert_eq!(out.len(), 2, "{out:?}");
+        // A horizontal section is a square; in a generic direction it turns at 2 corners.
+        let poly = [
+            DVec3::new(-2.0, -2.0, 0.1),
+            DVec3::new(2.0, -2.0, 0.1),
+            DVec3::new(2.0, 2.0, 0.1),
+            DVec3::new(-2.0, 2.0, 0.1),
+        ];
+        q.section_critical_points(&poly, DVec3::new(1.0, 0.3, 0.0), &mut out);
+        assert_eq!(out.len(), 2, "{out:?}");
+        // Silhouette in a tilted direction: a closed loop of cube edges, crossed twice by
+        // a plane through the middle.
+        let dz = DVec3::new(0.2, 0.1, 1.0);
+        let side = [
+            DVec3::new(-2.0, 0.05, -2.0),
+            DVec3::new(2.0, 0.05, -2.0),
+            DVec3::new(2.0, 0.05, 2.0),
+            DVec3::new(-2.0, 0.05, 2.0),
+        ];
+        q.silhouette_plane_points(&side, dz, &mut out);
+        assert_eq!(out.len(), 2, "{out:?}");
+        let all = ConvexCell {
+            planes: vec![],
+            bbox: None,
+            scale: 0.0,
+        };
+        let d2 = DVec3::new(1.0, 0.4, 0.0);
+        q.silhouette_critical_points(&all, dz, d2, &mut out);
+        // A closed loop has its maximum and minimum among its turning points.
+        assert!(out.len() >= 2 && out.len() % 2 == 0, "{out:?}");
+        let hs: Vec<f64> = out.iter().map(|p| p.point.dot(d2)).collect();
+        assert!(hs.iter().any(|&h| (h - 1.4).abs() < 1e-12), "{hs:?}");
+        assert!(hs.iter().any(|&h| (h + 1.4).abs() < 1e-12), "{hs:?}");
+        // A cell away from the mesh sees none.
+        let away = ConvexCell {
+            planes: vec![(-DVec3::X, -1.5)],
+            bbox: None,
+            scale: 0.0,
+        };
+        q.silhouette_critical_points(&away, dz, d2, &mut out);
+        assert!(out.is_empty());
+    }
+}
