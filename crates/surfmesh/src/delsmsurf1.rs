@@ -298,6 +298,7 @@ pub(crate) fn run<S: Surface + ?Sized>(
             }
         }
         // Phase 2: one manifold repair, then back to the criteria.
+        let min_size_sq = criteria.min_size * criteria.min_size;
         let mut worst: Option<(f64, u32, DVec3)> = None;
         let mut still_bad = Vec::new();
         for v in dirty.drain(..) {
@@ -308,10 +309,12 @@ pub(crate) fn run<S: Surface + ?Sized>(
             still_bad.push(v);
             for &s in rd.vertex_facets(v) {
                 let f = rd.facet(s).expect("vertex lists hold alive facets");
-                if f.stuck {
+                let b = f.largest_ball();
+                // The minimum size bounds manifold repair too: a singular
+                // point (a cone apex) can never become a disk.
+                if f.stuck || b.squared_radius < min_size_sq {
                     continue;
                 }
-                let b = f.largest_ball();
                 if worst.is_none_or(|(r2, _, _)| b.squared_radius > r2) {
                     worst = Some((b.squared_radius, s, b.center));
                 }
@@ -320,8 +323,10 @@ pub(crate) fn run<S: Surface + ?Sized>(
         let Some((_, slot, center)) = worst else {
             if !still_bad.is_empty() {
                 stop_reason = Some(format!(
-                    "{} vertices are not manifold and cannot be refined further",
-                    still_bad.len()
+                    "{} vertices are not manifold and their facets are at the minimum size {:.3e} \
+                     (a singular point or a feature below the minimum size?)",
+                    still_bad.len(),
+                    criteria.min_size
                 ));
             }
             break;

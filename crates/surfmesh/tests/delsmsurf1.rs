@@ -147,3 +147,39 @@ fn finer_sizes_give_more_vertices_and_smaller_error() {
     assert!(fine.1.vertices > 4 * coarse.1.vertices);
     assert!(mesh_to_surface_distance(&fine.0, &s) < mesh_to_surface_distance(&coarse.0, &s));
 }
+
+#[test]
+fn an_open_surface_stops_at_the_minimum_size_instead_of_looping() {
+    use oracle::MeshSurface;
+    // A box without its lid: the rim vertices can never get a closed fan, so
+    // the manifold repair must give up at the minimum size and say so.
+    let positions = (0..8)
+        .map(|i| DVec3::new((i & 1) as f64, ((i >> 1) & 1) as f64, (i >> 2) as f64))
+        .collect();
+    let triangles = vec![
+        [0, 2, 1],
+        [1, 2, 3], // bottom
+        [0, 1, 5],
+        [0, 5, 4], // y = 0
+        [2, 6, 7],
+        [2, 7, 3], // y = 1
+        [0, 4, 6],
+        [0, 6, 2], // x = 0
+        [1, 3, 7],
+        [1, 7, 5], // x = 1
+    ];
+    let s = MeshSurface::new(TriMesh::new(positions, triangles))
+        .expect("an open box is a valid mesh surface");
+    let params = MeshingParams::default()
+        .with_uniform_size(0.2)
+        .with_min_size(0.02)
+        .with_max_vertices(100_000);
+    let (_, report) = run(&s, &params);
+    assert!(!report.complete);
+    assert!(
+        report.vertices < 100_000,
+        "stopped by the minimum size, not the budget"
+    );
+    let reason = report.stop_reason.unwrap_or_default();
+    assert!(reason.contains("minimum size"), "{reason}");
+}
