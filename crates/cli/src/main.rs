@@ -1,1 +1,250 @@
-fn main() {}
+//! `surfmesh`: remesh triangle meshes, mesh implicit surfaces, check meshes.
+//!
+//! Exit codes: 0 success; 1 failure (meshing or writing failed); 2 bad input or
+//! usage (unreadable/malformed file, open or non-manifold input, bad expression or
+//! bounding box, bad option); 3 the mesher stopped early (vertex budget): the output
+//! was written but is marked incomplete.
+
+mod check;
+mod error;
+mod mesh_cmd;
+mod progress;
+mod report;
+mod surfaces;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+
+use crate::error::CliError;
+
+const AFTER_HELP: &str = "\
+Formats (chosen by extension, case-insensitive): .obj .gltf .glb .ply .off .stl (read and write).
+
+Exit codes:
+  0  success
+  1  failure: meshing or writing the output failed
+  2  bad input or usage: missing/unreadable/malformed file, unknown extension, empty mesh,
+     NaN/inf coordinates, faces indexing missing vertices, open or non-manifold input,
+     an expression that does not parse, a bounding box without surface, OUTPUT == INPUT
+  3  the mesher stopped early (--max-vertices reached): OUTPUT was written, marked incomplete
+
+Examples:
+  surfmesh implicit torus -o torus.obj
+  surfmesh implicit 'x*x + y*y + z*z - 1' --bbox -1.5,-1.5,-1.5,1.5,1.5,1.5 -o sphere.glb
+  surfmesh remesh spot.obj -o spot-remeshed.obj --size 0.02
+  surfmesh check spot-remeshed.obj --reference spot.obj --json";
+
+/// Restricted Delaunay surface meshing: high-quality, closed, manifold triangle meshes
+/// from triangle meshes and implicit surfaces.
+#[derive(Parser, Debug)]
+#[command(name = "surfmesh", version, about, after_help = AFTER_HELP)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Remesh a closed, manifold triangle mesh (OBJ, glTF/GLB, PLY, OFF, STL).
+    #[command(after_help = AFTER_HELP)]
+    Remesh(RemeshArgs),
+    /// Mesh an implicit surface: a built-in name or an expression f(x,y,z) < 0 inside.
+    #[command(after_help = AFTER_HELP)]
+    Implicit(ImplicitArgs),
+    /// Report on a mesh: topology, quality, and distances to a reference.
+    #[command(after_help = AFTER_HELP)]
+    Check(CheckArgs),
+}
+
+/// Which refinement algorithm to run.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
+pub enum AlgoArg {
+    /// Boissonnat–Oudot: size, shape and distance criteria, then a manifold pass.
+    Delsmsurf1,
+    /// Cheng–Dey–Ramos–Ray: refinement driven by the topological ball property.
+    Delsmsurf2,
+}
+
+/// A length option: absolute, or relative to the bounding-box diagonal (`2%`).
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub enum Length {
+    /// In model units.
+    Absolute(f64),
+    /// A fraction of the bounding-box diagonal (`2%` is 0.02).
+    Relative(f64),
+}
+
+impl Length {
+    /// The length in model units for a surface with this bounding-box diagonal.
+    pub fn resolve(self, diag: f64) -> f64 {
+        match self {
+            Length::Absolute(x) => x,
+            Length::Relative(f) => f * diag,
+        }
+    }
+}
+
+fn parse_length(s: &str) -> Result<Length, String> {
+    let t = s.trim();
+    let (num, relative) = match t.strip_suffix('%') {
+        Some(n) => (n.trim(), true),
+        None => (t, false),
+    };
+    let x: f64 = num
+        .parse()
+        .map_err(|_| format!("{s:?} is not a number or a percentage like 2%"))?;
+    if !(x.is_finite() && x > 0.0) {
+        return Err(format!("{s:?} must be positive"));
+    }
+    Ok(if relative {
+        Length::Relative(x / 100.0)
+    } else {
+        Length::Absolute(x)
+    })
+}
+
+/// Options shared by `remesh` and `implicit`.
+#[derive(Args, Debug, Clone)]
+pub struct MeshOpts {
+    /// Refinement algorithm.
+    #[arg(long, value_enum, default_value_t = AlgoArg::Delsmsurf1)]
+    pub algo: AlgoArg,
+    /// Minimum triangle angle in degrees (up to 30 is guaranteed to terminate; 0 = off).
+    #[arg(long, value_name = "DEG", default_value_t = 30.0)]
+    pub angle: f64,
+    /// Bound on the surface Delaunay ball radius (≈ triangle size): a length, or a
+    /// percentage of the bounding-box diagonal such as `2%`.
+    /// Default when none of --size/--eps/--distance is given: 2% (diagonal / 50).
+    #[arg(long, value_name = "H", value_parser = parse_length)]
+    pub size: Option<Length>,
+    /// Size relative to the local feature size: ball radius ≤ E·lfs (0.09 guarantees topology).
+    #[arg(long, value_name = "E")]
+    pub eps: Option<f64>,
+    /// Approximation bound (facet circumcenter to surface distance): a length or a
+    /// percentage of the bounding-box diagonal.
+    /// Default when none of --size/--eps/--distance is given: 0.1% (diagonal / 1000).
+    #[arg(long, value_name = "D", value_parser = parse_length)]
+    pub distance: Option<Length>,
+    /// DelSmSurf2 quality parameter λ (radius–edge ratio ≤ 1+λ).
+    #[arg(long, value_name = "L")]
+    pub lambda: Option<f64>,
+    /// Never refine balls smaller than this (a length or a percentage of the
+    /// bounding-box diagonal; default: 0.01%).
+    #[arg(long, value_name = "H", value_parser = parse_length)]
+    pub min_size: Option<Length>,
+    /// Stop once this many vertices are inserted (output marked incomplete, exit code 3).
+    #[arg(long, value_name = "N")]
+    pub max_vertices: Option<usize>,
+    /// Worker threads (default: all cores).
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
+    /// Seed of the randomised parts (runs are reproducible for a given seed).
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    pub seed: u64,
+    /// No progress bar and no summary (errors are still printed).
+    #[arg(short, long)]
+    pub quiet: bool,
+    /// Print exactly one JSON object with the run's report on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `surfmesh remesh`.
+#[derive(Args, Debug)]
+pub struct RemeshArgs {
+    /// Input triangle mesh (must be closed and manifold).
+    pub input: PathBuf,
+    /// Output mesh; the format follows the extension.
+    #[arg(short, long, value_name = "OUTPUT")]
+    pub output: PathBuf,
+    #[command(flatten)]
+    pub opts: MeshOpts,
+}
+
+/// `surfmesh implicit`.
+#[derive(Args, Debug)]
+pub struct ImplicitArgs {
+    /// A built-in surface (sphere, torus, genus2, tanglecube, and the SDF primitives;
+    /// see --list) or an expression in x, y, z that is negative inside, e.g.
+    /// 'x^2 + y^2 + z^2 - 1' (needs --bbox).
+    #[arg(required_unless_present = "list")]
+    pub surface: Option<String>,
+    /// Bounding box xmin,ymin,zmin,xmax,ymax,zmax (required for expressions).
+    #[arg(
+        long,
+        value_name = "XMIN,YMIN,ZMIN,XMAX,YMAX,ZMAX",
+        allow_hyphen_values = true
+    )]
+    pub bbox: Option<String>,
+    /// Output mesh; the format follows the extension.
+    #[arg(short, long, value_name = "OUTPUT", required_unless_present = "list")]
+    pub output: Option<PathBuf>,
+    /// List the built-in surfaces and exit.
+    #[arg(long)]
+    pub list: bool,
+    #[command(flatten)]
+    pub opts: MeshOpts,
+}
+
+/// `surfmesh check`.
+#[derive(Args, Debug)]
+pub struct CheckArgs {
+    /// Mesh to report on.
+    pub mesh: PathBuf,
+    /// Reference mesh: report Hausdorff and RMS distances between MESH and it.
+    #[arg(long, value_name = "INPUT", conflicts_with = "implicit")]
+    pub reference: Option<PathBuf>,
+    /// Reference implicit surface (built-in name or expression with --bbox).
+    #[arg(long, value_name = "SURFACE")]
+    pub implicit: Option<String>,
+    /// Bounding box for an --implicit expression.
+    #[arg(
+        long,
+        value_name = "XMIN,YMIN,ZMIN,XMAX,YMAX,ZMAX",
+        allow_hyphen_values = true
+    )]
+    pub bbox: Option<String>,
+    /// Sample points per direction for the distances.
+    #[arg(long, value_name = "N", default_value_t = 20_000)]
+    pub samples: usize,
+    /// Print exactly one JSON object on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn main() -> ExitCode {
+    // Never crash with a backtrace: a panic (a bug) is reported as one line, exit code 1.
+    std::panic::set_hook(Box::new(|info| {
+        let msg = info
+            .payload()
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| info.payload().downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "unknown panic".into());
+        let loc = info
+            .location()
+            .map(|l| format!(" at {}:{}", l.file(), l.line()))
+            .unwrap_or_default();
+        eprintln!("error: internal error: {msg}{loc} (please report this bug)");
+    }));
+    let cli = Cli::parse();
+    let result = std::panic::catch_unwind(|| run(cli));
+    match result {
+        Ok(Ok(code)) => ExitCode::from(code),
+        Ok(Err(e)) => {
+            e.print();
+            ExitCode::from(e.code)
+        }
+        Err(_) => ExitCode::from(1),
+    }
+}
+
+fn run(cli: Cli) -> Result<u8, CliError> {
+    match cli.command {
+        Command::Remesh(args) => mesh_cmd::remesh(&args),
+        Command::Implicit(args) => mesh_cmd::implicit(&args),
+        Command::Check(args) => check::run(&args),
+    }
+}

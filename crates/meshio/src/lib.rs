@@ -227,7 +227,7 @@ pub enum MeshIoError {
     },
     /// The file holds no triangle.
     #[error("{}: the file contains no triangles{}", path.display(),
-        if *vertices > 0 { format!(" (only {vertices} vertices; a point cloud is not a surface)") } else { String::new() })]
+        if *vertices > 0 { format!(" (only {vertices} vert{}; a point cloud is not a surface)", if *vertices == 1 { "ex" } else { "ices" }) } else { String::new() })]
     Empty {
         /// The file.
         path: PathBuf,

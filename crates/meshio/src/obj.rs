@@ -72,7 +72,6 @@ pub(crate) fn read(ctx: &Ctx) -> Result<RawMesh, MeshIoError> {
         triangulate: true,
         ignore_points: true,
         ignore_lines: true,
-        ..Default::default()
     };
     // Materials are irrelevant to a remesher: never open .mtl files.
     let loaded = tobj::load_obj_buf(&mut reader, &options, |_| {

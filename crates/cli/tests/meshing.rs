@@ -1,0 +1,328 @@
+//! End-to-end meshing runs of the built binary, checked back through `surfmesh check`.
+
+mod common;
+
+use std::path::Path;
+
+use common::*;
+use serde_json::Value;
+
+const FORMATS: [&str; 6] = ["obj", "glb", "gltf", "ply", "off", "stl"];
+
+fn b(v: &Value, k: &str) -> bool {
+    v[k].as_bool()
+        .unwrap_or_else(|| panic!("{k} missing in {v}"))
+}
+
+fn assert_good_mesh(v: &Value, what: &str) {
+    assert!(b(v, "closed"), "{what}: not closed: {v}");
+    assert!(b(v, "manifold"), "{what}: not manifold: {v}");
+    assert!(v["vertices"].as_u64().unwrap() >= 4, "{what}: {v}");
+}
+
+fn built_ins() -> Vec<String> {
+    let o = surfmesh(["implicit", "--list"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let names: Vec<String> = stdout(&o)
+        .lines()
+        .filter_map(|l| l.split_whitespace().next().map(String::from))
+        .collect();
+    for must in ["sphere", "torus", "genus2", "tanglecube"] {
+        assert!(
+            names.iter().any(|n| n == must),
+            "{must} missing from --list: {names:?}"
+        );
+    }
+    names
+}
+
+/// Expected genus and components of the built-ins whose topology a coarse run must get.
+fn expected_topology(name: &str) -> Option<(i64, u64)> {
+    Some(match name {
+        "sphere" | "sdf-sphere" | "box" | "rounded-box" | "capsule" | "cylinder" => (0, 1),
+        "torus" | "sdf-torus" => (1, 1),
+        "genus2" => (2, 1),
+        "tanglecube" => (5, 1),
+        "three-spheres" => (0, 3),
+        _ => return None,
+    })
+}
+
+/// Built-ins with sharp edges where the mesher (DelSmSurf1 without sharp-feature
+/// handling) may not meet every criterion within the vertex budget. For them the CLI
+/// contract is still checked: bounded time, and an incomplete run says so (exit code
+/// 3, `complete: false`, a `stop_reason`) instead of passing for a finished mesh.
+/// Remove a name from this list once the mesher handles it.
+const SHARP: &[&str] = &["cube-minus-sphere"];
+
+#[test]
+fn every_built_in_surface() {
+    let dir = tempfile::tempdir().unwrap();
+    for name in built_ins() {
+        let out = dir.path().join(format!("{name}.obj"));
+        let mut args = vec![
+            "implicit".to_string(),
+            name.clone(),
+            "-o".into(),
+            out.to_str().unwrap().into(),
+            "--size".into(),
+            "5%".into(),
+            "--max-vertices".into(),
+            "20000".into(),
+            "--json".into(),
+        ];
+        // A distance bound makes the edges of the cylinder refine without end.
+        if name != "cylinder" && !SHARP.contains(&name.as_str()) {
+            args.extend(["--distance".into(), "0.5%".into()]);
+        }
+        let o = surfmesh(&args);
+        if SHARP.contains(&name.as_str()) && o.status.code() == Some(3) {
+            let run = one_json(&o, &name);
+            assert_eq!(run["complete"], false, "{name}: {run}");
+            assert!(run["stop_reason"].is_string(), "{name}: {run}");
+            assert!(out.exists(), "{name}: the incomplete output is written");
+            continue;
+        }
+        let run = json_ok(&o, &name);
+        assert!(b(&run, "complete"), "{name}: {run}");
+        assert_good_mesh(&run, &name);
+        for k in [
+            "vertices",
+            "faces",
+            "seconds",
+            "genus",
+            "components",
+            "min_angle_deg",
+            "stop_reason",
+            "insertions",
+            "max_radius_edge",
+        ] {
+            assert!(run.get(k).is_some(), "{name}: {k} missing: {run}");
+        }
+        if run["skipped_below_min_size"] == 0 {
+            assert!(
+                run["min_angle_deg"].as_f64().unwrap() >= 29.9,
+                "{name}: {run}"
+            );
+        }
+        let chk = check(&out);
+        assert_good_mesh(&chk, &name);
+        assert_eq!(chk["genus"], run["genus"], "{name}");
+        assert_eq!(chk["orientation"], "outward", "{name}");
+        if let Some((genus, components)) = expected_topology(&name) {
+            assert_eq!(chk["genus"].as_i64(), Some(genus), "{name}: {chk}");
+            assert_eq!(
+                chk["components"].as_u64(),
+                Some(components),
+                "{name}: {chk}"
+            );
+        }
+    }
+}
+
+#[test]
+fn implicit_expression_and_distance_check() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("ball.ply");
+    let o = surfmesh([
+        "implicit",
+        "x^2 + y^2 + z^2 - 1",
+        "--bbox",
+        "-1.5,-1.5,-1.5,1.5,1.5,1.5",
+        "-o",
+        out.to_str().unwrap(),
+        "--size",
+        "0.15",
+        "--distance",
+        "0.01",
+        "--json",
+    ]);
+    let run = json_ok(&o, "expression");
+    assert_good_mesh(&run, "expression");
+    assert_eq!(run["genus"].as_i64(), Some(0));
+    let o = surfmesh([
+        "check",
+        out.to_str().unwrap(),
+        "--implicit",
+        "sphere",
+        "--json",
+        "--samples",
+        "3000",
+    ]);
+    let chk = json_ok(&o, "check --implicit");
+    let d = &chk["distance"];
+    let h = d["hausdorff"].as_f64().unwrap();
+    assert!(h > 0.0 && h < 0.05, "Hausdorff to the unit sphere: {d}");
+    assert!(d["rms"].as_f64().unwrap() <= h);
+    assert!(d["hausdorff_relative"].as_f64().unwrap() < 0.02, "{d}");
+}
+
+/// Remeshes `model` to every format, reads each output back through `check` and, for
+/// one of them, measures the distance to the input.
+fn remesh_model(model: &str, genus: i64) {
+    let dir = tempfile::tempdir().unwrap();
+    let input = meshes().join(model);
+    let input_check = check(&input);
+    assert_eq!(
+        input_check["genus"].as_i64(),
+        Some(genus),
+        "{model}: {input_check}"
+    );
+    for ext in FORMATS {
+        let out = dir.path().join(format!("out.{ext}"));
+        let o = surfmesh([
+            "remesh".as_ref(),
+            input.as_os_str(),
+            "-o".as_ref(),
+            out.as_os_str(),
+            "--size".as_ref(),
+            "3%".as_ref(),
+            "--distance".as_ref(),
+            "0.3%".as_ref(),
+            "--json".as_ref(),
+        ]);
+        let run = json_ok(&o, &format!("{model} -> {ext}"));
+        assert!(b(&run, "complete"), "{model} -> {ext}: {run}");
+        assert_good_mesh(&run, model);
+        assert!(run["input_report"].is_object(), "{run}");
+        let chk = check(&out);
+        assert_good_mesh(&chk, &format!("{model} -> {ext}"));
+        assert_eq!(
+            chk["genus"].as_i64(),
+            Some(genus),
+            "{model} -> {ext}: {chk}"
+        );
+        assert_eq!(
+            chk["components"].as_u64(),
+            Some(1),
+            "{model} -> {ext}: {chk}"
+        );
+        assert_eq!(chk["vertices"], run["vertices"], "{model} -> {ext}");
+        assert_eq!(chk["faces"], run["faces"], "{model} -> {ext}");
+    }
+    let out = dir.path().join("out.obj");
+    let o = surfmesh([
+        "check".as_ref(),
+        out.as_os_str(),
+        "--reference".as_ref(),
+        input.as_os_str(),
+        "--samples".as_ref(),
+        "3000".as_ref(),
+        "--json".as_ref(),
+    ]);
+    let chk = json_ok(&o, "check --reference");
+    let rel = chk["distance"]["hausdorff_relative"].as_f64().unwrap();
+    assert!(
+        rel > 0.0 && rel < 0.03,
+        "{model}: relative Hausdorff {rel}: {chk}"
+    );
+}
+
+#[test]
+fn remesh_spot() {
+    remesh_model("spot.obj", 0);
+}
+
+#[test]
+fn remesh_rocker_arm() {
+    remesh_model("rocker-arm.obj", 1);
+}
+
+#[test]
+fn remesh_fandisk() {
+    remesh_model("fandisk.obj", 0);
+}
+
+#[test]
+fn glb_round_trip_and_defaults() {
+    let dir = tempfile::tempdir().unwrap();
+    let glb = dir.path().join("torus.glb");
+    // No size options at all: the documented defaults apply.
+    let o = surfmesh([
+        "implicit",
+        "torus",
+        "-o",
+        glb.to_str().unwrap(),
+        "--json",
+        "--size",
+        "5%",
+    ]);
+    let run = json_ok(&o, "torus.glb");
+    assert_eq!(run["genus"].as_i64(), Some(1));
+    // The GLB written is a valid remesh input; remeshing it again keeps the topology.
+    let obj = dir.path().join("again.obj");
+    let o = surfmesh([
+        "remesh".as_ref(),
+        glb.as_os_str(),
+        "-o".as_ref(),
+        obj.as_os_str(),
+        "--json".as_ref(),
+    ]);
+    let again = json_ok(&o, "remesh torus.glb");
+    assert_eq!(again["params"]["defaults_used"], true, "{again}");
+    assert_eq!(again["genus"].as_i64(), Some(1), "{again}");
+    let chk = check(&obj);
+    assert_good_mesh(&chk, "again.obj");
+    let chk_glb = check(&glb);
+    assert_eq!(chk_glb["vertices"], run["vertices"]);
+    assert_eq!(chk_glb["faces"], run["faces"]);
+}
+
+#[test]
+fn human_summary_and_quiet() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("s.off");
+    let o = surfmesh([
+        "implicit",
+        "sphere",
+        "-o",
+        out.to_str().unwrap(),
+        "--size",
+        "10%",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(
+        text.contains("wrote") && text.contains("closed") && text.contains("genus 0"),
+        "{text}"
+    );
+    let o = surfmesh([
+        "implicit",
+        "sphere",
+        "-o",
+        out.to_str().unwrap(),
+        "--size",
+        "10%",
+        "--quiet",
+    ]);
+    assert!(o.status.success());
+    assert!(
+        stdout(&o).is_empty() && stderr(&o).is_empty(),
+        "--quiet prints nothing"
+    );
+    let o = surfmesh(["check", out.to_str().unwrap()]);
+    assert!(stdout(&o).contains("genus: 0"), "{}", stdout(&o));
+    assert!(Path::new(&out).exists());
+}
+
+#[test]
+fn vertex_budget_marks_incomplete() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("t.obj");
+    let o = surfmesh([
+        "implicit",
+        "torus",
+        "-o",
+        out.to_str().unwrap(),
+        "--size",
+        "0.5%",
+        "--max-vertices",
+        "300",
+        "--json",
+    ]);
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    let run = one_json(&o, "budget");
+    assert_eq!(run["complete"], false, "{run}");
+    assert!(run["stop_reason"].is_string(), "{run}");
+    assert!(out.exists(), "the incomplete output is still written");
+}
