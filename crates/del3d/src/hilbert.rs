@@ -25,7 +25,20 @@ impl XorShift {
 
 const BITS: u32 = 21;
 
-/// Hilbert index of a point with integer coordinates < 2^BITS (Skilling's transpose algorithm).
+/// Spreads the low 21 bits of `x` so that bit i lands on bit 3i.
+#[inline(always)]
+fn spread3(x: u32) -> u64 {
+    let mut x = x as u64 & 0x1f_ffff;
+    x = (x | (x << 32)) & 0x001f_0000_0000_ffff;
+    x = (x | (x << 16)) & 0x001f_0000_ff00_00ff;
+    x = (x | (x << 8)) & 0x100f_00f0_0f00_f00f;
+    x = (x | (x << 4)) & 0x10c3_0c30_c30c_30c3;
+    x = (x | (x << 2)) & 0x1249_2492_4924_9249;
+    x
+}
+
+/// Hilbert index of a point with integer coordinates < 2^BITS (Skilling's transpose algorithm,
+/// branch-free: the data-dependent branches of the textbook version mispredict constantly).
 #[inline]
 pub(crate) fn hilbert_key(mut x: [u32; 3]) -> u64 {
     let m = 1u32 << (BITS - 1);
@@ -33,13 +46,10 @@ pub(crate) fn hilbert_key(mut x: [u32; 3]) -> u64 {
     while q > 1 {
         let p = q - 1;
         for i in 0..3 {
-            if x[i] & q != 0 {
-                x[0] ^= p;
-            } else {
-                let t = (x[0] ^ x[i]) & p;
-                x[0] ^= t;
-                x[i] ^= t;
-            }
+            let set = 0u32.wrapping_sub(((x[i] & q) != 0) as u32);
+            let t = (x[0] ^ x[i]) & p & !set;
+            x[0] ^= (p & set) | t;
+            x[i] ^= t;
         }
         q >>= 1;
     }
@@ -48,22 +58,14 @@ pub(crate) fn hilbert_key(mut x: [u32; 3]) -> u64 {
     let mut t = 0;
     q = m;
     while q > 1 {
-        if x[2] & q != 0 {
-            t ^= q - 1;
-        }
+        t ^= (q - 1) & 0u32.wrapping_sub(((x[2] & q) != 0) as u32);
         q >>= 1;
     }
     for v in &mut x {
         *v ^= t;
     }
-    // Interleave the transposed form into one index, most significant bits first.
-    let mut key = 0u64;
-    for b in (0..BITS).rev() {
-        for v in &x {
-            key = (key << 1) | ((v >> b) & 1) as u64;
-        }
-    }
-    key
+    // Interleave the transposed form, x[0] holding the most significant bit of each triple.
+    (spread3(x[0]) << 2) | (spread3(x[1]) << 1) | spread3(x[2])
 }
 
 /// Returns a permutation of `0..points.len()`: a random shuffle split into BRIO rounds of
@@ -114,6 +116,54 @@ pub(crate) fn brio_hilbert_order(points: &[DVec3], seed: u64) -> Vec<u32> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The textbook (branchy) version, as a reference.
+    fn hilbert_key_reference(mut x: [u32; 3]) -> u64 {
+        let m = 1u32 << (BITS - 1);
+        let mut q = m;
+        while q > 1 {
+            let p = q - 1;
+            for i in 0..3 {
+                if x[i] & q != 0 {
+                    x[0] ^= p;
+                } else {
+                    let t = (x[0] ^ x[i]) & p;
+                    x[0] ^= t;
+                    x[i] ^= t;
+                }
+            }
+            q >>= 1;
+        }
+        x[1] ^= x[0];
+        x[2] ^= x[1];
+        let mut t = 0;
+        q = m;
+        while q > 1 {
+            if x[2] & q != 0 {
+                t ^= q - 1;
+            }
+            q >>= 1;
+        }
+        for v in &mut x {
+            *v ^= t;
+        }
+        let mut key = 0u64;
+        for b in (0..BITS).rev() {
+            for v in &x {
+                key = (key << 1) | ((v >> b) & 1) as u64;
+            }
+        }
+        key
+    }
+
+    #[test]
+    fn branch_free_key_matches_reference() {
+        let mut rng = XorShift(3);
+        for _ in 0..10000 {
+            let x = [0, 1, 2].map(|_| rng.below(1 << BITS) as u32);
+            assert_eq!(hilbert_key(x), hilbert_key_reference(x));
+        }
+    }
 
     #[test]
     fn hilbert_keys_are_a_bijection_on_a_small_grid_and_local() {

@@ -496,6 +496,24 @@ impl Triangulation {
     /// Remembering stochastic visibility walk. Returns a finite tet whose closure contains `p`,
     /// or an infinite tet whose hull facet has `p` strictly on its outer side.
     pub(crate) fn walk(&self, p: DVec3, start: u32, rng: &mut XorShift) -> u32 {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if has_avx2() {
+                // SAFETY: the CPU supports AVX2 and FMA (checked at run time).
+                return unsafe { self.walk_avx2(p, start, rng) };
+            }
+        }
+        self.walk_body(p, start, rng)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn walk_avx2(&self, p: DVec3, start: u32, rng: &mut XorShift) -> u32 {
+        self.walk_body(p, start, rng)
+    }
+
+    #[inline(always)]
+    fn walk_body(&self, p: DVec3, start: u32, rng: &mut XorShift) -> u32 {
         let mut t = start;
         if let Some(i) = self.inf_pos(t) {
             let fv = FACET[i].map(|k| self.points[self.tets[t as usize].v[k] as usize]);
@@ -628,6 +646,27 @@ impl Triangulation {
     /// Bowyer–Watson insertion of the existing vertex `v` whose location tet is `t0`
     /// (in conflict with `v`). Fills `self.cavity` (removed) and `self.new_tets` (created).
     pub(crate) fn insert_vertex_at(&mut self, v: u32, t0: u32) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if has_avx2() {
+                // SAFETY: the CPU supports AVX2 and FMA (checked at run time).
+                unsafe { self.insert_vertex_at_avx2(v, t0) };
+                return;
+            }
+        }
+        self.insert_vertex_at_body(v, t0);
+    }
+
+    /// The same code compiled for AVX2 (wider vectors for the predicate filters; no FMA
+    /// contraction happens, so the arithmetic and its error bounds are unchanged).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn insert_vertex_at_avx2(&mut self, v: u32, t0: u32) {
+        self.insert_vertex_at_body(v, t0);
+    }
+
+    #[inline(always)]
+    fn insert_vertex_at_body(&mut self, v: u32, t0: u32) {
         let q = self.points[v as usize];
         self.cavity.clear();
         self.outs.clear();
@@ -1015,6 +1054,13 @@ impl Triangulation {
             + self.flags.capacity()
             + self.free.capacity() * 4
     }
+}
+
+/// True when the CPU has AVX2 and FMA (cached by the standard library's detection).
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn has_avx2() -> bool {
+    std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
 }
 
 /// Hint the CPU to start loading `p` (no effect on other architectures). Never dereferences.
