@@ -230,15 +230,26 @@ fn main() -> ExitCode {
         eprintln!("error: internal error: {msg}{loc} (please report this bug)");
     }));
     let cli = Cli::parse();
+    let json = match &cli.command {
+        Command::Remesh(a) => a.opts.json,
+        Command::Implicit(a) => a.opts.json,
+        Command::Check(a) => a.json,
+    };
     let result = std::panic::catch_unwind(|| run(cli));
-    match result {
-        Ok(Ok(code)) => ExitCode::from(code),
+    let (code, line) = match result {
+        Ok(Ok(code)) => return ExitCode::from(code),
         Ok(Err(e)) => {
             e.print();
-            ExitCode::from(e.code)
+            (e.code, e.line())
         }
-        Err(_) => ExitCode::from(1),
+        Err(_) => (error::EXIT_FAILURE, "error: internal error".to_string()),
+    };
+    if json {
+        // --json promises one JSON object on stdout, failures included.
+        let msg = line.strip_prefix("error: ").unwrap_or(&line);
+        println!("{}", serde_json::json!({ "error": msg, "exit_code": code }));
     }
+    ExitCode::from(code)
 }
 
 fn run(cli: Cli) -> Result<u8, CliError> {

@@ -128,6 +128,12 @@ pub fn run_summary(output: &std::path::Path, mesh: &TriMesh, report: &surfmesh::
         q.min_angle_deg,
         q.max_radius_edge_ratio,
     );
+    if report.skipped_below_min_size > 0 {
+        s.push_str(&format!(
+            "\n  note: {} facets were below the minimum size and left unrefined (angles there may be below the bound; see --min-size)",
+            report.skipped_below_min_size
+        ));
+    }
     if !report.complete {
         s.push_str(&format!(
             "\n  INCOMPLETE: {}",

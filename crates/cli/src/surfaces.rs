@@ -91,7 +91,7 @@ pub fn implicit(spec: &str, bbox: Option<&str>) -> Result<ImplicitSurface, CliEr
     };
     ImplicitSurface::from_expression(spec, bbox).map_err(|e| {
         CliError::input_msg(format!("cannot parse the expression {spec:?}: {e}")).hint(
-            "use x, y, z, numbers, + - * / ^, parentheses and functions like sqrt, sin, cos, abs, min, max; f < 0 inside",
+            "use x, y, z, numbers, + - * / ^ (or **), parentheses and functions like sqrt, sin, cos, abs, min, max; f < 0 inside",
         )
     })
 }

@@ -229,6 +229,15 @@ fn help_documents_exit_codes_and_formats() {
         assert!(o.status.success(), "{sub}");
         assert!(stdout(&o).contains("Exit codes"), "{sub}");
     }
+    // With --json, a failure is still one JSON object on stdout.
+    let o = surfmesh(["implicit", "nonsense-name", "-o", "out.obj", "--json"]);
+    assert_eq!(o.status.code(), Some(2));
+    let v = one_json(&o, "json error");
+    assert_eq!(v["exit_code"], 2);
+    assert!(
+        v["error"].as_str().unwrap().contains("nonsense-name"),
+        "{v}"
+    );
     // A usage error is exit code 2, too.
     let o = surfmesh(["remesh"]);
     assert_eq!(o.status.code(), Some(2));
