@@ -20,6 +20,7 @@
 
 pub mod criteria;
 mod delsmsurf1;
+pub mod delsmsurf2;
 pub mod geometry;
 pub mod initial;
 pub mod output;
@@ -86,8 +87,14 @@ pub fn mesh_surface<S: Surface + ?Sized>(
 ) -> Result<(TriMesh, Report), MeshingError> {
     match params.algorithm {
         Algorithm::DelSmSurf1 => delsmsurf1::run(surface, lfs, params, progress),
-        Algorithm::DelSmSurf2 => Err(MeshingError::Unsupported(
-            "DelSmSurf2 is not available yet; use --algo delsmsurf1".into(),
-        )),
+        Algorithm::DelSmSurf2 => match surface.as_topology_oracle() {
+            Some(oracle) => delsmsurf2::run(oracle, params, progress),
+            None => Err(MeshingError::Unsupported(
+                "DelSmSurf2 needs a surface with a topology oracle (implement \
+                 oracle::TopologyOracle and return Some(self) from \
+                 Surface::as_topology_oracle), or use --algo delsmsurf1"
+                    .into(),
+            )),
+        },
     }
 }

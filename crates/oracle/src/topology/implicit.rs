@@ -36,6 +36,12 @@ impl TopologyOracle for ImplicitSurface {
     }
 }
 
+enum Cull {
+    Out,
+    Straddles,
+    Keep,
+}
+
 /// The topology queries of an [`ImplicitSurface`] (stateless; cheap to build).
 pub struct ImplicitTopology<'a> {
     s: &'a ImplicitSurface,
@@ -59,6 +65,25 @@ impl<'a> ImplicitTopology<'a> {
             (scale / 6.0).clamp(lo, hi)
         } else {
             hi
+        }
+    }
+
+    /// Whether the surface can meet the ball of radius `r` around `c` (box `b`). The
+    /// surface lies inside its bbox, and Lipschitz bounds hold only there: a box sticking
+    /// out of the bbox is kept (and split further) unless it misses the bbox.
+    fn cull(&self, b: &Aabb, c: DVec3, r: f64) -> Cull {
+        let sb = self.s.bbox();
+        if b.max.cmplt(sb.min).any() || b.min.cmpgt(sb.max).any() {
+            return Cull::Out;
+        }
+        if !(b.min.cmpge(sb.min).all() && b.max.cmple(sb.max).all()) {
+            return Cull::Straddles;
+        }
+        let fc = self.s.value(c);
+        if !fc.is_finite() || fc.abs() > self.s.lipschitz_bound(b) * r {
+            Cull::Out
+        } else {
+            Cull::Keep
         }
     }
 
@@ -89,8 +114,7 @@ impl<'a> ImplicitTopology<'a> {
                 min: c3 - ext,
                 max: c3 + ext,
             };
-            let fc = self.s.value(c3);
-            if !fc.is_finite() || fc.abs() > self.s.lipschitz_bound(&b) * r {
+            if let Cull::Out = self.cull(&b, c3, r) {
                 continue;
             }
             if h > leaf {
@@ -225,8 +249,7 @@ impl<'a> ImplicitTopology<'a> {
                 min: c - DVec3::splat(h),
                 max: c + DVec3::splat(h),
             };
-            let fc = self.s.value(c);
-            if !fc.is_finite() || fc.abs() > self.s.lipschitz_bound(&b) * r {
+            if let Cull::Out = self.cull(&b, c, r) {
                 continue;
             }
             if h > leaf {

@@ -1,0 +1,347 @@
+//! DelSmSurf2 end to end: topology without lfs on surfaces where a size-driven sampler
+//! easily goes wrong, one constructed violation per subroutine, mesh surfaces, λ sweep.
+
+use glam::DVec3;
+use oracle::implicit::{builtin, sdf::Sdf, ImplicitSurface};
+use oracle::{MeshSurface, Surface, TopologyOracle, TriMesh};
+use surfmesh::delsmsurf2::{run_topology, Subroutine};
+use surfmesh::{mesh_surface, Algorithm, MeshingError, MeshingParams, Report};
+
+fn params(lambda: f64, seed: u64) -> MeshingParams {
+    MeshingParams::default()
+        .with_algorithm(Algorithm::DelSmSurf2)
+        .with_lambda(lambda)
+        .with_seed(seed)
+        .with_max_vertices(20_000)
+}
+
+fn mesh(s: &dyn Surface, p: &MeshingParams) -> (TriMesh, Report) {
+    mesh_surface(s, None, p, &mut |_| {}).expect("DelSmSurf2 runs")
+}
+
+/// Closed, manifold, the expected genus and components, every seed.
+fn check_topology(name: &str, s: &dyn Surface, lambda: f64, genus: i64, components: usize) {
+    for seed in [0, 1, 2] {
+        let (m, r) = mesh(s, &params(lambda, seed));
+        eprintln!(
+            "{name} seed {seed}: {} vertices, {:.2}s, {:?}",
+            r.vertices, r.seconds, r.insertions
+        );
+        assert!(r.complete, "{name} seed {seed}: {:?}", r.stop_reason);
+        assert!(r.closed && r.manifold, "{name} seed {seed}: {r:?}");
+        assert!(
+            m.validate().is_ok(),
+            "{name} seed {seed}: {:?}",
+            m.validate()
+        );
+        assert_eq!(r.components, components, "{name} seed {seed}");
+        assert_eq!(r.genus, Some(genus), "{name} seed {seed}");
+        assert_eq!(
+            r.insertions.get("seed"),
+            r.insertions.get("seed_removed"),
+            "{name}: every seed is deleted"
+        );
+        // Every output vertex is on the surface.
+        let tol = 1e-6 * s.bbox().diagonal();
+        for &p in &m.positions {
+            assert!(
+                s.closest_point(p).0.distance(p) < tol,
+                "{name}: vertex {p} off the surface"
+            );
+        }
+    }
+}
+
+#[test]
+fn thin_torus_has_genus_one() {
+    check_topology(
+        "thin torus",
+        &Sdf::torus(1.0, 0.05).into_surface(),
+        1.5,
+        1,
+        1,
+    );
+}
+
+#[test]
+fn two_spheres_002_apart_stay_two() {
+    let s = Sdf::sphere(0.5)
+        .translate(DVec3::new(-0.51, 0.0, 0.0))
+        .union(Sdf::sphere(0.5).translate(DVec3::new(0.51, 0.0, 0.0)))
+        .into_surface();
+    check_topology("two spheres", &s, 1.5, 0, 2);
+}
+
+#[test]
+fn genus2_and_tanglecube() {
+    check_topology("genus2", &builtin::genus2(), 1.5, 2, 1);
+    check_topology("tanglecube", &builtin::tanglecube(), 1.5, 5, 1);
+}
+
+#[test]
+fn long_thin_capsule_is_a_sphere() {
+    let s =
+        Sdf::capsule(DVec3::new(-1.0, 0.0, 0.0), DVec3::new(1.0, 0.0, 0.0), 0.04).into_surface();
+    check_topology("capsule", &s, 1.5, 0, 1);
+}
+
+fn oracle_of(s: &dyn Surface) -> &dyn TopologyOracle {
+    s.as_topology_oracle()
+        .expect("implicit surfaces have a topology oracle")
+}
+
+/// After a repair: no subroutine fires, and the restricted triangulation is a closed
+/// manifold of the right genus and components.
+fn assert_repaired(
+    name: &str,
+    s: &dyn Surface,
+    pts: &[DVec3],
+    want: Subroutine,
+    genus: i64,
+    comps: usize,
+) {
+    let run = run_topology(oracle_of(s), pts, 5000).expect("topology runs");
+    assert_eq!(
+        run.first.map(|f| f.0),
+        Some(want),
+        "{name}: first violation {:?}",
+        run.first
+    );
+    let fired = match want {
+        Subroutine::VorEdge => "vor_edge",
+        Subroutine::TopoDisk => "topo_disk",
+        Subroutine::VorFacet => "vor_facet",
+        Subroutine::Silhouette => "silhouette",
+    };
+    assert!(
+        run.insertions.get(fired).copied().unwrap_or(0) >= 1,
+        "{name}: {:?}",
+        run.insertions
+    );
+    assert!(
+        run.repaired,
+        "{name}: still violating after {:?}",
+        run.insertions
+    );
+    let t = run.mesh.topology();
+    assert!(
+        t.closed && t.edge_manifold && t.vertex_manifold,
+        "{name}: {t:?}"
+    );
+    assert_eq!((t.genus, t.components), (Some(genus), comps), "{name}");
+}
+
+#[test]
+fn vor_edge_fires_on_a_voronoi_edge_crossing_twice() {
+    // Three points around the north pole of the unit sphere: the dual Voronoi edge of
+    // their triangle runs along the axis through the whole sphere, crossing it twice.
+    let s = builtin::sphere();
+    let pts: Vec<DVec3> = (0..3)
+        .map(|k| {
+            let a = std::f64::consts::TAU * k as f64 / 3.0;
+            DVec3::new(0.3 * a.cos(), 0.3 * a.sin(), 0.91f64.sqrt())
+        })
+        .collect();
+    assert_repaired("sphere", &s, &pts, Subroutine::VorEdge, 0, 1);
+}
+
+#[test]
+fn silhouette_fires_on_a_voronoi_cell_containing_a_handle() {
+    // One sample on a torus: its Voronoi cell holds the whole torus (a handle), no
+    // Voronoi edge or facet meets it; only Silhouette can see it.
+    let s = builtin::torus();
+    let (p, _) = s.closest_point(DVec3::new(1.4, 0.0, 0.0));
+    assert_repaired("torus", &s, &[p], Subroutine::Silhouette, 1, 1);
+}
+
+#[test]
+fn vor_facet_fires_on_a_voronoi_facet_meeting_the_surface_in_a_closed_curve() {
+    // The poles of a sphere: the Voronoi facet between them is the equatorial plane,
+    // which meets the sphere in a closed curve while no Voronoi edge meets it at all.
+    let s = builtin::sphere();
+    assert_repaired(
+        "sphere",
+        &s,
+        &[DVec3::Z, -DVec3::Z],
+        Subroutine::VorFacet,
+        0,
+        1,
+    );
+}
+
+#[test]
+fn topo_disk_fires_on_a_vertex_whose_triangles_form_two_disks() {
+    // A sample of two nearby spheres that sees both across the gap: the facets between
+    // them make some vertex's restricted triangles two disks (or a non-manifold fan)
+    // while every Voronoi edge crosses once. Found by a small deterministic search.
+    let s = Sdf::sphere(0.5)
+        .translate(DVec3::new(-0.53, 0.0, 0.0))
+        .union(Sdf::sphere(0.5).translate(DVec3::new(0.53, 0.0, 0.0)))
+        .into_surface();
+    let o = oracle_of(&s);
+    let mut found = None;
+    'search: for seed in 0..200u64 {
+        let mut x = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        let mut rnd = || {
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((x >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        };
+        let mut pts = Vec::new();
+        for _ in 0..24 {
+            let q = DVec3::new(rnd(), rnd(), rnd()).normalize_or_zero();
+            let c = if rnd() > 0.0 { 0.53 } else { -0.53 };
+            pts.push(DVec3::new(c, 0.0, 0.0) + 0.5 * q);
+        }
+        let run = run_topology(o, &pts, 0).expect("runs");
+        if run.first.map(|f| f.0) == Some(Subroutine::TopoDisk) {
+            found = Some(pts);
+            break 'search;
+        }
+    }
+    let pts = found.expect("some sample has a TopoDisk violation first");
+    assert_repaired("two spheres", &s, &pts, Subroutine::TopoDisk, 0, 2);
+}
+
+#[test]
+fn lambda_sweep_bounds_the_angles_and_grows_the_mesh() {
+    let s = builtin::genus2();
+    let mut last = 0;
+    for lambda in [1.0, 0.5, 0.3] {
+        let (m, r) = mesh(&s, &params(lambda, 0));
+        assert!(r.complete, "λ = {lambda}: {:?}", r.stop_reason);
+        assert_eq!(r.genus, Some(2));
+        let bound = (1.0 / (2.0 + 2.0 * lambda)).asin().to_degrees();
+        assert!(
+            r.min_angle_deg >= bound - 1e-9,
+            "λ = {lambda}: min angle {} < {bound}",
+            r.min_angle_deg
+        );
+        assert!(
+            r.max_radius_edge <= 1.0 + lambda + 1e-9,
+            "λ = {lambda}: {}",
+            r.max_radius_edge
+        );
+        // Smooth: every edge's roughness (π − dihedral) is at most λ.
+        let normals = m.face_normals();
+        let mut edges: std::collections::HashMap<(u32, u32), Vec<usize>> = Default::default();
+        for (f, t) in m.triangles.iter().enumerate() {
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                edges.entry((a.min(b), a.max(b))).or_default().push(f);
+            }
+        }
+        for fs in edges.values() {
+            let g = normals[fs[0]].angle_between(normals[fs[1]]);
+            assert!(g <= lambda + 1e-6, "λ = {lambda}: roughness {g}");
+        }
+        assert!(
+            r.vertices > last,
+            "λ = {lambda}: {} vertices, not more than {last}",
+            r.vertices
+        );
+        last = r.vertices;
+    }
+}
+
+#[test]
+fn a_surface_without_a_topology_oracle_is_refused_clearly() {
+    struct Plain(ImplicitSurface);
+    impl Surface for Plain {
+        fn bbox(&self) -> oracle::Aabb {
+            self.0.bbox()
+        }
+        fn segment_crossings(&self, a: DVec3, b: DVec3, out: &mut Vec<oracle::Crossing>) {
+            self.0.segment_crossings(a, b, out)
+        }
+        fn ray_crossings(&self, o: DVec3, d: DVec3, out: &mut Vec<oracle::Crossing>) {
+            self.0.ray_crossings(o, d, out)
+        }
+        fn closest_point(&self, p: DVec3) -> (DVec3, DVec3) {
+            self.0.closest_point(p)
+        }
+        fn is_inside(&self, p: DVec3) -> bool {
+            self.0.is_inside(p)
+        }
+        fn seed_points(&self) -> Vec<DVec3> {
+            self.0.seed_points()
+        }
+    }
+    let err = mesh_surface(
+        &Plain(builtin::sphere()),
+        None,
+        &params(0.5, 0),
+        &mut |_| {},
+    )
+    .unwrap_err();
+    match err {
+        MeshingError::Unsupported(msg) => assert!(msg.contains("TopologyOracle"), "{msg}"),
+        e => panic!("unexpected error {e}"),
+    }
+}
+
+#[test]
+fn vertex_budget_stops_with_complete_false() {
+    let (_, r) = mesh(
+        &builtin::tanglecube(),
+        &params(0.3, 0).with_max_vertices(60),
+    );
+    assert!(!r.complete);
+    assert!(r.stop_reason.unwrap().contains("budget"));
+}
+
+fn mesh_input(name: &str) -> MeshSurface {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../../shared/meshes")
+        .join(name);
+    MeshSurface::new(meshio::read_mesh(&path).expect("mesh reads")).expect("mesh surface")
+}
+
+fn check_mesh_surface(name: &str, lambda: f64, min_size: f64) {
+    let s = mesh_input(name);
+    let want = s.report().topology.clone();
+    let diag = s.bbox().diagonal();
+    let p = params(lambda, 0).with_min_size(min_size * diag);
+    let (m, r) = mesh(&s, &p);
+    eprintln!(
+        "{name}: {} vertices, {:.2}s, {:?} {:?}",
+        r.vertices, r.seconds, r.insertions, r.stop_reason
+    );
+    assert!(r.closed && r.manifold, "{name}: {r:?}");
+    assert!(m.validate().is_ok(), "{name}");
+    assert_eq!(r.components, want.components, "{name}");
+    assert_eq!(r.genus, want.genus, "{name}");
+}
+
+#[test]
+fn spot_keeps_its_topology() {
+    check_mesh_surface("spot.obj", 1.5, 4e-3);
+}
+
+/// rocker-arm: the run must not claim success it does not have. (Its thin parts
+/// still need topology repairs below min_size; keeping its genus is open work.)
+#[test]
+fn rocker_arm_reports_honestly() {
+    let s = mesh_input("rocker-arm.obj");
+    let want = s.report().topology.clone();
+    let diag = s.bbox().diagonal();
+    let (m, r) = mesh(&s, &params(1.5, 0).with_min_size(4e-3 * diag));
+    assert_eq!(r.components, want.components);
+    if r.complete {
+        assert!(m.validate().is_ok());
+        assert_eq!(r.genus, want.genus);
+    } else {
+        assert!(r.stop_reason.is_some());
+    }
+    if !(r.closed && r.manifold) {
+        assert!(!r.complete);
+    }
+}
+
+#[test]
+fn fandisk_keeps_its_topology() {
+    check_mesh_surface("fandisk.obj", 1.5, 1e-2);
+}
