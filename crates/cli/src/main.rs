@@ -26,7 +26,8 @@ Exit codes:
   0  success
   1  failure: meshing or writing the output failed
   2  bad input or usage: missing/unreadable/malformed file, unknown extension, empty mesh,
-     NaN/inf coordinates, faces indexing missing vertices, open or non-manifold input,
+     NaN/inf coordinates, faces indexing missing vertices, open (see remesh --allow-open)
+     or non-manifold or self-intersecting input,
      an expression that does not parse, a bounding box without surface, OUTPUT == INPUT
   3  the mesher stopped early (--max-vertices reached): OUTPUT was written, marked incomplete
 
@@ -159,6 +160,11 @@ pub struct RemeshArgs {
     /// Output mesh; the format follows the extension.
     #[arg(short, long, value_name = "OUTPUT")]
     pub output: PathBuf,
+    /// Accept an open (but otherwise manifold, non-self-intersecting) input, such as a
+    /// scan with holes, and produce a manifold mesh with boundary. Without it, open
+    /// inputs are refused with an explanation.
+    #[arg(long)]
+    pub allow_open: bool,
     #[command(flatten)]
     pub opts: MeshOpts,
 }

@@ -238,12 +238,17 @@ pub fn remesh(args: &RemeshArgs) -> Result<u8, CliError> {
     let surface = MeshSurface::new(mesh)
         .map_err(|e| CliError::input_msg(format!("{}: {e}", args.input.display())))?;
     let report = surface.report();
-    let defects = report.defects();
-    if !defects.is_empty() {
-        let t = &report.topology;
+    let t = &report.topology;
+    let open = t.boundary_edges > 0;
+    let blocking = (open && !args.allow_open)
+        || t.non_manifold_edges > 0
+        || t.non_manifold_vertices > 0
+        || t.misoriented_edges > 0
+        || report.self_intersections.pairs > 0;
+    if blocking {
         let mut hints = Vec::new();
-        if t.boundary_loops > 0 {
-            hints.push("close the holes (e.g. MeshLab: Filters > Remeshing > Close Holes, or Blender: Select > All by Trait > Non Manifold, then F to fill)");
+        if open && !args.allow_open {
+            hints.push("close the holes (e.g. MeshLab: Filters > Remeshing > Close Holes, or Blender: Select > All by Trait > Non Manifold, then F to fill), or pass --allow-open to get a remeshed surface with boundary");
         }
         if t.non_manifold_edges > 0 || t.non_manifold_vertices > 0 {
             hints.push("split or remove non-manifold edges and vertices (MeshLab: Filters > Cleaning and Repairing > Repair non Manifold Edges/Vertices)");
@@ -258,15 +263,22 @@ pub fn remesh(args: &RemeshArgs) -> Result<u8, CliError> {
             );
         }
         hints.push("`surfmesh check` shows the full report");
+        let what = if open && args.allow_open {
+            "the input is not a manifold surface, even allowing boundary"
+        } else {
+            "the input is not a closed, manifold surface, so its inside is undefined"
+        };
         return Err(CliError::input_msg(format!(
-            "{}: the input is not a closed, manifold surface, so its inside is undefined: {}",
+            "{}: {what}: {}",
             args.input.display(),
-            defects.join("; ")
+            report.defects().join("; ")
         ))
         .hint(hints.join("; ")));
     }
     let diag = surface.bbox().diagonal();
-    let (resolved, lfs) = resolve(opts, diag, || surfaces::mesh_feature_size(&surface))?;
+    let (mut resolved, lfs) = resolve(opts, diag, || surfaces::mesh_feature_size(&surface))?;
+    resolved.params = resolved.params.with_allow_boundary(args.allow_open);
+    resolved.json["allow_open"] = json!(args.allow_open);
     let mut extra = BTreeMap::new();
     extra.insert("input", json!(args.input.display().to_string()));
     extra.insert("input_report", input_report_json(report));

@@ -213,6 +213,19 @@ fn open_and_non_manifold_inputs_are_explained() {
         d.join("out.obj").as_os_str(),
     ]);
     assert!(stderr(&o).contains("in 5 boundary loops"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--allow-open"), "{}", stderr(&o));
+    // --allow-open waives only the boundary: a self-intersecting, non-manifold input is
+    // still refused.
+    let o = surfmesh([
+        "remesh".as_ref(),
+        meshes().join("teapot.obj").as_os_str(),
+        "-o".as_ref(),
+        d.join("out.obj").as_os_str(),
+        "--allow-open".as_ref(),
+    ]);
+    let err = assert_error(&o, 2, "teapot --allow-open");
+    assert!(err.contains("self-intersecting"), "{err}");
+    no_outputs(d);
 }
 
 #[test]

@@ -326,3 +326,31 @@ fn vertex_budget_marks_incomplete() {
     assert!(run["stop_reason"].is_string(), "{run}");
     assert!(out.exists(), "the incomplete output is still written");
 }
+
+#[test]
+fn open_bunny_with_allow_open() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("bunny.ply");
+    let input = meshes().join("stanford-bunny.obj");
+    let o = surfmesh([
+        "remesh".as_ref(),
+        input.as_os_str(),
+        "-o".as_ref(),
+        out.as_os_str(),
+        "--allow-open".as_ref(),
+        "--size".as_ref(),
+        "3%".as_ref(),
+        "--json".as_ref(),
+    ]);
+    let run = json_ok(&o, "bunny --allow-open");
+    assert!(b(&run, "complete"), "{run}");
+    assert!(b(&run, "manifold"), "{run}");
+    assert!(!b(&run, "closed"), "the holes stay open: {run}");
+    assert_eq!(run["params"]["allow_open"], true);
+    assert_eq!(run["input_report"]["boundary_loops"], 5, "{run}");
+    let chk = check(&out);
+    assert!(b(&chk, "manifold"), "{chk}");
+    assert!(chk["boundary_loops"].as_u64().unwrap() >= 1, "{chk}");
+    assert_eq!(chk["components"], 1, "{chk}");
+    assert_eq!(chk["orientation"], "consistent", "{chk}");
+}
