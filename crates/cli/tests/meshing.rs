@@ -354,3 +354,26 @@ fn open_bunny_with_allow_open() {
     assert_eq!(chk["components"], 1, "{chk}");
     assert_eq!(chk["orientation"], "consistent", "{chk}");
 }
+
+#[test]
+fn delsmsurf2_on_built_ins() {
+    let dir = tempfile::tempdir().unwrap();
+    for (name, genus) in [("sphere", 0), ("torus", 1)] {
+        let out = dir.path().join(format!("{name}.glb"));
+        let o = surfmesh([
+            "implicit",
+            name,
+            "-o",
+            out.to_str().unwrap(),
+            "--algo",
+            "delsmsurf2",
+            "--json",
+        ]);
+        let run = json_ok(&o, &format!("delsmsurf2 {name}"));
+        assert_eq!(run["params"]["algorithm"], "delsmsurf2");
+        assert!(b(&run, "complete"), "{name}: {run}");
+        let chk = check(&out);
+        assert_good_mesh(&chk, name);
+        assert_eq!(chk["genus"].as_i64(), Some(genus), "{name}: {chk}");
+    }
+}
