@@ -49,8 +49,28 @@ pub(crate) fn read(ctx: &Ctx) -> Result<RawMesh, MeshIoError> {
     let gltf = gltf::Gltf::from_slice(&bytes).map_err(|e| gltf_error(ctx, e))?;
     let base = ctx.path.parent().filter(|p| !p.as_os_str().is_empty());
     let base = base.unwrap_or(std::path::Path::new("."));
-    let buffers = gltf::import_buffers(&gltf.document, Some(base), gltf.blob.clone())
-        .map_err(|e| gltf_error(ctx, e))?;
+    let buffers = gltf::import_buffers(&gltf.document, Some(base), gltf.blob.clone()).map_err(
+        |e| match e {
+            gltf::Error::Io(io) => {
+                // The file itself was read: the error is about an external buffer.
+                let uris: Vec<String> = gltf
+                    .document
+                    .buffers()
+                    .filter_map(|b| match b.source() {
+                        gltf::buffer::Source::Uri(u) if !u.starts_with("data:") => {
+                            Some(base.join(u).display().to_string())
+                        }
+                        _ => None,
+                    })
+                    .collect();
+                ctx.malformed(format!(
+                    "cannot read the buffer file it refers to ({}): {io}",
+                    uris.join(", ")
+                ))
+            }
+            other => gltf_error(ctx, other),
+        },
+    )?;
     // The gltf crate validates indices and ranges, but a reader bug must never
     // crash the CLI on a hostile file: turn any panic into a "malformed" error.
     let result = catch_unwind(AssertUnwindSafe(|| collect(ctx, &gltf.document, &buffers)));

@@ -415,3 +415,44 @@ fn failed_writes_leave_nothing() {
     );
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
 }
+
+#[test]
+fn gltf_with_external_bin() {
+    let dir = tempfile::tempdir().unwrap();
+    let pos: [[f32; 3]; 4] = [
+        [0.0, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [0.0, 0.0, 1.0],
+    ];
+    let idx: [u32; 12] = [0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3];
+    let mut bin: Vec<u8> = pos.iter().flatten().flat_map(|c| c.to_le_bytes()).collect();
+    bin.extend(idx.iter().flat_map(|i| i.to_le_bytes()));
+    std::fs::write(dir.path().join("tet.bin"), &bin).unwrap();
+    let json = serde_json::json!({
+        "asset": {"version": "2.0"},
+        "scenes": [{"nodes": [0]}],
+        "nodes": [{"mesh": 0}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
+        "buffers": [{"byteLength": bin.len(), "uri": "tet.bin"}],
+        "bufferViews": [
+            {"buffer": 0, "byteOffset": 0, "byteLength": 48},
+            {"buffer": 0, "byteOffset": 48, "byteLength": 48}
+        ],
+        "accessors": [
+            {"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3",
+             "min": [0.0, 0.0, 0.0], "max": [1.0, 1.0, 1.0]},
+            {"bufferView": 1, "componentType": 5125, "count": 12, "type": "SCALAR"}
+        ]
+    });
+    let path = dir.path().join("tet.gltf");
+    std::fs::write(&path, serde_json::to_vec(&json).unwrap()).unwrap();
+    let m = read_mesh(&path).unwrap();
+    assert_eq!((m.positions.len(), m.triangles.len()), (4, 4));
+    assert_closed_outward(&m);
+    std::fs::remove_file(dir.path().join("tet.bin")).unwrap();
+    let e = read_mesh(&path).unwrap_err();
+    let msg = e.to_string();
+    assert!(matches!(e, MeshIoError::Malformed { .. }), "{msg}");
+    assert!(msg.contains("tet.bin") && msg.contains("tet.gltf"), "{msg}");
+}
