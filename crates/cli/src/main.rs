@@ -121,6 +121,8 @@ pub struct MeshOpts {
     #[arg(long, value_name = "H", value_parser = parse_length)]
     pub size: Option<Length>,
     /// Size relative to the local feature size: ball radius ≤ E·lfs (0.09 guarantees topology).
+    /// lfs is estimated from Voronoi poles of surface samples and floored at 0.5% of the
+    /// bounding-box diagonal (sharp edges have lfs 0). Combined with --size, the smaller wins.
     #[arg(long, value_name = "E")]
     pub eps: Option<f64>,
     /// Approximation bound (facet circumcenter to surface distance): a length or a

@@ -104,16 +104,25 @@ pub fn implicit_samples(surface: &ImplicitSurface, n: usize, seed: u64) -> Vec<D
         .collect()
 }
 
+/// Fraction of the bounding-box diagonal below which the lfs estimate is floored:
+/// at sharp edges the medial axis touches the surface (lfs = 0), and `--eps` alone
+/// would refine there without end.
+pub const LFS_FLOOR_FRACTION: f64 = 1.0 / 200.0;
+
+fn lfs_params(surface: &dyn Surface) -> LfsParams {
+    LfsParams::default().with_min_size(surface.bbox().diagonal() * LFS_FLOOR_FRACTION)
+}
+
 /// The Voronoi-pole local feature size estimate of a mesh, for `--eps`.
 pub fn mesh_feature_size(surface: &MeshSurface) -> Result<Arc<dyn FeatureSize>, CliError> {
-    let lfs = PoleFeatureSize::for_mesh(surface, &LfsParams::default())
+    let lfs = PoleFeatureSize::for_mesh(surface, &lfs_params(surface))
         .map_err(|e| CliError::failure(anyhow::anyhow!("local feature size estimate: {e}")))?;
     Ok(Arc::new(lfs))
 }
 
 /// The local feature size of an implicit surface, for `--eps` (Voronoi poles of samples).
 pub fn implicit_feature_size(surface: &ImplicitSurface) -> Result<Arc<dyn FeatureSize>, CliError> {
-    let lfs = PoleFeatureSize::build(surface, &LfsParams::default())
+    let lfs = PoleFeatureSize::build(surface, &lfs_params(surface))
         .map_err(|e| CliError::failure(anyhow::anyhow!("local feature size estimate: {e}")))?;
     Ok(Arc::new(lfs))
 }

@@ -377,3 +377,40 @@ fn delsmsurf2_on_built_ins() {
         assert_eq!(chk["genus"].as_i64(), Some(genus), "{name}: {chk}");
     }
 }
+
+#[test]
+fn lfs_relative_size() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("torus.off");
+    let o = surfmesh([
+        "implicit",
+        "torus",
+        "-o",
+        out.to_str().unwrap(),
+        "--eps",
+        "0.4",
+        "--json",
+    ]);
+    let run = json_ok(&o, "--eps");
+    assert_eq!(run["params"]["eps"], 0.4);
+    assert!(run["params"]["size"].is_null(), "{run}");
+    assert!(b(&run, "complete"), "{run}");
+    assert_eq!(check(&out)["genus"].as_i64(), Some(1));
+    // --eps and --size together: the smaller bound wins, so more vertices than --eps alone.
+    let o = surfmesh([
+        "implicit",
+        "torus",
+        "-o",
+        out.to_str().unwrap(),
+        "--eps",
+        "0.4",
+        "--size",
+        "1.5%",
+        "--json",
+    ]);
+    let both = json_ok(&o, "--eps --size");
+    assert!(
+        both["vertices"].as_u64() > run["vertices"].as_u64(),
+        "{both} vs {run}"
+    );
+}
