@@ -334,7 +334,11 @@ impl PointTree {
 /// closest), until at least `n` cells remain. Their centres are projected and thinned so
 /// that no two samples are closer than half a cell. Every component of the surface
 /// that is larger than a finest cell receives samples.
-pub fn sample_surface(surface: &dyn Surface, n: usize, seed: u64) -> Vec<(DVec3, DVec3)> {
+pub fn sample_surface<S: Surface + ?Sized>(
+    surface: &S,
+    n: usize,
+    seed: u64,
+) -> Vec<(DVec3, DVec3)> {
     let bb = surface.bbox();
     let size = (bb.max - bb.min).max_element().max(1e-300);
     let center = bb.center();

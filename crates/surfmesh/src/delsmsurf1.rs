@@ -65,7 +65,11 @@ impl Ord for Candidate {
 /// The criteria of a run, built from its parameters.
 pub(crate) struct CriteriaSet {
     pub criteria: Vec<Arc<dyn FacetCriterion>>,
+    /// The size bound in force (the parameters', or the default one).
+    pub size: Option<SizeSpec>,
     pub min_size: f64,
+    /// Refine facets whose dual edge meets the surface more than once.
+    pub check_dual_edges: bool,
 }
 
 impl CriteriaSet {
@@ -80,7 +84,7 @@ impl CriteriaSet {
             (None, None) => Some(SizeSpec::Uniform(diag / 40.0)),
             (s, _) => s.clone(),
         };
-        match size {
+        match size.clone() {
             Some(SizeSpec::Uniform(h)) => {
                 if !(h > 0.0 && h.is_finite()) {
                     return Err(MeshingError::InvalidParameter(format!(
@@ -124,7 +128,24 @@ impl CriteriaSet {
         }
         criteria.extend(params.extra_criteria.iter().cloned());
         let min_size = params.min_size.unwrap_or(1e-4 * diag);
-        Ok(CriteriaSet { criteria, min_size })
+        Ok(CriteriaSet {
+            criteria,
+            size,
+            min_size,
+            check_dual_edges: params.check_dual_edges,
+        })
+    }
+
+    /// Reason index of VorEdge insertions (after the criteria's own).
+    fn vor_edge_reason(&self) -> usize {
+        self.criteria.len()
+    }
+
+    /// Names of the insertion reasons, indexed like `Candidate::reason`.
+    fn reason_names(&self) -> Vec<&'static str> {
+        let mut names: Vec<&'static str> = self.criteria.iter().map(|c| c.name()).collect();
+        names.push("vor_edge");
+        names
     }
 
     /// The worst violation of any criterion by the facet in `slot`, and the
@@ -166,6 +187,18 @@ impl CriteriaSet {
                 }
             }
         }
+        // VorEdge (the topological ball property for Voronoi edges): a dual
+        // edge that meets the surface twice or tangentially means the sample
+        // misses local topology. Queued behind every criterion violation.
+        if self.check_dual_edges && (f.balls.len() > 1 || f.balls.iter().any(|b| b.tangential)) {
+            let b = f.largest_ball();
+            if b.squared_radius > center_r2 {
+                center_r2 = b.squared_radius;
+                center = Some(b.center);
+            }
+            let other = best.map_or(1.0, |(bb, _)| bb);
+            best = Some((other.max(1.0 + 1e-9), self.vor_edge_reason()));
+        }
         let (badness, reason) = best?;
         if center_r2.sqrt() < self.min_size {
             *skipped += 1;
@@ -190,8 +223,34 @@ pub(crate) fn run<S: Surface + ?Sized>(
 ) -> Result<(TriMesh, Report), MeshingError> {
     let start = Instant::now();
     let criteria = CriteriaSet::new(surface, lfs.clone(), params)?;
+    // The coverage witnesses are only needed once the criteria hold: sample
+    // them on another thread while refinement runs.
+    std::thread::scope(|scope| {
+        let witnesses = (params.check_coverage && criteria.size.is_some()).then(|| {
+            scope.spawn(move || {
+                oracle::lfs::sample_surface(surface, Coverage::WITNESSES, params.seed)
+                    .into_iter()
+                    .map(|(p, _)| p)
+                    .collect::<Vec<DVec3>>()
+            })
+        });
+        let coverage = witnesses.map(Coverage::new);
+        refine(surface, lfs, params, progress, criteria, coverage, start)
+    })
+}
+
+/// DelSmSurf1's refinement loop (see [`run`]).
+fn refine<S: Surface + ?Sized>(
+    surface: &S,
+    lfs: Option<Arc<dyn FeatureSize>>,
+    params: &MeshingParams,
+    progress: &mut dyn FnMut(Progress),
+    criteria: CriteriaSet,
+    mut coverage: Option<Coverage<'_>>,
+    start: Instant,
+) -> Result<(TriMesh, Report), MeshingError> {
     let mut report = Report::default();
-    let names: Vec<&'static str> = criteria.criteria.iter().map(|c| c.name()).collect();
+    let names = criteria.reason_names();
 
     let mut rd = RestrictedDelaunay::new(surface);
     let spacing = initial_spacing(surface, lfs.as_deref(), params);
@@ -248,6 +307,7 @@ pub(crate) fn run<S: Surface + ?Sized>(
 
     let mut stop_reason: Option<String> = None;
     let mut since_progress = 0usize;
+    let size_at = size_bound(lfs.as_deref(), criteria.size.as_ref());
     'outer: loop {
         // Phase 1: the criteria, worst facet first. Candidates are inserted in
         // batches whose new facets are tested against the surface in parallel;
@@ -328,8 +388,27 @@ pub(crate) fn run<S: Surface + ?Sized>(
                     still_bad.len(),
                     criteria.min_size
                 ));
+                break;
             }
-            break;
+            // Phase 3: coverage. Every part of the surface must be near a sample;
+            // a witness far from all of them lies on a piece the restricted
+            // triangulation never saw (a thin tube crossing a big Voronoi facet).
+            let Some(cov) = coverage.as_mut() else { break };
+            let missed = cov.uncovered(&rd, &size_at);
+            if missed.is_empty() {
+                break;
+            }
+            for p in missed {
+                if rd.triangulation().num_vertices() >= params.max_vertices {
+                    break;
+                }
+                if let InsertOutcome::Inserted(_) = rd.insert(p, None)? {
+                    *report.insertions.entry("coverage".into()).or_default() += 1;
+                }
+                mark_dirty(rd.touched_vertices(), &mut dirty, &mut is_dirty);
+                evaluate_created(&criteria, &rd, &mut heap, &mut skipped);
+            }
+            continue;
         };
         mark_dirty(&still_bad, &mut dirty, &mut is_dirty);
         if rd.triangulation().num_vertices() >= params.max_vertices {
@@ -403,6 +482,117 @@ fn evaluate_created<S: Surface + ?Sized>(
     for (c, k) in results {
         *skipped += k;
         heap.extend(c);
+    }
+}
+
+/// The size bound of the run at a point, when it has one.
+fn size_bound<'a>(
+    lfs: Option<&'a dyn FeatureSize>,
+    size: Option<&'a SizeSpec>,
+) -> impl Fn(DVec3) -> Option<f64> + 'a {
+    move |p: DVec3| match size {
+        Some(SizeSpec::Uniform(h)) => Some(*h),
+        Some(SizeSpec::LfsRelative(eps)) => lfs.map(|l| eps * l.lfs(p)),
+        Some(SizeSpec::Field(h)) => Some(h(p)),
+        None => None,
+    }
+}
+
+/// Surface points that every correct sample must come near: an even spread
+/// over the whole surface, every component included (oracle's octree sampler).
+struct Coverage<'scope> {
+    pending: Option<std::thread::ScopedJoinHandle<'scope, Vec<DVec3>>>,
+    witnesses: Vec<DVec3>,
+    hint: Option<del3d::TetId>,
+    scratch: Vec<del3d::TetId>,
+}
+
+impl<'scope> Coverage<'scope> {
+    /// Number of witnesses: enough to see any piece of surface that is not
+    /// tiny against the bounding box, cheap against the refinement itself.
+    const WITNESSES: usize = 2000;
+    /// A witness is uncovered when its nearest sample is farther than this
+    /// many size bounds (a restricted Voronoi cell whose balls all meet the
+    /// size bound stays within about one bound of its site).
+    const SLACK: f64 = 2.0;
+
+    fn new(pending: std::thread::ScopedJoinHandle<'scope, Vec<DVec3>>) -> Self {
+        Coverage {
+            pending: Some(pending),
+            witnesses: Vec::new(),
+            hint: None,
+            scratch: Vec::new(),
+        }
+    }
+
+    /// Witnesses farther than `SLACK` size bounds from every sample, farthest
+    /// first, none of them within the size bound of an earlier one (so one
+    /// missed piece gets one new point per pass, not dozens).
+    fn uncovered<S: Surface + ?Sized>(
+        &mut self,
+        rd: &RestrictedDelaunay<'_, S>,
+        size_at: &dyn Fn(DVec3) -> Option<f64>,
+    ) -> Vec<DVec3> {
+        if let Some(h) = self.pending.take() {
+            // A panic in the sampler is a bug; surface it rather than hide it.
+            self.witnesses = h.join().unwrap_or_else(|e| std::panic::resume_unwind(e));
+        }
+        let dt = rd.triangulation();
+        let mut far: Vec<(f64, DVec3, f64)> = Vec::new();
+        for &w in &self.witnesses {
+            let Some(h) = size_at(w) else { continue };
+            let (v, d) = nearest_vertex(dt, w, self.hint, &mut self.scratch);
+            self.hint = Some(dt.vertex_tet(v));
+            if d > Self::SLACK * h {
+                far.push((d, w, h));
+            }
+        }
+        far.sort_by(|a, b| b.0.total_cmp(&a.0));
+        let mut chosen: Vec<DVec3> = Vec::new();
+        for (_, w, h) in far {
+            if chosen.iter().all(|c| (*c - w).length() > Self::SLACK * h) {
+                chosen.push(w);
+            }
+        }
+        chosen
+    }
+}
+
+/// The sample vertex nearest to `p` and its distance: locate `p`, then walk
+/// the Delaunay graph greedily (it contains the nearest-neighbour graph, so
+/// the walk ends at the true nearest vertex).
+fn nearest_vertex(
+    dt: &del3d::Triangulation,
+    p: DVec3,
+    hint: Option<del3d::TetId>,
+    scratch: &mut Vec<del3d::TetId>,
+) -> (VertexId, f64) {
+    let t = dt.locate(p, hint);
+    let mut best = dt
+        .tet_vertices(t)
+        .into_iter()
+        .filter(|v| !v.is_infinite())
+        .map(|v| (v, (dt.point(v) - p).length_squared()))
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .expect("a located tet has a finite vertex");
+    loop {
+        dt.incident_tets(best.0, scratch);
+        let mut improved = false;
+        for &t in scratch.iter() {
+            for u in dt.tet_vertices(t) {
+                if u.is_infinite() {
+                    continue;
+                }
+                let d2 = (dt.point(u) - p).length_squared();
+                if d2 < best.1 {
+                    best = (u, d2);
+                    improved = true;
+                }
+            }
+        }
+        if !improved {
+            return (best.0, best.1.sqrt());
+        }
     }
 }
 

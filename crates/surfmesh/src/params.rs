@@ -70,6 +70,19 @@ pub struct MeshingParams {
     /// instead of endless refinement at its border (CGAL's
     /// `Manifold_with_boundary_tag`). Off by default: closed output.
     pub allow_boundary: bool,
+    /// DelSmSurf1 also refines facets whose dual Voronoi edge meets the
+    /// surface more than once or tangentially — the first condition of the
+    /// topological ball property. It catches thin parts and handles that a
+    /// too-coarse size bound would close over (a thin torus meshed as a
+    /// sphere). On by default; off gives plain Boissonnat–Oudot.
+    pub check_dual_edges: bool,
+    /// Once the criteria hold, DelSmSurf1 checks that every part of the
+    /// surface has a sample within about twice the size bound (witness
+    /// points spread over the surface by the oracle) and inserts the
+    /// farthest uncovered witnesses. It catches pieces that the restricted
+    /// triangulation never saw: a thin tube through a large Voronoi facet.
+    /// Needs a size bound; on by default.
+    pub check_coverage: bool,
 }
 
 impl Default for MeshingParams {
@@ -85,6 +98,8 @@ impl Default for MeshingParams {
             seed: 0,
             extra_criteria: Vec::new(),
             allow_boundary: false,
+            check_dual_edges: true,
+            check_coverage: true,
         }
     }
 }
@@ -137,6 +152,16 @@ impl MeshingParams {
     /// Accept a manifold with boundary (for open inputs).
     pub fn with_allow_boundary(mut self, allow: bool) -> Self {
         self.allow_boundary = allow;
+        self
+    }
+    /// Turn DelSmSurf1's dual-edge (VorEdge) topology check on or off.
+    pub fn with_check_dual_edges(mut self, check: bool) -> Self {
+        self.check_dual_edges = check;
+        self
+    }
+    /// Turn DelSmSurf1's coverage check on or off.
+    pub fn with_check_coverage(mut self, check: bool) -> Self {
+        self.check_coverage = check;
         self
     }
     /// Add a user criterion.

@@ -183,3 +183,31 @@ fn an_open_surface_stops_at_the_minimum_size_instead_of_looping() {
     let reason = report.stop_reason.unwrap_or_default();
     assert!(reason.contains("minimum size"), "{reason}");
 }
+
+#[test]
+fn a_thin_torus_keeps_its_handle_at_a_coarse_size_thanks_to_the_topology_checks() {
+    use oracle::implicit::ImplicitSurface;
+    use oracle::Aabb;
+    // R = 1, r = 0.05: the default size (1/40 of the diagonal, ~0.07) is
+    // larger than the tube radius, so size alone cannot see the handle.
+    let f = |p: DVec3| {
+        let q = (p.x * p.x + p.y * p.y).sqrt() - 1.0;
+        (q * q + p.z * p.z).sqrt() - 0.05
+    };
+    let s = ImplicitSurface::new(
+        f,
+        Aabb::new(DVec3::new(-1.1, -1.1, -0.1), DVec3::new(1.1, 1.1, 0.1)),
+    )
+    .with_lipschitz(1.0);
+    let (mesh, report) = run(&s, &MeshingParams::default());
+    assert!(report.complete, "{:?}", report.stop_reason);
+    assert_eq!(report.genus, Some(1), "{report:?}");
+    mesh.validate().unwrap();
+    // Plain Boissonnat–Oudot at the same size sees only a bubble of the tube:
+    // the checks are what helps.
+    let plain_params = MeshingParams::default()
+        .with_check_dual_edges(false)
+        .with_check_coverage(false);
+    let (_, plain) = run(&s, &plain_params);
+    assert_ne!(plain.genus, Some(1), "{plain:?}");
+}
