@@ -40,8 +40,14 @@ fn spread3(x: u32) -> u64 {
 /// Hilbert index of a point with integer coordinates < 2^BITS (Skilling's transpose algorithm,
 /// branch-free: the data-dependent branches of the textbook version mispredict constantly).
 #[inline]
-pub(crate) fn hilbert_key(mut x: [u32; 3]) -> u64 {
-    let m = 1u32 << (BITS - 1);
+pub(crate) fn hilbert_key(x: [u32; 3]) -> u64 {
+    hilbert_key_bits(x, BITS)
+}
+
+/// Hilbert index on a 2^bits grid (`bits` <= 21).
+#[inline]
+pub(crate) fn hilbert_key_bits(mut x: [u32; 3], bits: u32) -> u64 {
+    let m = 1u32 << (bits - 1);
     let mut q = m;
     while q > 1 {
         let p = q - 1;
@@ -79,8 +85,11 @@ pub(crate) fn brio_hilbert_order(points: &[DVec3], seed: u64) -> Vec<u32> {
         hi = hi.max(*p);
     }
     let ext = (hi - lo).max_element();
+    // A grid much finer than the point spacing only costs time: about 16 cells per point
+    // spacing along each axis.
+    let bits = ((usize::BITS - n.leading_zeros()) / 3 + 4).clamp(4, BITS);
     let scale = if ext > 0.0 {
-        ((1u64 << BITS) as f64 - 1.0) / ext
+        ((1u64 << bits) as f64 - 1.0) / ext
     } else {
         0.0
     };

@@ -240,6 +240,8 @@ pub struct Triangulation {
     new_tets: Vec<u32>,
     hash: Vec<HashEntry>,
     stamp: u32,
+    /// Number of points `from_points` will insert (0 otherwise): guides array growth.
+    expected_vertices: usize,
 }
 
 impl Triangulation {
@@ -282,9 +284,12 @@ impl Triangulation {
         dt.points.reserve_exact(n);
         dt.vtet.reserve_exact(n);
         dt.alive_v.reserve_exact(n);
-        let est = n * 13 / 2 + 64;
+        // Points on a sphere need about 5 tets per point, uniform points 6.8: start low and
+        // let `alloc_tet` extrapolate from the ratio seen so far when it runs out.
+        let est = n * 11 / 2 + 64;
         dt.tets.reserve_exact(est);
         dt.flags.reserve_exact(est);
+        dt.expected_vertices = n;
         let order = hilbert::brio_hilbert_order(points, 1);
         // Gather in insertion order first: the random reads overlap in a tight loop.
         let sorted: Vec<DVec3> = order.iter().map(|&i| points[i as usize]).collect();
@@ -295,6 +300,7 @@ impl Triangulation {
                 InsertOutcome::Inserted(v) | InsertOutcome::Duplicate(v) => v,
             };
         }
+        dt.expected_vertices = 0;
         Ok((dt, ids))
     }
 
@@ -475,8 +481,15 @@ impl Triangulation {
         }
         let t = self.tets.len() as u32;
         if self.tets.len() == self.tets.capacity() {
-            // Grow by 1/4 instead of doubling: the arrays dominate memory.
-            let extra = self.tets.len() / 4 + 64;
+            // Grow by 1/4 instead of doubling: the arrays dominate memory. While building from
+            // a known number of points, extrapolate the final count instead.
+            let len = self.tets.len();
+            let mut extra = len / 4 + 64;
+            if self.expected_vertices > self.n_vertices && self.n_vertices > 1000 {
+                let predicted =
+                    (len as f64 * self.expected_vertices as f64 / self.n_vertices as f64) * 1.02;
+                extra = (predicted as usize).saturating_sub(len).max(len / 32 + 64);
+            }
             self.tets.reserve_exact(extra);
             self.flags.reserve_exact(extra);
         }

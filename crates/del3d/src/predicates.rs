@@ -102,6 +102,17 @@ pub(crate) fn insphere_robust(a: DVec3, b: DVec3, c: DVec3, d: DVec3, e: DVec3) 
     robust::insphere(c3(a), c3(b), c3(c), c3(d), c3(e))
 }
 
+/// Plain maximum (one instruction; `f64::max`'s NaN rules cost several). A NaN anywhere makes
+/// the determinant NaN, which fails both filter comparisons, so the bound may ignore it.
+#[inline(always)]
+fn fmax(a: f64, b: f64) -> f64 {
+    if a > b {
+        a
+    } else {
+        b
+    }
+}
+
 /// Shewchuk's stage-A in-sphere filter (the same formula and bound as `robust::insphere`):
 /// returns the floating-point determinant and its error bound.
 #[inline(always)]
@@ -155,10 +166,10 @@ pub(crate) fn insphere_filter(pa: DVec3, pb: DVec3, pc: DVec3, pd: DVec3, pe: DV
     // An upper bound of Shewchuk's permanent that is cheaper to evaluate: every bracket
     // (|x_i y_j| + |x_j y_i|)|z_k| summed three times is <= 6 mx my mz, and every lift <= max
     // lift; 25 instead of 24 absorbs the rounding of this bound itself.
-    let mx = aex.abs().max(bex.abs()).max(cex.abs().max(dex.abs()));
-    let my = aey.abs().max(bey.abs()).max(cey.abs().max(dey.abs()));
-    let mz = aez.abs().max(bez.abs()).max(cez.abs().max(dez.abs()));
-    let ml = alift.max(blift).max(clift.max(dlift));
+    let mx = fmax(fmax(aex.abs(), bex.abs()), fmax(cex.abs(), dex.abs()));
+    let my = fmax(fmax(aey.abs(), bey.abs()), fmax(cey.abs(), dey.abs()));
+    let mz = fmax(fmax(aez.abs(), bez.abs()), fmax(cez.abs(), dez.abs()));
+    let ml = fmax(fmax(alift, blift), fmax(clift, dlift));
     let permanent = 25.0 * (mx * my) * (mz * ml);
     (det, ISPERRBOUND_A * permanent)
 }
@@ -291,7 +302,11 @@ pub fn circumcenter(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> DVec3 {
     let vw = v.cross(w);
     let wu = w.cross(u);
     let uv = u.cross(v);
-    let det = u.dot(vw);
+    // The denominator det[u, v, w] = −orient3d(a, b, c, d), taken from the
+    // adaptive predicate: for a near-flat tet the plain triple product loses
+    // most of its digits, and the center (and so every Voronoi edge through
+    // it) moves far off the true one (Shewchuk's tetcircumcenter does the same).
+    let det = -orient3d(a, b, c, d);
     let num = u.length_squared() * vw + v.length_squared() * wu + w.length_squared() * uv;
     a + num / (2.0 * det)
 }
