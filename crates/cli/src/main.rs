@@ -134,7 +134,7 @@ pub struct MeshOpts {
     #[arg(long, value_name = "L")]
     pub lambda: Option<f64>,
     /// Never refine balls smaller than this (a length or a percentage of the
-    /// bounding-box diagonal; default: 0.01%).
+    /// bounding-box diagonal; default: 0.1%).
     #[arg(long, value_name = "H", value_parser = parse_length)]
     pub min_size: Option<Length>,
     /// Stop once this many vertices are inserted (output marked incomplete, exit code 3).

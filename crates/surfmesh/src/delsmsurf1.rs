@@ -127,7 +127,7 @@ impl CriteriaSet {
             criteria.push(Arc::new(Distance(d)));
         }
         criteria.extend(params.extra_criteria.iter().cloned());
-        let min_size = params.min_size.unwrap_or(1e-4 * diag);
+        let min_size = params.min_size.unwrap_or(1e-3 * diag);
         Ok(CriteriaSet {
             criteria,
             size,

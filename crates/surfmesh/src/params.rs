@@ -57,7 +57,10 @@ pub struct MeshingParams {
     /// roughness ≤ λ).
     pub lambda: f64,
     /// Balls smaller than this are never refined by the size/shape/distance
-    /// criteria (default: 1e-4 of the bounding-box diagonal).
+    /// criteria nor by the manifold repair (default: 1e-3 of the bounding-box
+    /// diagonal: fine enough for any detail a user meshes at sizes above it,
+    /// coarse enough that a sharp crease, which no refinement makes smooth,
+    /// stops the run quickly with a reason instead of filling the budget).
     pub min_size: Option<f64>,
     /// Stop (with `complete: false`) once this many vertices are inserted.
     pub max_vertices: usize,
