@@ -5,13 +5,15 @@
 //! cargo run --release -p surfmesh --example bench_polyhedral -- \
 //!     --in mesh.off --size 0.05 --distance 0.005 [--angle 30] [--repeat 3]
 //! ```
-//! `domain_seconds` is loading-independent set-up (welding, BVH);
-//! `seconds` is the median `mesh_surface` time.
+//! `domain_seconds` is the set-up CGAL's polyhedral domain also does
+//! (welding, clean-up, topology, BVH); `check_seconds` is surfmesh's
+//! input self-intersection check, which CGAL does not do (the CLI runs it
+//! to reject bad inputs); `seconds` is the median `mesh_surface` time.
 
 use std::path::PathBuf;
 use std::time::Instant;
 
-use oracle::MeshSurface;
+use oracle::{MeshSurface, MeshSurfaceParams};
 use surfmesh::{mesh_surface, MeshingParams};
 
 fn arg<T: std::str::FromStr>(args: &[String], name: &str, default: T) -> T {
@@ -38,7 +40,8 @@ fn main() {
     };
     let in_faces = mesh.triangles.len();
     let t0 = Instant::now();
-    let surface = match MeshSurface::new(mesh) {
+    let no_check = MeshSurfaceParams::default().with_self_intersection_budget(0);
+    let surface = match MeshSurface::with_params(mesh.clone(), &no_check) {
         Ok(s) => s,
         Err(e) => {
             eprintln!("error: {e}");
@@ -46,6 +49,9 @@ fn main() {
         }
     };
     let domain_seconds = t0.elapsed().as_secs_f64();
+    let t1 = Instant::now();
+    let checked = MeshSurface::new(mesh).map(|s| s.report().self_intersections.pairs);
+    let check_seconds = (t1.elapsed().as_secs_f64() - domain_seconds).max(0.0);
     let params = MeshingParams::default()
         .with_angle(angle)
         .with_uniform_size(size)
@@ -65,7 +71,8 @@ fn main() {
             "input": input.display().to_string(), "in_faces": in_faces,
             "size": size, "distance": distance, "angle": angle,
             "vertices": report.vertices, "faces": report.faces,
-            "seconds": times[times.len() / 2], "domain_seconds": domain_seconds, "repeat": repeat,
+            "seconds": times[times.len() / 2], "domain_seconds": domain_seconds,
+            "check_seconds": check_seconds, "self_intersecting_pairs": checked.ok(), "repeat": repeat,
             "min_angle_deg": report.min_angle_deg, "genus": report.genus,
             "closed": report.closed, "manifold": report.manifold, "complete": report.complete,
         })
