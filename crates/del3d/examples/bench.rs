@@ -61,9 +61,11 @@ fn main() {
             std::process::exit(2);
         }
     };
+    let c0 = thread_cpu_ns();
     let t0 = std::time::Instant::now();
     let (dt, _ids) = Triangulation::from_points(&pts).expect("finite points");
     let seconds = t0.elapsed().as_secs_f64();
+    let cpu_seconds = (thread_cpu_ns() - c0) as f64 * 1e-9;
     let rss_mb = std::fs::read_to_string("/proc/self/status")
         .ok()
         .and_then(|s| {
@@ -80,13 +82,23 @@ fn main() {
         valid = format!(",\"valid\":{}", dt.validate().is_ok());
     }
     println!(
-        "{{\"n\":{},\"points\":\"{}\",\"seconds\":{:.4},\"tets\":{},\"bytes_per_point\":{:.1},\"max_rss_mb\":{:.0}{}}}",
+        "{{\"n\":{},\"points\":\"{}\",\"seconds\":{:.4},\"tets\":{},\"bytes_per_point\":{:.1},\"cpu_seconds\":{:.4},\"max_rss_mb\":{:.0}{}}}",
         n,
         kind,
         seconds,
         dt.num_finite_tets(),
         dt.memory_bytes() as f64 / n.max(1) as f64,
+        cpu_seconds,
         rss_mb,
         valid
     );
+}
+
+/// CPU time of the calling thread in ns (Linux `/proc/thread-self/schedstat`; 0 elsewhere).
+/// On a shared machine this is steadier than wall time.
+fn thread_cpu_ns() -> u64 {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|s| s.split_whitespace().next().and_then(|x| x.parse().ok()))
+        .unwrap_or(0)
 }

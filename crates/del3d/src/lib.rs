@@ -693,14 +693,7 @@ impl Triangulation {
             head += 1;
             let tet = self.tets[t as usize];
             // Start the memory loads of the four neighbours' points before testing any of them.
-            for f in 0..4 {
-                let n = (tet.n[f] >> 2) as usize;
-                if self.flags[n] == 0 {
-                    for &u in &self.tets[n].v {
-                        prefetch(self.points.as_ptr().wrapping_add(u as usize));
-                    }
-                }
-            }
+
             for f in 0..4 {
                 let nc = tet.n[f];
                 let n = nc >> 2;
