@@ -8,6 +8,7 @@ use oracle::{Crossing, CrossingKind, Surface};
 use rayon::prelude::*;
 
 use crate::criteria::SurfaceBall;
+use crate::geometry::triangle_circumcenter;
 use crate::MeshingError;
 
 /// Marker for "no restricted facet here".
@@ -394,30 +395,43 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
     }
 }
 
-/// The dual Voronoi edge of facet `f` (mirror `m`) from cached circumcenters:
-/// a segment, or for a hull facet a ray from the finite tet's circumcenter
-/// along the facet's outward normal.
+/// The dual Voronoi edge of facet `f` (mirror `m`), built on the facet's own
+/// axis: the line through the triangle's circumcenter along its normal. The
+/// tets' cached circumcenters only bound the edge along that line.
+///
+/// Why not the segment between the two circumcenters: a near-flat tet (four
+/// sample points almost on one circle, common once every point lies on a
+/// smooth surface) has an ill-conditioned circumcenter — off by a few percent
+/// of its radius even with an exact orientation in the denominator — and a
+/// crossing on such a segment is not equidistant from the facet's vertices, so
+/// its "surface Delaunay ball" is not empty and refinement puts points next to
+/// existing vertices. On the axis every point is equidistant from the three
+/// vertices; a wrong extent only matters for the flat tet's fourth vertex,
+/// which lies almost on the facet's circle, so the ball is still nearly empty.
 fn dual(dt: &Triangulation, cc: &[DVec3], f: Facet, m: Facet) -> Dual {
-    match (dt.is_infinite_tet(f.tet), dt.is_infinite_tet(m.tet)) {
-        (false, false) => {
-            let (a, b) = (cc[f.tet.index()], cc[m.tet.index()]);
-            debug_assert!(
-                !a.is_nan() && !b.is_nan(),
-                "every finite tet was reported as created"
-            );
-            Dual::Segment(a, b)
-        }
+    let (f_inf, m_inf) = (dt.is_infinite_tet(f.tet), dt.is_infinite_tet(m.tet));
+    if f_inf && m_inf {
         // Both sides infinite only happens for a flat triangulation.
-        (true, true) => dt.facet_dual(f),
-        (a_inf, _) => {
-            let fin = if a_inf { m } else { f };
-            let [p, q, r] = dt.facet_vertices(fin).map(|v| dt.point(v));
-            Dual::Ray {
-                origin: cc[fin.tet.index()],
-                direction: (q - p).cross(r - p).normalize_or_zero(),
-            }
-        }
+        return dt.facet_dual(f);
     }
+    // Orient the axis from the finite side `fin` towards its mirror.
+    let (fin, other, other_inf) = if f_inf { (m, f, f_inf) } else { (f, m, m_inf) };
+    let [p, q, r] = dt.facet_vertices(fin).map(|v| dt.point(v));
+    let n = (q - p).cross(r - p).normalize_or_zero();
+    let center = triangle_circumcenter(p, q, r);
+    let t_in = (cc[fin.tet.index()] - center).dot(n);
+    if other_inf {
+        return Dual::Ray {
+            origin: center + t_in * n,
+            direction: n,
+        };
+    }
+    let t_out = (cc[other.tet.index()] - center).dot(n);
+    debug_assert!(
+        t_in.is_finite() && t_out.is_finite(),
+        "every finite tet was reported as created"
+    );
+    Dual::Segment(center + t_in.min(t_out) * n, center + t_in.max(t_out) * n)
 }
 
 /// The shape of the restricted facets around one vertex.
