@@ -5,6 +5,8 @@
 //!
 //! `seconds` times only `Triangulation::from_points`; `tets` counts finite tets;
 //! `bytes_per_point` is the triangulation's heap capacity (`memory_bytes`) divided by n.
+//! `--threads k` uses `from_points_with_threads` (default: `from_points`, which picks the
+//! number of threads itself); `cpu_seconds` is the CPU time of the main thread only.
 
 use del3d::Triangulation;
 use glam::DVec3;
@@ -16,6 +18,7 @@ fn main() {
     let mut kind = "cube".to_string();
     let mut seed = 1u64;
     let mut check = false;
+    let mut threads: Option<usize> = None;
     let args: Vec<String> = std::env::args().skip(1).collect();
     let mut i = 0;
     while i < args.len() {
@@ -24,6 +27,7 @@ fn main() {
             "--n" => n = val.parse().expect("--n <count>"),
             "--points" => kind = val,
             "--seed" => seed = val.parse().expect("--seed <u64>"),
+            "--threads" => threads = Some(val.parse().expect("--threads <count>")),
             "--check" => {
                 check = true;
                 i += 1;
@@ -63,7 +67,11 @@ fn main() {
     };
     let c0 = thread_cpu_ns();
     let t0 = std::time::Instant::now();
-    let (dt, _ids) = Triangulation::from_points(&pts).expect("finite points");
+    let (dt, _ids) = match threads {
+        None => Triangulation::from_points(&pts),
+        Some(t) => Triangulation::from_points_with_threads(&pts, t),
+    }
+    .expect("finite points");
     let seconds = t0.elapsed().as_secs_f64();
     let cpu_seconds = (thread_cpu_ns() - c0) as f64 * 1e-9;
     let rss_mb = std::fs::read_to_string("/proc/self/status")

@@ -76,7 +76,8 @@ pub(crate) fn hilbert_key_bits(mut x: [u32; 3], bits: u32) -> u64 {
 
 /// Returns a permutation of `0..points.len()`: a random shuffle split into BRIO rounds of
 /// geometrically growing size, each round in Hilbert order.
-pub(crate) fn brio_hilbert_order(points: &[DVec3], seed: u64) -> Vec<u32> {
+/// Also returns the rounds as `(start, end)` ranges of the order, first round first.
+pub(crate) fn brio_hilbert_order(points: &[DVec3], seed: u64) -> (Vec<u32>, Vec<(usize, usize)>) {
     let n = points.len();
     let mut lo = DVec3::splat(f64::INFINITY);
     let mut hi = DVec3::splat(f64::NEG_INFINITY);
@@ -110,6 +111,7 @@ pub(crate) fn brio_hilbert_order(points: &[DVec3], seed: u64) -> Vec<u32> {
     const RATIO: f64 = 0.125;
     const THRESHOLD: usize = 256;
     let mut end = n;
+    let mut rounds = Vec::new();
     while end > 0 {
         let start = if end >= THRESHOLD {
             (end as f64 * RATIO) as usize
@@ -117,9 +119,11 @@ pub(crate) fn brio_hilbert_order(points: &[DVec3], seed: u64) -> Vec<u32> {
             0
         };
         keyed[start..end].sort_unstable_by_key(|k| k.0);
+        rounds.push((start, end));
         end = start;
     }
-    keyed.into_iter().map(|k| k.1).collect()
+    rounds.reverse();
+    (keyed.into_iter().map(|k| k.1).collect(), rounds)
 }
 
 #[cfg(test)]
@@ -208,7 +212,10 @@ mod tests {
                 )
             })
             .collect();
-        let mut o = brio_hilbert_order(&pts, 1);
+        let (mut o, rounds) = brio_hilbert_order(&pts, 1);
+        assert_eq!(rounds.first().map(|r| r.0), Some(0));
+        assert_eq!(rounds.last().map(|r| r.1), Some(5000));
+        assert!(rounds.windows(2).all(|w| w[0].1 == w[1].0));
         o.sort();
         assert!(o.iter().enumerate().all(|(i, &v)| v as usize == i));
     }

@@ -58,6 +58,7 @@
 
 mod exact;
 mod hilbert;
+mod parallel;
 pub mod predicates;
 mod remove;
 mod validate;
@@ -175,6 +176,11 @@ pub enum Del3dError {
     CapacityExceeded,
 }
 
+/// `from_points` goes parallel from this many points on (when the machine has several cores).
+const PARALLEL_MIN_POINTS: usize = 200_000;
+/// Smallest BRIO round worth a parallel phase.
+const PARALLEL_MIN_ROUND: usize = 8192;
+
 pub(crate) const INF: u32 = u32::MAX;
 pub(crate) const NONE: u32 = u32::MAX;
 /// Marker in `tv[t][0]` for dead tetrahedra.
@@ -268,6 +274,30 @@ impl Triangulation {
     /// for any input, degenerate ones included); fewer than four affinely independent points
     /// give the documented lower-dimensional state.
     pub fn from_points(points: &[DVec3]) -> Result<(Self, Vec<VertexId>), Del3dError> {
+        let threads = if points.len() >= PARALLEL_MIN_POINTS {
+            std::thread::available_parallelism()
+                .map(|n| n.get())
+                .unwrap_or(1)
+                .min(8)
+        } else {
+            1
+        };
+        Self::from_points_with_threads(points, threads)
+    }
+
+    /// [`Triangulation::from_points`] with an explicit number of threads (1 = sequential).
+    ///
+    /// Large BRIO rounds are inserted by `threads` threads, each along its own stretch of the
+    /// Hilbert order, with per-tet locks; points whose cavity meets another thread's are
+    /// inserted sequentially afterwards. The result is the same triangulation as the sequential
+    /// build (the perturbed Delaunay triangulation is unique); only tet ids differ.
+    ///
+    /// # Errors
+    /// As [`Triangulation::from_points`].
+    pub fn from_points_with_threads(
+        points: &[DVec3],
+        threads: usize,
+    ) -> Result<(Self, Vec<VertexId>), Del3dError> {
         for (i, p) in points.iter().enumerate() {
             if !p.is_finite() {
                 return Err(Del3dError::NonFinitePoint {
@@ -279,6 +309,7 @@ impl Triangulation {
         if points.len() >= (u32::MAX / 16) as usize {
             return Err(Del3dError::CapacityExceeded);
         }
+        let threads = threads.clamp(1, 63);
         let mut dt = Triangulation::new();
         let n = points.len();
         dt.points.reserve_exact(n);
@@ -290,15 +321,34 @@ impl Triangulation {
         dt.tets.reserve_exact(est);
         dt.flags.reserve_exact(est);
         dt.expected_vertices = n;
-        let order = hilbert::brio_hilbert_order(points, 1);
+        let (order, rounds) = hilbert::brio_hilbert_order(points, 1);
         // Gather in insertion order first: the random reads overlap in a tight loop.
         let sorted: Vec<DVec3> = order.iter().map(|&i| points[i as usize]).collect();
         let mut ids = vec![VertexId::INFINITE; n];
-        for (k, &i) in order.iter().enumerate() {
-            let out = dt.insert_impl(sorted[k], None, None)?;
-            ids[i as usize] = match out {
-                InsertOutcome::Inserted(v) | InsertOutcome::Duplicate(v) => v,
-            };
+        for (s, e) in rounds {
+            if threads > 1
+                && dt.dim == 3
+                && e - s >= PARALLEL_MIN_ROUND
+                && dt.n_vertices >= PARALLEL_MIN_ROUND / 4
+            {
+                let base = dt.points.len() as u32;
+                for k in s..e {
+                    let v = dt.push_vertex(sorted[k]);
+                    ids[order[k] as usize] = VertexId(v);
+                }
+                let round: Vec<u32> = (base..base + (e - s) as u32).collect();
+                for (v, u) in dt.insert_parallel(&round, threads) {
+                    let k = s + (v - base) as usize;
+                    ids[order[k] as usize] = VertexId(u);
+                }
+                continue;
+            }
+            for k in s..e {
+                let out = dt.insert_impl(sorted[k], None, None)?;
+                ids[order[k] as usize] = match out {
+                    InsertOutcome::Inserted(v) | InsertOutcome::Duplicate(v) => v,
+                };
+            }
         }
         dt.expected_vertices = 0;
         Ok((dt, ids))
@@ -368,7 +418,7 @@ impl Triangulation {
         Ok(InsertOutcome::Inserted(VertexId(v)))
     }
 
-    fn push_vertex(&mut self, p: DVec3) -> u32 {
+    pub(crate) fn push_vertex(&mut self, p: DVec3) -> u32 {
         let v = self.points.len() as u32;
         self.points.push(p);
         self.vtet.push(NONE);

@@ -511,3 +511,46 @@ fn remove_everything() {
         Err(Del3dError::InvalidVertex(VertexId::INFINITE))
     );
 }
+
+#[test]
+fn parallel_build_matches_sequential() {
+    let mut rng = Pcg64::seed_from_u64(77);
+    // Sizes just above the parallel thresholds (a last BRIO round of >= 8192 points).
+    let mut sets: Vec<Vec<DVec3>> = vec![random_points(24_000, 40)];
+    // Degenerate: a grid (cospherical and coplanar everywhere) with duplicates.
+    let mut g = grid(28);
+    g.extend_from_within(0..3000);
+    sets.push(g);
+    // Points on the unit sphere (cospherical up to rounding).
+    sets.push(
+        (0..24_000)
+            .map(|_| {
+                DVec3::new(
+                    rng.gen_range(-1.0..1.0),
+                    rng.gen_range(-1.0..1.0),
+                    rng.gen_range(-1.0..1.0),
+                )
+                .normalize()
+            })
+            .collect(),
+    );
+    for pts in &sets {
+        let (seq, ids_s) = Triangulation::from_points_with_threads(pts, 1).unwrap();
+        for threads in [2, 4] {
+            let (par, ids_p) = Triangulation::from_points_with_threads(pts, threads).unwrap();
+            par.validate().unwrap();
+            assert_eq!(par.num_vertices(), seq.num_vertices());
+            assert_eq!(par.num_finite_tets(), seq.num_finite_tets());
+            for (i, (a, b)) in ids_s.iter().zip(&ids_p).enumerate() {
+                assert_eq!(seq.point(*a), pts[i]);
+                assert_eq!(par.point(*b), pts[i]);
+            }
+        }
+    }
+}
+
+#[test]
+fn triangulation_is_send_sync_clone() {
+    fn check<T: Send + Sync + Clone>() {}
+    check::<Triangulation>();
+}

@@ -1,0 +1,650 @@
+//! Parallel insertion of one BRIO round (optimistic, lock-per-tet, after Marot, Pellerin &
+//! Remacle, *One machine, one minute, three billion tetrahedra*, 2019).
+//!
+//! Each thread inserts a contiguous stretch of the round's Hilbert order. A thread owns a tet
+//! while it holds its lock byte (`flags[t] = tid << 2 | state`); it locks every tet of its
+//! cavity and every outer tet whose neighbour link it rewrites, and gives up (the point is
+//! retried sequentially afterwards) as soon as a tet is owned by another thread, the walk meets
+//! an inconsistent tet, or a predicate needs data outside its locks (the coplanar hull case).
+//! All tet fields are read and written with relaxed atomics during the phase; lock acquisition
+//! and release use acquire/release ordering, so a thread that locks a tet sees every write made
+//! by its previous owner. Free slots stay locked by the thread whose free list holds them.
+//!
+//! The result is the same unique perturbed Delaunay triangulation as the sequential build
+//! (the perturbation orders points by vertex id, not by insertion time).
+
+use std::sync::atomic::{AtomicBool, AtomicU32, AtomicU8, AtomicUsize, Ordering};
+
+use glam::DVec3;
+
+use crate::hilbert::XorShift;
+use crate::predicates::{self, orient3d};
+use crate::{Tet, Triangulation, DEAD, FACET, INF, NONE, OTHER2};
+
+const IN: u8 = 1;
+const OUT: u8 = 2;
+
+/// Raw views of the triangulation's arrays, shared by the workers of one phase.
+struct Shared {
+    tets: *mut Tet,
+    cap: usize,
+    bump: AtomicUsize,
+    flags: *mut u8,
+    points: *const DVec3,
+    npoints: usize,
+    vtet: *mut u32,
+    stop: AtomicBool,
+}
+
+// SAFETY: every access to the shared arrays during the phase goes through atomics (tets, flags,
+// vtet) or is read-only (points); the arrays outlive the scoped threads.
+unsafe impl Sync for Shared {}
+
+impl Shared {
+    #[inline(always)]
+    fn word(&self, t: u32, k: usize) -> &AtomicU32 {
+        debug_assert!((t as usize) < self.cap && k < 8);
+        // SAFETY: t < cap (checked by callers), Tet is repr(C) [u32; 8] and 4-byte aligned, and
+        // during the phase all accesses to tets are atomic.
+        unsafe { AtomicU32::from_ptr((self.tets.add(t as usize) as *mut u32).add(k)) }
+    }
+    #[inline(always)]
+    fn tv(&self, t: u32) -> [u32; 4] {
+        [0, 1, 2, 3].map(|k| self.word(t, k).load(Ordering::Relaxed))
+    }
+    #[inline(always)]
+    fn tn(&self, t: u32) -> [u32; 4] {
+        [4, 5, 6, 7].map(|k| self.word(t, k).load(Ordering::Relaxed))
+    }
+    #[inline(always)]
+    fn set_v(&self, t: u32, v: [u32; 4]) {
+        for (k, x) in v.into_iter().enumerate() {
+            self.word(t, k).store(x, Ordering::Relaxed);
+        }
+    }
+    #[inline(always)]
+    fn set_n(&self, t: u32, k: usize, x: u32) {
+        self.word(t, 4 + k).store(x, Ordering::Relaxed);
+    }
+    #[inline(always)]
+    fn flag(&self, t: u32) -> &AtomicU8 {
+        debug_assert!((t as usize) < self.cap);
+        // SAFETY: t < cap; the flags array is only accessed atomically during the phase.
+        unsafe { AtomicU8::from_ptr(self.flags.add(t as usize)) }
+    }
+    #[inline(always)]
+    fn point(&self, v: u32) -> DVec3 {
+        debug_assert!((v as usize) < self.npoints);
+        // SAFETY: v is a finite vertex id (< npoints) and points are read-only in the phase.
+        unsafe { *self.points.add(v as usize) }
+    }
+    #[inline(always)]
+    fn set_vtet(&self, v: u32, t: u32) {
+        debug_assert!((v as usize) < self.npoints);
+        // SAFETY: v < npoints; vtet is only accessed atomically during the phase.
+        unsafe { AtomicU32::from_ptr(self.vtet.add(v as usize)) }.store(t, Ordering::Relaxed);
+    }
+    /// A tet record that may be read: index in range and not a free slot.
+    #[inline(always)]
+    fn valid_vertices(&self, tv: &[u32; 4]) -> bool {
+        tv.iter().all(|&v| v == INF || (v as usize) < self.npoints)
+    }
+}
+
+#[derive(Copy, Clone, Default)]
+struct HashEntry {
+    key: u64,
+    val: u32,
+    stamp: u32,
+}
+
+#[derive(Copy, Clone)]
+struct Boundary {
+    verts: [u32; 4],
+    outer: u32,
+    f: u8,
+}
+
+/// What a worker hands back when the phase ends.
+struct WorkerResult {
+    free: Vec<u32>,
+    failed: Vec<u32>,
+    dups: Vec<(u32, u32)>,
+    finite_delta: isize,
+    inf_tet: u32,
+    last: u32,
+}
+
+enum Outcome {
+    Inserted,
+    Duplicate(u32),
+    Retry,
+}
+
+/// Per-thread state of a phase.
+struct Worker<'a> {
+    sh: &'a Shared,
+    me: u8,
+    cavity: Vec<u32>,
+    outs: Vec<u32>,
+    bnd: Vec<Boundary>,
+    new_tets: Vec<u32>,
+    hash: Vec<HashEntry>,
+    stamp: u32,
+    free: Vec<u32>,
+    last: u32,
+    rng: XorShift,
+    finite_delta: isize,
+    inf_tet: u32,
+    failed: Vec<u32>,
+    dups: Vec<(u32, u32)>,
+}
+
+impl Worker<'_> {
+    fn release(&mut self) {
+        for &t in self.cavity.iter().chain(self.outs.iter()) {
+            self.sh.flag(t).store(0, Ordering::Release);
+        }
+        self.cavity.clear();
+        self.outs.clear();
+    }
+
+    /// Walk towards `q`; `None` when the walk meets an inconsistent tet or takes too long.
+    fn walk(&mut self, q: DVec3) -> Option<u32> {
+        let sh = self.sh;
+        let mut t = self.last;
+        let mut prev = NONE;
+        for _ in 0..20_000 {
+            if t as usize >= sh.cap {
+                return None;
+            }
+            let tv = sh.tv(t);
+            if tv[0] == DEAD || !sh.valid_vertices(&tv) {
+                return None;
+            }
+            let tn = sh.tn(t);
+            if let Some(i) = tv.iter().position(|&v| v == INF) {
+                let fa = FACET[i];
+                let o = orient3d(
+                    sh.point(tv[fa[0]]),
+                    sh.point(tv[fa[1]]),
+                    sh.point(tv[fa[2]]),
+                    q,
+                );
+                if o > 0.0 {
+                    return Some(t);
+                }
+                prev = t;
+                t = tn[i] >> 2;
+                continue;
+            }
+            let r = (self.rng.next_u64() >> 40) as usize;
+            let mut moved = false;
+            for ii in 0..4 {
+                let f = (r + ii) & 3;
+                let n = tn[f] >> 2;
+                if n == prev {
+                    continue;
+                }
+                let fa = FACET[f];
+                let o = orient3d(
+                    sh.point(tv[fa[0]]),
+                    sh.point(tv[fa[1]]),
+                    sh.point(tv[fa[2]]),
+                    q,
+                );
+                if o < 0.0 {
+                    prev = t;
+                    t = n;
+                    moved = true;
+                    break;
+                }
+            }
+            if !moved {
+                return Some(t);
+            }
+        }
+        None
+    }
+
+    /// Tries to lock `t` for this thread (state unknown). False when another thread owns it.
+    #[inline(always)]
+    fn try_lock(&self, t: u32, state: u8) -> bool {
+        self.sh
+            .flag(t)
+            .compare_exchange(
+                0,
+                (self.me << 2) | state,
+                Ordering::Acquire,
+                Ordering::Relaxed,
+            )
+            .is_ok()
+    }
+
+    /// Perturbed conflict test for a locked tet; `None` when it would need unlocked data.
+    #[inline(always)]
+    fn in_conflict(&self, tv: [u32; 4], q: DVec3, qi: u32) -> Option<bool> {
+        let sh = self.sh;
+        if let Some(i) = tv.iter().position(|&v| v == INF) {
+            let fa = FACET[i];
+            let o = orient3d(
+                sh.point(tv[fa[0]]),
+                sh.point(tv[fa[1]]),
+                sh.point(tv[fa[2]]),
+                q,
+            );
+            if o == 0.0 {
+                return None;
+            }
+            return Some(o > 0.0);
+        }
+        let p = tv.map(|v| sh.point(v));
+        let (det, eb) = predicates::insphere_filter(p[0], p[1], p[2], p[3], q);
+        if det > eb {
+            return Some(true);
+        }
+        if -det > eb {
+            return Some(false);
+        }
+        let s = predicates::insphere_exact(p[0], p[1], p[2], p[3], q);
+        if s != 0.0 {
+            return Some(s > 0.0);
+        }
+        Some(predicates::insphere_sos(p, tv, q, qi))
+    }
+
+    fn insert(&mut self, v: u32) -> Outcome {
+        let sh = self.sh;
+        let q = sh.point(v);
+        let Some(t0) = self.walk(q) else {
+            return Outcome::Retry;
+        };
+        self.cavity.clear();
+        self.outs.clear();
+        self.bnd.clear();
+        if !self.try_lock(t0, IN) {
+            return Outcome::Retry;
+        }
+        self.cavity.push(t0);
+        // Verify the location now that t0 cannot change.
+        let tv = sh.tv(t0);
+        if tv[0] == DEAD || !sh.valid_vertices(&tv) {
+            self.release();
+            return Outcome::Retry;
+        }
+        if let Some(i) = tv.iter().position(|&u| u == INF) {
+            let fa = FACET[i];
+            let o = orient3d(
+                sh.point(tv[fa[0]]),
+                sh.point(tv[fa[1]]),
+                sh.point(tv[fa[2]]),
+                q,
+            );
+            if o <= 0.0 {
+                self.release();
+                return Outcome::Retry;
+            }
+        } else {
+            for fa in FACET {
+                let o = orient3d(
+                    sh.point(tv[fa[0]]),
+                    sh.point(tv[fa[1]]),
+                    sh.point(tv[fa[2]]),
+                    q,
+                );
+                if o < 0.0 {
+                    self.release();
+                    return Outcome::Retry;
+                }
+            }
+            for &u in &tv {
+                if sh.point(u) == q {
+                    self.release();
+                    return Outcome::Duplicate(u);
+                }
+            }
+        }
+        // Cavity search under locks.
+        let mut head = 0;
+        while head < self.cavity.len() {
+            let t = self.cavity[head];
+            head += 1;
+            let tvt = sh.tv(t);
+            let tnt = sh.tn(t);
+            for f in 0..4 {
+                let nc = tnt[f];
+                let n = nc >> 2;
+                let fl = sh.flag(n).load(Ordering::Relaxed);
+                if fl >> 2 == self.me {
+                    if fl & 3 == IN {
+                        continue;
+                    }
+                } else {
+                    if fl != 0 || !self.try_lock(n, 0) {
+                        self.release();
+                        return Outcome::Retry;
+                    }
+                    match self.in_conflict(sh.tv(n), q, v) {
+                        None => {
+                            sh.flag(n).store(0, Ordering::Release);
+                            self.release();
+                            return Outcome::Retry;
+                        }
+                        Some(true) => {
+                            sh.flag(n).store((self.me << 2) | IN, Ordering::Relaxed);
+                            self.cavity.push(n);
+                            continue;
+                        }
+                        Some(false) => {
+                            sh.flag(n).store((self.me << 2) | OUT, Ordering::Relaxed);
+                            self.outs.push(n);
+                        }
+                    }
+                }
+                self.bnd.push(Boundary {
+                    verts: tvt,
+                    outer: nc,
+                    f: f as u8,
+                });
+            }
+        }
+        // Slots: the cavity's, then this thread's free list, then fresh ones.
+        let need = self.bnd.len().saturating_sub(self.cavity.len());
+        if need > self.free.len() {
+            let k = (need - self.free.len()).max(256);
+            let start = sh.bump.fetch_add(k, Ordering::Relaxed);
+            let end = (start + k).min(sh.cap);
+            for t in start..end {
+                // Fresh slots were never linked, so nobody else can reach them.
+                sh.flag(t as u32)
+                    .store((self.me << 2) | IN, Ordering::Relaxed);
+                self.free.push(t as u32);
+            }
+            if need > self.free.len() {
+                sh.stop.store(true, Ordering::Relaxed);
+                self.release();
+                return Outcome::Retry;
+            }
+        }
+        self.fill(v);
+        Outcome::Inserted
+    }
+
+    /// Creates and links the new tets (all locked by this thread), then unlocks.
+    fn fill(&mut self, apex: u32) {
+        let sh = self.sh;
+        let nb = self.bnd.len();
+        self.new_tets.clear();
+        let need = (nb * 4).next_power_of_two().max(64);
+        if self.hash.len() < need {
+            self.hash = vec![HashEntry::default(); need];
+            self.stamp = 0;
+        }
+        self.stamp = self.stamp.wrapping_add(1);
+        if self.stamp == 0 {
+            self.hash.iter_mut().for_each(|e| e.stamp = 0);
+            self.stamp = 1;
+        }
+        let stamp = self.stamp;
+        let mask = self.hash.len() - 1;
+        let shift = 64 - mask.count_ones();
+        let ncav = self.cavity.len();
+        for &t in &self.cavity {
+            if !sh.tv(t).contains(&INF) {
+                self.finite_delta -= 1;
+            }
+        }
+        for i in 0..nb {
+            let b = self.bnd[i];
+            let t = if i < ncav {
+                self.cavity[i]
+            } else {
+                self.free.pop().unwrap_or(NONE)
+            };
+            self.new_tets.push(t);
+            let f = b.f as usize;
+            let mut verts = b.verts;
+            verts[f] = apex;
+            sh.set_v(t, verts);
+            sh.set_n(t, f, b.outer);
+            sh.set_n(b.outer >> 2, (b.outer & 3) as usize, 4 * t + f as u32);
+            let mut finite = true;
+            for (k, &u) in verts.iter().enumerate() {
+                if u == INF {
+                    finite = false;
+                    self.inf_tet = t;
+                } else if k != f {
+                    sh.set_vtet(u, t);
+                }
+            }
+            if finite {
+                self.finite_delta += 1;
+            }
+            for j in 0..4 {
+                if j == f {
+                    continue;
+                }
+                let (e0, e1) = OTHER2[f][j];
+                let (a, c) = (verts[e0], verts[e1]);
+                let key = if a < c {
+                    ((a as u64) << 32) | c as u64
+                } else {
+                    ((c as u64) << 32) | a as u64
+                };
+                let mut h = (key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> shift) as usize;
+                loop {
+                    let e = &mut self.hash[h];
+                    if e.stamp != stamp {
+                        *e = HashEntry {
+                            key,
+                            val: 4 * t + j as u32,
+                            stamp,
+                        };
+                        break;
+                    }
+                    if e.key == key {
+                        let o = e.val;
+                        e.key = u64::MAX;
+                        sh.set_n(t, j, o);
+                        sh.set_n(o >> 2, (o & 3) as usize, 4 * t + j as u32);
+                        break;
+                    }
+                    h = (h + 1) & mask;
+                }
+            }
+        }
+        sh.set_vtet(apex, self.new_tets[0]);
+        // Unused cavity slots become free (and stay locked by this thread).
+        for k in nb..ncav {
+            let t = self.cavity[k];
+            sh.set_v(t, [DEAD; 4]);
+            self.free.push(t);
+        }
+        for k in 0..nb {
+            sh.flag(self.new_tets[k]).store(0, Ordering::Release);
+        }
+        for &t in &self.outs {
+            sh.flag(t).store(0, Ordering::Release);
+        }
+        self.cavity.clear();
+        self.outs.clear();
+        self.last = self.new_tets[0];
+    }
+}
+
+impl Triangulation {
+    /// Inserts the already-pushed vertices `ids` (in spatial order) with `threads` threads.
+    /// Returns the (vertex, existing vertex) pairs of exact duplicates, whose vertex was
+    /// dropped. Requires `dimension() == 3`.
+    pub(crate) fn insert_parallel(&mut self, ids: &[u32], threads: usize) -> Vec<(u32, u32)> {
+        debug_assert_eq!(self.dim, 3);
+        // Tets per vertex so far (the round's vertices are already counted in n_vertices).
+        let before = self.n_vertices.saturating_sub(ids.len()).max(1);
+        let per_vertex = self.tets.len() as f64 / before as f64;
+        let extra = (ids.len() as f64 * per_vertex.max(4.0) * 1.08) as usize + 4096 * threads;
+        let old_len = self.tets.len();
+        let cap = old_len + extra;
+        let dead = Tet {
+            v: [DEAD; 4],
+            n: [0; 4],
+        };
+        self.tets.reserve_exact(extra);
+        self.tets.resize(cap, dead);
+        self.flags.resize(cap, 0);
+        // Free slots of the sequential part are handed to worker 0 (locked by it).
+        let seq_free = std::mem::take(&mut self.free);
+        let chunk = ids.len().div_ceil(threads);
+        let last_tet = self.last_tet;
+        let start_tets: Vec<u32> = (0..threads)
+            .map(|k| {
+                // Start each worker next to the first point of its stretch.
+                let v = ids.get(k * chunk).copied();
+                match v {
+                    Some(v) => {
+                        let mut rng = XorShift(0x9E37 + k as u64);
+                        self.walk(self.points[v as usize], last_tet, &mut rng)
+                    }
+                    None => last_tet,
+                }
+            })
+            .collect();
+        let sh = Shared {
+            tets: self.tets.as_mut_ptr(),
+            cap,
+            bump: AtomicUsize::new(old_len),
+            flags: self.flags.as_mut_ptr(),
+            points: self.points.as_ptr(),
+            npoints: self.points.len(),
+            vtet: self.vtet.as_mut_ptr(),
+            stop: AtomicBool::new(false),
+        };
+        for &t in &seq_free {
+            sh.flag(t).store(1 << 2 | IN, Ordering::Relaxed);
+        }
+        let results: Vec<WorkerResult> = std::thread::scope(|s| {
+            let handles: Vec<_> = (0..threads)
+                .map(|k| {
+                    let sh = &sh;
+                    let part = &ids[(k * chunk).min(ids.len())..((k + 1) * chunk).min(ids.len())];
+                    let start = start_tets[k];
+                    let free = if k == 0 { seq_free.clone() } else { Vec::new() };
+                    s.spawn(move || {
+                        let mut w = Worker {
+                            sh,
+                            me: k as u8 + 1,
+                            cavity: Vec::with_capacity(64),
+                            outs: Vec::with_capacity(64),
+                            bnd: Vec::with_capacity(128),
+                            new_tets: Vec::with_capacity(128),
+                            hash: Vec::new(),
+                            stamp: 0,
+                            free,
+                            last: start,
+                            rng: XorShift(0x2545_F491_4F6C_DD1D ^ (k as u64 + 1) * 0x9E37),
+                            finite_delta: 0,
+                            inf_tet: NONE,
+                            failed: Vec::new(),
+                            dups: Vec::new(),
+                        };
+                        for &v in part {
+                            if sh.stop.load(Ordering::Relaxed) {
+                                w.failed.push(v);
+                                continue;
+                            }
+                            match w.insert(v) {
+                                Outcome::Inserted => {}
+                                Outcome::Duplicate(u) => w.dups.push((v, u)),
+                                Outcome::Retry => w.failed.push(v),
+                            }
+                        }
+                        WorkerResult {
+                            free: w.free,
+                            failed: w.failed,
+                            dups: w.dups,
+                            finite_delta: w.finite_delta,
+                            inf_tet: w.inf_tet,
+                            last: w.last,
+                        }
+                    })
+                })
+                .collect();
+            handles
+                .into_iter()
+                .map(|h| h.join().expect("del3d worker panicked"))
+                .collect()
+        });
+        let used = sh.bump.load(Ordering::Relaxed).min(cap);
+        // Back to sequential ownership.
+        self.tets.truncate(used);
+        self.flags.truncate(used);
+        let mut failed = Vec::new();
+        let mut dups = Vec::new();
+        for w in results {
+            self.n_finite_tets = (self.n_finite_tets as isize + w.finite_delta) as usize;
+            if w.inf_tet != NONE {
+                self.inf_tet = w.inf_tet;
+            }
+            if w.last != NONE && (w.last as usize) < used {
+                self.last_tet = w.last;
+            }
+            for t in w.free {
+                if (t as usize) < used {
+                    self.free.push(t);
+                }
+            }
+            failed.extend(w.failed);
+            dups.extend(w.dups);
+        }
+        for &t in &self.free {
+            self.flags[t as usize] = 0;
+            self.tets[t as usize].v = [DEAD; 4];
+        }
+        if !self.is_tet_alive(crate::TetId(self.inf_tet))
+            || !self.tets[self.inf_tet as usize].v.contains(&INF)
+        {
+            let found = self
+                .tets()
+                .find(|&t| self.is_infinite_tet(t))
+                .map(|t| t.0)
+                .unwrap_or(NONE);
+            self.inf_tet = found;
+        }
+        if !self.is_tet_alive(crate::TetId(self.last_tet)) {
+            self.last_tet = self.inf_tet;
+        }
+        if std::env::var_os("DEL3D_DEBUG").is_some() {
+            eprintln!(
+                "parallel round: {} points, {} retried, {} dups",
+                ids.len(),
+                failed.len(),
+                dups.len()
+            );
+        }
+        // Retry the failed points one by one (in order, so the walks stay short).
+        failed.sort_unstable();
+        for v in failed {
+            let p = self.points[v as usize];
+            let mut rng = XorShift(0x9E37_79B9 ^ v as u64 | 1);
+            let t = self.walk(p, self.last_tet, &mut rng);
+            let dup = if self.is_infinite_tet(crate::TetId(t)) {
+                None
+            } else {
+                self.tets[t as usize]
+                    .v
+                    .iter()
+                    .copied()
+                    .find(|&u| self.points[u as usize] == p)
+            };
+            match dup {
+                Some(u) => dups.push((v, u)),
+                None => self.insert_vertex_at(v, t),
+            }
+        }
+        for &(v, _) in &dups {
+            self.alive_v[v as usize] = false;
+            self.vtet[v as usize] = NONE;
+            self.n_vertices -= 1;
+        }
+        dups
+    }
+}
