@@ -224,17 +224,21 @@ pub(crate) fn run<S: Surface + ?Sized>(
     let start = Instant::now();
     let criteria = CriteriaSet::new(surface, lfs.clone(), params)?;
     // The coverage witnesses are only needed once the criteria hold: sample
-    // them on another thread while refinement runs.
+    // them on another thread while refinement runs — unless the caller asked
+    // for one thread (a rayon pool of one), then at the point of use.
+    let sample = move || {
+        oracle::lfs::sample_surface(surface, Coverage::WITNESSES, params.seed)
+            .into_iter()
+            .map(|(p, _)| p)
+            .collect::<Vec<DVec3>>()
+    };
+    let wanted = params.check_coverage && criteria.size.is_some();
+    if rayon::current_num_threads() <= 1 {
+        let coverage = wanted.then(|| Coverage::lazy(Box::new(sample)));
+        return refine(surface, lfs, params, progress, criteria, coverage, start);
+    }
     std::thread::scope(|scope| {
-        let witnesses = (params.check_coverage && criteria.size.is_some()).then(|| {
-            scope.spawn(move || {
-                oracle::lfs::sample_surface(surface, Coverage::WITNESSES, params.seed)
-                    .into_iter()
-                    .map(|(p, _)| p)
-                    .collect::<Vec<DVec3>>()
-            })
-        });
-        let coverage = witnesses.map(Coverage::new);
+        let coverage = wanted.then(|| Coverage::background(scope.spawn(sample)));
         refine(surface, lfs, params, progress, criteria, coverage, start)
     })
 }
@@ -498,10 +502,16 @@ fn size_bound<'a>(
     }
 }
 
+/// Witnesses still being sampled: on a thread of their own, or on first use.
+enum Pending<'scope> {
+    Thread(std::thread::ScopedJoinHandle<'scope, Vec<DVec3>>),
+    Lazy(Box<dyn FnOnce() -> Vec<DVec3> + 'scope>),
+}
+
 /// Surface points that every correct sample must come near: an even spread
 /// over the whole surface, every component included (oracle's octree sampler).
 struct Coverage<'scope> {
-    pending: Option<std::thread::ScopedJoinHandle<'scope, Vec<DVec3>>>,
+    pending: Option<Pending<'scope>>,
     witnesses: Vec<DVec3>,
     hint: Option<del3d::TetId>,
     scratch: Vec<del3d::TetId>,
@@ -516,7 +526,15 @@ impl<'scope> Coverage<'scope> {
     /// size bound stays within about one bound of its site).
     const SLACK: f64 = 2.0;
 
-    fn new(pending: std::thread::ScopedJoinHandle<'scope, Vec<DVec3>>) -> Self {
+    fn background(handle: std::thread::ScopedJoinHandle<'scope, Vec<DVec3>>) -> Self {
+        Self::with(Pending::Thread(handle))
+    }
+
+    fn lazy(sample: Box<dyn FnOnce() -> Vec<DVec3> + 'scope>) -> Self {
+        Self::with(Pending::Lazy(sample))
+    }
+
+    fn with(pending: Pending<'scope>) -> Self {
         Coverage {
             pending: Some(pending),
             witnesses: Vec::new(),
@@ -533,9 +551,13 @@ impl<'scope> Coverage<'scope> {
         rd: &RestrictedDelaunay<'_, S>,
         size_at: &dyn Fn(DVec3) -> Option<f64>,
     ) -> Vec<DVec3> {
-        if let Some(h) = self.pending.take() {
+        match self.pending.take() {
             // A panic in the sampler is a bug; surface it rather than hide it.
-            self.witnesses = h.join().unwrap_or_else(|e| std::panic::resume_unwind(e));
+            Some(Pending::Thread(h)) => {
+                self.witnesses = h.join().unwrap_or_else(|e| std::panic::resume_unwind(e))
+            }
+            Some(Pending::Lazy(f)) => self.witnesses = f(),
+            None => {}
         }
         let dt = rd.triangulation();
         let mut far: Vec<(f64, DVec3, f64)> = Vec::new();
