@@ -35,9 +35,47 @@ fn surface(name: &str) -> Option<ImplicitSurface> {
     })
 }
 
+/// `--mesh PATH [--min-size F] [--out OUT]`: DelSmSurf2 alone on a mesh surface (F
+/// relative to the bbox diagonal), with the input's topology beside the output's.
+fn run_mesh(path: &str, lambda: f64, min_size: f64, out_path: &str) {
+    let m = meshio::read_mesh(std::path::Path::new(path)).expect("mesh reads");
+    let s = oracle::MeshSurface::new(m).expect("mesh surface");
+    let want = s.report().topology.clone();
+    let diag = oracle::Surface::bbox(&s).diagonal();
+    let p = MeshingParams::default()
+        .with_algorithm(Algorithm::DelSmSurf2)
+        .with_lambda(lambda)
+        .with_min_size(min_size * diag);
+    let (out, r) = mesh_surface(&s, None, &p, &mut |_| {}).expect("DelSmSurf2 runs");
+    if !out_path.is_empty() {
+        meshio::write_mesh(std::path::Path::new(out_path), &out).expect("output writes");
+    }
+    let line = serde_json::json!({
+        "mesh": path, "lambda": lambda, "min_size": min_size,
+        "input": { "genus": want.genus, "components": want.components },
+        "delsmsurf2": {
+            "vertices": r.vertices, "seconds": r.seconds, "complete": r.complete,
+            "closed": r.closed, "manifold": r.manifold,
+            "genus": r.genus, "components": r.components, "min_angle_deg": r.min_angle_deg,
+            "insertions": r.insertions, "stop_reason": r.stop_reason,
+        },
+    });
+    println!("{line}");
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let lambda: f64 = arg(&args, "--lambda", 0.5);
+    let mesh: String = arg(&args, "--mesh", String::new());
+    if !mesh.is_empty() {
+        run_mesh(
+            &mesh,
+            lambda,
+            arg(&args, "--min-size", 1e-3),
+            &arg(&args, "--out", String::new()),
+        );
+        return;
+    }
     let which: String = arg(&args, "--surface", "all".to_string());
     let names: Vec<String> = if which == "all" {
         [

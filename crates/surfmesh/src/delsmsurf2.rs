@@ -47,6 +47,9 @@ const VOR_FACET: &str = "vor_facet";
 const SILHOUETTE: &str = "silhouette";
 const QUALITY: &str = "quality";
 const SMOOTH: &str = "smooth";
+/// Not an insertion: sites removed where Topology could not finish (see
+/// `Driver::coarsen_unresolved`).
+const COARSENED: &str = "coarsened";
 
 #[derive(Copy, Clone, Debug, Default)]
 struct VertexInfo {
@@ -668,6 +671,70 @@ impl<'a> Driver<'a> {
         None
     }
 
+    /// The sites whose restricted facets are not one disk (TopoDisk's test).
+    fn non_manifold_sites(&self) -> Vec<VertexId> {
+        (0..self.info.len() as u32)
+            .map(VertexId)
+            .filter(|&v| self.is_site(v) && !vertex_is_manifold(&self.rd, v))
+            .collect()
+    }
+
+    /// Distance from `v` to its nearest Delaunay neighbour among the sites.
+    fn spacing(&mut self, v: VertexId) -> f64 {
+        let pv = self.rd.triangulation().point(v);
+        let nb = self.neighbors(v);
+        nb.into_iter()
+            .filter(|&w| w != v && self.is_site(w))
+            .map(|w| self.rd.triangulation().point(w).distance(pv))
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// Coarsen where Topology could not finish. A topology repair skipped below the
+    /// minimum size leaves a part of the surface thinner than the sample can resolve (a
+    /// crevice, a sharp fold), and the repairs made around it before the floor was
+    /// reached crowd the sample there, which is what makes the restricted Delaunay
+    /// triangulation non-manifold: at spacing `min_size` both sides of the thin part are
+    /// sampled and their facets and the facets bridging them are all restricted. So
+    /// remove, one at a time, the most crowded non-manifold site (smallest distance to a
+    /// neighbour; never a seed-free corner) until every site is a disk or `max_removals`
+    /// removals were made. Returns the number of removals.
+    fn coarsen_unresolved(&mut self, max_removals: usize) -> Result<usize, MeshingError> {
+        let mut removed = 0;
+        let mut failed: HashSet<VertexId> = HashSet::new();
+        // Only the sites whose restricted facets a removal touched can change status.
+        let mut bad: HashSet<VertexId> = self.non_manifold_sites().into_iter().collect();
+        while removed < max_removals {
+            let mut best: Option<(f64, VertexId)> = None;
+            let cand: Vec<VertexId> = bad.iter().copied().collect();
+            for v in cand {
+                if failed.contains(&v) {
+                    continue;
+                }
+                let sp = self.spacing(v);
+                if best.is_none_or(|(b, w)| sp < b || (sp == b && v < w)) {
+                    best = Some((sp, v));
+                }
+            }
+            let Some((_, v)) = best else { break };
+            if self.rd.remove(v).is_err() {
+                failed.insert(v);
+                continue;
+            }
+            self.set_info(v, VertexInfo::default());
+            removed += 1;
+            bad.remove(&v);
+            for i in 0..self.rd.touched_vertices().len() {
+                let w = self.rd.touched_vertices()[i];
+                if self.is_site(w) && !vertex_is_manifold(&self.rd, w) {
+                    bad.insert(w);
+                } else {
+                    bad.remove(&w);
+                }
+            }
+        }
+        Ok(removed)
+    }
+
     fn queued(&self) -> usize {
         self.vor_edge.len()
             + self.topo_disk.len()
@@ -901,6 +968,16 @@ pub(crate) fn run(
         break;
     }
 
+    // Topology left parts unresolved (repairs below the minimum size): coarsen them
+    // until the output is a 2-manifold again.
+    let mut coarsened = 0;
+    if stop_reason.is_none() && d.topo_skipped > 0 {
+        let budget = d.num_sites();
+        coarsened = d.coarsen_unresolved(budget)?;
+        if coarsened > 0 {
+            report.insertions.insert(COARSENED.into(), coarsened);
+        }
+    }
     let mesh = extract_mesh(&d.rd);
     describe_mesh(&mesh, &mut report);
     report.skipped_below_min_size = d.skipped;
@@ -909,8 +986,14 @@ pub(crate) fn run(
     }
     if stop_reason.is_none() && d.topo_skipped > 0 {
         stop_reason = Some(format!(
-            "{} topology repairs skipped: their points were closer than min_size = {} to the sample",
-            d.topo_skipped, min_size
+            "{} topology repairs skipped: their points were closer than min_size = {} to the sample{}",
+            d.topo_skipped,
+            min_size,
+            if coarsened > 0 {
+                format!(" ({coarsened} crowded non-manifold sites removed there)")
+            } else {
+                String::new()
+            }
         ));
     }
     if stop_reason.is_none() && !(report.closed && report.manifold) {

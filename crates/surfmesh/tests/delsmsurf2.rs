@@ -321,23 +321,27 @@ fn spot_keeps_its_topology() {
     check_mesh_surface("spot.obj", 1.5, 4e-3);
 }
 
-/// rocker-arm: the run must not claim success it does not have. (Its thin parts
-/// still need topology repairs below min_size; keeping its genus is open work.)
+/// rocker-arm has a sharp, narrow crevice (a 44° V-groove about 0.4% of the diagonal
+/// deep) that no sample above the minimum size resolves: Topology's repairs there stop
+/// at the floor, and the crowded sites they leave are coarsened away. The output must
+/// still be a closed manifold of the input's genus, with the unfinished repairs reported.
 #[test]
-fn rocker_arm_reports_honestly() {
+fn rocker_arm_keeps_its_topology() {
     let s = mesh_input("rocker-arm.obj");
     let want = s.report().topology.clone();
+    assert_eq!((want.genus, want.components), (Some(1), 1));
     let diag = s.bbox().diagonal();
     let (m, r) = mesh(&s, &params(1.5, 0).with_min_size(4e-3 * diag));
-    assert_eq!(r.components, want.components);
-    if r.complete {
-        assert!(m.validate().is_ok());
-        assert_eq!(r.genus, want.genus);
-    } else {
+    eprintln!(
+        "rocker-arm: {} vertices, {:.2}s, {:?} {:?}",
+        r.vertices, r.seconds, r.insertions, r.stop_reason
+    );
+    assert!(r.closed && r.manifold, "{r:?}");
+    assert!(m.validate().is_ok());
+    assert_eq!(r.components, 1);
+    assert_eq!(r.genus, Some(1));
+    if !r.complete {
         assert!(r.stop_reason.is_some());
-    }
-    if !(r.closed && r.manifold) {
-        assert!(!r.complete);
     }
 }
 

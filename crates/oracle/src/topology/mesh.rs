@@ -175,10 +175,14 @@ impl<'a> MeshTopology<'a> {
         f0 != NONE && f1 != NONE && self.face_side(f0, d) != self.face_side(f1, d)
     }
 
-    fn silhouette_normal(&self, e: u32, d: DVec3) -> DVec3 {
+    /// The normal at a point of silhouette edge `e`: the edge's pseudo-normal (the sum of
+    /// its two face normals), the normal [`Surface::closest_point`] reports there. It is
+    /// deliberately not projected orthogonal to `d`: on a sharp edge that projection is
+    /// far from both faces, and a sample whose normal is far from the surface's sees its
+    /// own faces as silhouette (DelSmSurf2 uses the normal as the site's direction).
+    fn silhouette_normal(&self, e: u32) -> DVec3 {
         let [f0, f1] = self.edge_faces[e as usize];
         let n = self.s.face_normals()[f0 as usize] + self.s.face_normals()[f1 as usize];
-        let n = n - n.dot(d) * d;
         n.try_normalize()
             .unwrap_or(self.s.face_normals()[f0 as usize])
     }
@@ -329,7 +333,7 @@ impl TopologyQueries for MeshTopology<'_> {
                     out,
                     SurfacePoint {
                         point: x,
-                        normal: self.silhouette_normal(e, d),
+                        normal: self.silhouette_normal(e),
                     },
                     tol,
                 );
@@ -364,7 +368,7 @@ impl TopologyQueries for MeshTopology<'_> {
                 continue;
             }
             let (mut up, mut down) = (0, 0);
-            let mut some_edge = None;
+            let mut on_silhouette = false;
             for &f in &self.vertex_faces[v as usize] {
                 for &e in &self.face_edges[f as usize] {
                     let [a, b] = self.edges[e as usize];
@@ -375,7 +379,7 @@ impl TopologyQueries for MeshTopology<'_> {
                         continue;
                     }
                     let w = if a == v { b } else { a };
-                    some_edge = Some(e);
+                    on_silhouette = true;
                     if h(w) > h(v) || (h(w) == h(v) && w > v) {
                         up += 1;
                     } else {
@@ -384,13 +388,13 @@ impl TopologyQueries for MeshTopology<'_> {
                 }
             }
             // Each silhouette edge was seen from both of its faces.
-            let Some(e) = some_edge else { continue };
-            if up == 0 || down == 0 {
+            if on_silhouette && (up == 0 || down == 0) {
+                // A mesh vertex: its (angle-weighted) vertex normal, as for the seeds.
                 push_unique(
                     out,
                     SurfacePoint {
                         point: p,
-                        normal: self.silhouette_normal(e, d),
+                        normal: self.s.vertex_normals()[v as usize],
                     },
                     tol,
                 );
