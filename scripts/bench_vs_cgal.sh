@@ -30,6 +30,7 @@ for n in 100000 1000000; do
     for i in $(seq 1 "$REPEAT"); do
       "$CGAL/bin/cgal_dt3" --n $n --dist $d --seed 1 --variant default | sed 's/^{/{"who":"cgal",/' >> "$OUT/dt3.jsonl"
       "$T/bench" --n $n --points $d --seed 1 | sed 's/^{/{"who":"surfmesh",/' >> "$OUT/dt3.jsonl"
+      "$T/bench" --n $n --points $d --seed 1 --threads 1 | sed 's/^{/{"who":"surfmesh-1t",/' >> "$OUT/dt3.jsonl"
     done
   done
 done
@@ -46,6 +47,8 @@ for setting in "0.05 0.005" "0.02 0.001"; do
     done
     "$T/bench_implicit" --surface $s --size $1 --distance $2 --angle 30 --repeat $rep \
       | sed 's/^{/{"who":"surfmesh",/' >> "$OUT/implicit.jsonl"
+    RAYON_NUM_THREADS=1 "$T/bench_implicit" --surface $s --size $1 --distance $2 --angle 30 --repeat $rep \
+      | sed 's/^{/{"who":"surfmesh-1t",/' >> "$OUT/implicit.jsonl"
   done
 done
 
@@ -60,6 +63,8 @@ for s in genus2 tanglecube; do
   done
   "$T/bench_polyhedral" --in "$in" --size 0.05 --distance 0.005 --angle 30 --repeat "$REPEAT" \
     | sed 's/^{/{"who":"surfmesh",/' >> "$OUT/polyhedral.jsonl"
+  RAYON_NUM_THREADS=1 "$T/bench_polyhedral" --in "$in" --size 0.05 --distance 0.005 --angle 30 --repeat "$REPEAT" \
+    | sed 's/^{/{"who":"surfmesh-1t",/' >> "$OUT/polyhedral.jsonl"
 done
 
 python3 scripts/bench_table.py "$OUT"
