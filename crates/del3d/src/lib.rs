@@ -55,6 +55,8 @@
 //! BRIO* (2003); Devillers, Pion & Teillaud, *Walking in a triangulation* (2002).
 
 #![warn(missing_docs)]
+// Index loops over the 4 local vertices / faces mirror the math; iterator forms obscure it.
+#![allow(clippy::needless_range_loop)]
 
 mod exact;
 mod hilbert;

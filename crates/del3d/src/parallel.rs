@@ -540,7 +540,7 @@ impl Triangulation {
                             stamp: 0,
                             free,
                             last: start,
-                            rng: XorShift(0x2545_F491_4F6C_DD1D ^ (k as u64 + 1) * 0x9E37),
+                            rng: XorShift(0x2545_F491_4F6C_DD1D ^ ((k as u64 + 1) * 0x9E37)),
                             finite_delta: 0,
                             inf_tet: NONE,
                             failed: Vec::new(),

@@ -75,7 +75,7 @@ fn orient3d_robust(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> f64 {
 /// on it. Only the sign is meaningful.
 ///
 /// Shewchuk's floating-point filter first; when it cannot decide, an exact fixed-width integer
-/// evaluation ([`crate::exact`]), and `robust::insphere`'s adaptive arithmetic as the last resort.
+/// evaluation (module `exact`), and `robust::insphere`'s adaptive arithmetic as the last resort.
 #[inline]
 pub fn insphere(a: DVec3, b: DVec3, c: DVec3, d: DVec3, e: DVec3) -> f64 {
     let (det, errbound) = insphere_filter(a, b, c, d, e);
@@ -240,7 +240,7 @@ fn insphere_degenerate(p: [DVec3; 4], idx: [u32; 4], q: DVec3, qi: u32) -> bool 
     // Positions 0..4 = tet vertices, 4 = query; visit from the largest index down.
     let mut order = [0usize, 1, 2, 3, 4];
     let key = |k: usize| if k == 4 { qi } else { idx[k] };
-    order.sort_unstable_by(|&a, &b| key(b).cmp(&key(a)));
+    order.sort_unstable_by_key(|&k| std::cmp::Reverse(key(k)));
     for &k in &order {
         if k == 4 {
             // Leading coefficient is orient3d(p0..p3) > 0: the query is outside.
@@ -277,7 +277,7 @@ pub fn coplanar_incircle_sos(p: [DVec3; 3], idx: [u32; 3], q: DVec3, qi: u32, of
     let local = coplanar_orientation(p[0], p[1], p[2]);
     let mut order = [0usize, 1, 2, 3];
     let key = |k: usize| if k == 3 { qi } else { idx[k] };
-    order.sort_unstable_by(|&a, &b| key(b).cmp(&key(a)));
+    order.sort_unstable_by_key(|&k| std::cmp::Reverse(key(k)));
     for &k in &order {
         if k == 3 {
             return false;
