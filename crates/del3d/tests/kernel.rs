@@ -554,3 +554,29 @@ fn triangulation_is_send_sync_clone() {
     fn check<T: Send + Sync + Clone>() {}
     check::<Triangulation>();
 }
+
+#[test]
+fn remove_all_cospherical_hull_vertices_one_by_one() {
+    // Every vertex is on the hull and every link is cospherical.
+    let pts = integer_sphere_points();
+    let (mut dt, ids) = Triangulation::from_points(&pts).unwrap();
+    let mut ch = Changes::default();
+    let mut order: Vec<VertexId> = ids.clone();
+    let mut rng = Pcg64::seed_from_u64(5);
+    for i in (1..order.len()).rev() {
+        order.swap(i, rng.gen_range(0..=i));
+    }
+    for (k, &v) in order.iter().enumerate() {
+        dt.remove(v, &mut ch).unwrap();
+        if k % 7 == 0 || dt.num_vertices() < 8 {
+            dt.validate().unwrap();
+        }
+    }
+    assert_eq!(dt.num_vertices(), 0);
+    // And back.
+    for &p in &pts {
+        dt.insert(p, None, &mut ch).unwrap();
+    }
+    dt.validate().unwrap();
+    assert_empty_spheres(&dt);
+}
