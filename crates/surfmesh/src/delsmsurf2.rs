@@ -56,7 +56,14 @@ struct VertexInfo {
     seed: bool,
     corner: bool,
     normal: DVec3,
+    /// The cell scale at which Silhouette last found `J_normal ∩ V_p` empty; 0 when it
+    /// has not (or the cell has grown since). See [`Driver::silhouette`].
+    silhouette_clean: f64,
 }
+
+/// Silhouette re-checks a certified cell once its scale (and so the oracle's
+/// resolution) has become this much finer than when it was certified.
+const SILHOUETTE_RECHECK: f64 = 0.5;
 
 /// A point one subroutine asks to insert.
 struct Violation {
@@ -244,6 +251,68 @@ impl<'a> Driver<'a> {
         }
     }
 
+    /// Queue what the insertion of `v` changed (cheaper than [`Self::queue_changes`]:
+    /// the created tets are the tets of `v`). The Voronoi facets that changed are those
+    /// of the edges of the created tets — the new edges `vw` and the edges of the
+    /// cavity's boundary, whose ring of tets changed; the cells that changed are `v`'s
+    /// and its neighbours' (Silhouette skips the neighbours still certified, see
+    /// [`Self::silhouette`]).
+    fn queue_insertion(&mut self, v: VertexId) {
+        for i in 0..self.rd.created_facets().len() {
+            let s = self.rd.created_facets()[i];
+            self.queue_facet(s);
+        }
+        for i in 0..self.rd.touched_vertices().len() {
+            let w = self.rd.touched_vertices()[i];
+            self.queue_topo_disk(w);
+        }
+        let mut tets = std::mem::take(&mut self.tets);
+        self.rd.triangulation().incident_tets(v, &mut tets);
+        let mut edges: Vec<(VertexId, VertexId, TetId)> = Vec::with_capacity(6 * tets.len());
+        let mut nb: Vec<VertexId> = Vec::with_capacity(tets.len());
+        for &t in &tets {
+            let tv = self.rd.triangulation().tet_vertices(t);
+            for i in 0..4 {
+                if !self.is_site(tv[i]) {
+                    continue;
+                }
+                if tv[i] != v {
+                    nb.push(tv[i]);
+                }
+                for j in i + 1..4 {
+                    if self.is_site(tv[j]) {
+                        let (a, b) = edge_key(tv[i], tv[j]);
+                        edges.push((a, b, t));
+                    }
+                }
+            }
+        }
+        self.tets = tets;
+        edges.sort_unstable_by_key(|e| (e.0, e.1));
+        edges.dedup_by_key(|e| (e.0, e.1));
+        for (a, b, t) in edges {
+            self.queue_vor_facet(a, b, t);
+        }
+        if self.is_site(v) {
+            self.queue_silhouette(v);
+        }
+        nb.sort_unstable();
+        nb.dedup();
+        let pv = self.rd.triangulation().point(v);
+        for w in nb {
+            // A certified neighbour stays certified (its cell only shrank) unless the
+            // new site is close enough to make its scale, and the oracle's resolution,
+            // much finer.
+            let clean = self.info(w).silhouette_clean;
+            if clean > 0.0
+                && self.rd.triangulation().point(w).distance(pv) >= SILHOUETTE_RECHECK * clean
+            {
+                continue;
+            }
+            self.queue_silhouette(w);
+        }
+    }
+
     fn neighbors(&mut self, v: VertexId) -> Vec<VertexId> {
         self.rd.triangulation().incident_tets(v, &mut self.tets);
         let mut out: Vec<VertexId> = self
@@ -292,12 +361,11 @@ impl<'a> Driver<'a> {
                         seed,
                         corner,
                         normal,
+                        silhouette_clean: 0.0,
                     },
                 );
                 if !corner {
-                    let mut around = self.neighbors(v);
-                    around.push(v);
-                    self.queue_changes(&around);
+                    self.queue_insertion(v);
                 }
                 Ok(true)
             }
@@ -311,6 +379,12 @@ impl<'a> Driver<'a> {
             return Ok(false);
         }
         self.set_info(v, VertexInfo::default());
+        // The neighbours' cells grew: their silhouette certificates no longer hold.
+        for &w in &around {
+            if let Some(i) = self.info.get_mut(w.index()) {
+                i.silhouette_clean = 0.0;
+            }
+        }
         self.queue_changes(&around);
         Ok(true)
     }
@@ -507,12 +581,21 @@ impl<'a> Driver<'a> {
         let pp = self.rd.triangulation().point(p);
         let hint = Some(self.rd.triangulation().vertex_tet(p));
         let (cell, nb) = self.voronoi_cell(p)?;
+        // Insertions only shrink V_p, and d = n_p is fixed, so once J_d ∩ V_p was found
+        // empty it stays empty until a removal grows the cell (which clears the
+        // certificate). Only the oracle's resolution, which follows the cell's scale,
+        // can see more in a smaller cell: re-check once that scale has halved.
+        let clean = self.info(p).silhouette_clean;
+        if clean > 0.0 && cell.scale >= SILHOUETTE_RECHECK * clean {
+            return None;
+        }
         let mut pts = std::mem::take(&mut self.points);
         self.q.silhouette_critical_points(&cell, d, d2, &mut pts);
         let mut found = pts
             .iter()
             .find(|x| x.point.distance(pp) >= self.min_size)
             .copied();
+        let mut any = !pts.is_empty();
         if found.is_none() {
             for &(w, t) in &nb {
                 if self.info(w).corner {
@@ -522,6 +605,7 @@ impl<'a> Driver<'a> {
                     continue;
                 };
                 self.q.silhouette_plane_points(&poly, d, &mut pts);
+                any |= !pts.is_empty();
                 found = pts
                     .iter()
                     .find(|x| x.point.distance(pp) >= self.min_size)
@@ -531,7 +615,14 @@ impl<'a> Driver<'a> {
                 }
             }
         }
-        let too_close = found.is_none() && !pts.is_empty();
+        let too_close = found.is_none() && any;
+        if !any {
+            // The cell and every facet were searched and nothing found.
+            let scale = cell.scale;
+            if let Some(i) = self.info.get_mut(p.index()) {
+                i.silhouette_clean = scale.max(f64::MIN_POSITIVE);
+            }
+        }
         self.points = pts;
         if too_close {
             self.topo_skipped += 1;
