@@ -150,6 +150,7 @@ impl Worker<'_> {
     }
 
     /// Walk towards `q`; `None` when the walk meets an inconsistent tet or takes too long.
+    #[inline(always)]
     fn walk(&mut self, q: DVec3) -> Option<u32> {
         let sh = self.sh;
         let mut t = self.last;
@@ -238,14 +239,26 @@ impl Worker<'_> {
             }
             return Some(o > 0.0);
         }
-        let p = tv.map(|v| sh.point(v));
-        let (det, eb) = predicates::insphere_filter(p[0], p[1], p[2], p[3], q);
+        // Points straight from memory (no temporary array on the hot path).
+        let (det, eb) = predicates::insphere_filter(
+            sh.point(tv[0]),
+            sh.point(tv[1]),
+            sh.point(tv[2]),
+            sh.point(tv[3]),
+            q,
+        );
         if det > eb {
             return Some(true);
         }
         if -det > eb {
             return Some(false);
         }
+        self.in_conflict_slow(tv, q, qi)
+    }
+
+    #[inline(never)]
+    fn in_conflict_slow(&self, tv: [u32; 4], q: DVec3, qi: u32) -> Option<bool> {
+        let p = tv.map(|v| self.sh.point(v));
         let s = predicates::insphere_exact(p[0], p[1], p[2], p[3], q);
         if s != 0.0 {
             return Some(s > 0.0);
@@ -253,6 +266,27 @@ impl Worker<'_> {
         Some(predicates::insphere_sos(p, tv, q, qi))
     }
 
+    fn insert_dispatch(&mut self, v: u32) -> Outcome {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx2")
+                && std::arch::is_x86_feature_detected!("fma")
+            {
+                // SAFETY: the CPU supports AVX2 and FMA (checked at run time).
+                return unsafe { self.insert_avx2(v) };
+            }
+        }
+        self.insert(v)
+    }
+
+    /// The same code compiled for AVX2 (no FMA contraction: the arithmetic is unchanged).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn insert_avx2(&mut self, v: u32) -> Outcome {
+        self.insert(v)
+    }
+
+    #[inline(always)]
     fn insert(&mut self, v: u32) -> Outcome {
         let sh = self.sh;
         let q = sh.point(v);
@@ -551,7 +585,7 @@ impl Triangulation {
                                 w.failed.push(v);
                                 continue;
                             }
-                            match w.insert(v) {
+                            match w.insert_dispatch(v) {
                                 Outcome::Inserted => {}
                                 Outcome::Duplicate(u) => w.dups.push((v, u)),
                                 Outcome::Retry => w.failed.push(v),
