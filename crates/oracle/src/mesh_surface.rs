@@ -1216,3 +1216,22 @@ impl Surface for MeshSurface {
         self.seeds.clone()
     }
 }
+
+impl MeshSurface {
+    /// The faces of [`MeshSurface::mesh`] whose bounding boxes meet the closed box `b`,
+    /// each once (found through the BVH; the f64 box test is exact). Clears `out` first.
+    pub fn triangles_in_box(&self, b: &Aabb, out: &mut Vec<u32>) {
+        out.clear();
+        if !(b.min.cmple(b.max).all()) {
+            return;
+        }
+        self.for_each_candidate_in_box(b.min, b.max, |f| {
+            let [p, q, r] = self.tri(f);
+            let lo = p.min(q).min(r);
+            let hi = p.max(q).max(r);
+            if !(lo.cmpgt(b.max).any() || hi.cmplt(b.min).any()) {
+                out.push(f as u32);
+            }
+        });
+    }
+}

@@ -12,7 +12,8 @@
 //!   where such edges cross the polygon; SilhouetteCritical reports the silhouette's mesh
 //!   vertices that are local extrema in `d2` among their silhouette neighbours.
 //!
-//! Queries touch only the triangles of a uniform grid's cells overlapping the query box.
+//! Queries touch only the triangles whose boxes meet the query box (the mesh's BVH,
+//! [`MeshSurface::triangles_in_box`]).
 //! Non-manifold edges use two of their faces; boundary edges have one and are never
 //! silhouette or section-turning edges.
 
@@ -32,7 +33,8 @@ impl TopologyOracle for MeshSurface {
     }
 }
 
-/// The topology queries of a [`MeshSurface`]: edge/face tables and a triangle grid.
+/// The topology queries of a [`MeshSurface`]: edge/face tables (triangles near a query
+/// come from the surface's BVH).
 pub struct MeshTopology<'a> {
     s: &'a MeshSurface,
     /// Edge endpoints (smaller index first).
@@ -43,10 +45,6 @@ pub struct MeshTopology<'a> {
     face_edges: Vec<[u32; 3]>,
     /// Faces around each vertex.
     vertex_faces: Vec<Vec<u32>>,
-    grid_min: DVec3,
-    grid_cell: f64,
-    grid_dims: [usize; 3],
-    grid: Vec<Vec<u32>>,
     diag: f64,
 }
 
@@ -79,42 +77,15 @@ impl<'a> MeshTopology<'a> {
                 vertex_faces[t[k] as usize].push(fi as u32);
             }
         }
-        let bbox = surface.bbox();
-        let diag = bbox.diagonal().max(f64::MIN_POSITIVE);
-        let ext = bbox.max - bbox.min;
-        let volume = ext.x.max(1e-9 * diag) * ext.y.max(1e-9 * diag) * ext.z.max(1e-9 * diag);
-        let mut cell = (volume / nf.max(1) as f64).cbrt() * 2.0;
-        if !(cell > 0.0 && cell.is_finite()) {
-            cell = diag;
-        }
-        let dims = [0, 1, 2].map(|k| ((ext[k] / cell).ceil() as usize).clamp(1, 256));
-        let mut grid = vec![Vec::new(); dims[0] * dims[1] * dims[2]];
-        let mut this = MeshTopology {
+        let diag = surface.bbox().diagonal().max(f64::MIN_POSITIVE);
+        MeshTopology {
             s: surface,
             edges,
             edge_faces,
             face_edges,
             vertex_faces,
-            grid_min: bbox.min,
-            grid_cell: cell,
-            grid_dims: dims,
-            grid: Vec::new(),
             diag,
-        };
-        for fi in 0..nf {
-            let [a, b, c] = this.tri(fi);
-            let fb = Aabb::new(a.min(b).min(c), a.max(b).max(c));
-            let (lo, hi) = this.cell_range(&fb);
-            for z in lo[2]..=hi[2] {
-                for y in lo[1]..=hi[1] {
-                    for x in lo[0]..=hi[0] {
-                        grid[(z * dims[1] + y) * dims[0] + x].push(fi as u32);
-                    }
-                }
-            }
         }
-        this.grid = grid;
-        this
     }
 
     fn tri(&self, f: usize) -> [DVec3; 3] {
@@ -126,39 +97,32 @@ impl<'a> MeshTopology<'a> {
         self.s.mesh().positions[v as usize]
     }
 
-    fn cell_range(&self, b: &Aabb) -> ([usize; 3], [usize; 3]) {
-        let mut lo = [0; 3];
-        let mut hi = [0; 3];
-        for k in 0..3 {
-            let to = |x: f64| {
-                let i = ((x - self.grid_min[k]) / self.grid_cell).floor();
-                (i.max(0.0) as usize).min(self.grid_dims[k] - 1)
-            };
-            lo[k] = to(b.min[k]);
-            hi[k] = to(b.max[k]);
-        }
-        (lo, hi)
+    /// Faces whose bounding boxes meet `b`, each once (the mesh's BVH).
+    fn faces_in(&self, b: &Aabb, out: &mut Vec<u32>) {
+        self.s.triangles_in_box(b, out);
     }
 
-    /// Faces whose grid cells overlap `b` (a superset of the faces meeting `b`).
-    fn faces_in(&self, b: &Aabb, out: &mut Vec<u32>) {
+    /// Whether face `f` is among [`Self::faces_in`]`(b)` (the same exact box test).
+    fn face_in(&self, f: u32, b: &Aabb) -> bool {
+        let [p, q, r] = self.tri(f as usize);
+        let lo = p.min(q).min(r);
+        let hi = p.max(q).max(r);
+        !(lo.cmpgt(b.max).any() || hi.cmplt(b.min).any())
+    }
+
+    /// The edges of the faces in `faces` (= `faces_in(b)`), each once: an edge is taken
+    /// from its smaller-index face among those in the set. No sorting.
+    fn edges_of(&self, faces: &[u32], b: &Aabb, out: &mut Vec<u32>) {
         out.clear();
-        let mb = self.s.bbox();
-        if b.max.cmplt(mb.min).any() || b.min.cmpgt(mb.max).any() {
-            return;
-        }
-        let (lo, hi) = self.cell_range(b);
-        for z in lo[2]..=hi[2] {
-            for y in lo[1]..=hi[1] {
-                for x in lo[0]..=hi[0] {
-                    out.extend_from_slice(
-                        &self.grid[(z * self.grid_dims[1] + y) * self.grid_dims[0] + x],
-                    );
+        for &f in faces {
+            for &e in &self.face_edges[f as usize] {
+                let [f0, f1] = self.edge_faces[e as usize];
+                let g = if f0 == f { f1 } else { f0 };
+                if g == NONE || g > f || (g != f && !self.face_in(g, b)) {
+                    out.push(e);
                 }
             }
         }
-        out.sort_unstable();
-        out.dedup();
     }
 
     fn polygon_box(polygon: &[DVec3]) -> Option<Aabb> {
@@ -242,8 +206,9 @@ impl TopologyQueries for MeshTopology<'_> {
             return;
         }
         let tol = 1e-9 * self.diag;
+        let qb = pb.expanded(tol);
         let mut faces = Vec::new();
-        self.faces_in(&pb.expanded(tol), &mut faces);
+        self.faces_in(&qb, &mut faces);
         let crossing = |e: u32| -> Option<DVec3> {
             let [a, b] = self.edges[e as usize];
             let (pa, pb) = (self.pos(a), self.pos(b));
@@ -262,13 +227,7 @@ impl TopologyQueries for MeshTopology<'_> {
                 .find_map(|&x| crossing(x))
         };
         let mut seen = Vec::new();
-        for &f in &faces {
-            for &e in &self.face_edges[f as usize] {
-                seen.push(e);
-            }
-        }
-        seen.sort_unstable();
-        seen.dedup();
+        self.edges_of(&faces, &qb, &mut seen);
         for e in seen {
             let Some(x) = crossing(e) else { continue };
             let q = frame.to2(x);
@@ -308,14 +267,11 @@ impl TopologyQueries for MeshTopology<'_> {
         let n = frame.normal;
         let c = n.dot(frame.origin);
         let tol = 1e-9 * self.diag;
+        let qb = pb.expanded(tol);
         let mut faces = Vec::new();
-        self.faces_in(&pb.expanded(tol), &mut faces);
+        self.faces_in(&qb, &mut faces);
         let mut seen = Vec::new();
-        for &f in &faces {
-            seen.extend_from_slice(&self.face_edges[f as usize]);
-        }
-        seen.sort_unstable();
-        seen.dedup();
+        self.edges_of(&faces, &qb, &mut seen);
         for e in seen {
             if !self.is_silhouette_edge(e, d) {
                 continue;
@@ -433,6 +389,34 @@ mod tests {
             t.push([q[0], q[2], q[3]]);
         }
         MeshSurface::new(TriMesh::new(p, t)).unwrap()
+    }
+
+    #[test]
+    fn triangles_in_box_matches_brute_force() {
+        let s = cube();
+        let mut out = Vec::new();
+        for b in [
+            Aabb::new(DVec3::new(0.9, -2.0, -2.0), DVec3::new(1.1, 2.0, 2.0)),
+            Aabb::new(DVec3::splat(-0.5), DVec3::splat(0.5)),
+            Aabb::new(DVec3::splat(0.99), DVec3::splat(1.5)),
+            Aabb::new(DVec3::splat(1.01), DVec3::splat(1.5)),
+        ] {
+            s.triangles_in_box(&b, &mut out);
+            let mut got = out.clone();
+            got.sort_unstable();
+            let want: Vec<u32> = (0..s.mesh().triangles.len() as u32)
+                .filter(|&f| {
+                    let t = s.mesh().triangles[f as usize].map(|i| s.mesh().positions[i as usize]);
+                    let lo = t[0].min(t[1]).min(t[2]);
+                    let hi = t[0].max(t[1]).max(t[2]);
+                    lo.cmple(b.max).all() && hi.cmpge(b.min).all()
+                })
+                .collect();
+            assert_eq!(got, want, "{b:?}");
+        }
+        // A box beyond the cube's corner meets no face box.
+        s.triangles_in_box(&Aabb::new(DVec3::splat(1.01), DVec3::splat(1.5)), &mut out);
+        assert!(out.is_empty());
     }
 
     #[test]
