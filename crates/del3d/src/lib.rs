@@ -239,6 +239,8 @@ pub struct Triangulation {
     pub(crate) dim: i32,
     /// Vertices waiting for the first tetrahedron (dim < 3), and the affine basis found so far.
     pub(crate) pending: Vec<u32>,
+    /// Exact coordinates → pending vertex (duplicate detection without a scan).
+    pub(crate) pending_index: std::collections::HashMap<[u64; 3], u32>,
     pub(crate) basis: Vec<u32>,
     rng: u64,
     // Scratch (reused; never shrinks).
@@ -431,13 +433,12 @@ impl Triangulation {
 
     /// Lower-dimensional state: keep the point pending until 4 affinely independent points exist.
     fn insert_low_dim(&mut self, p: DVec3, changes: Option<&mut Changes>) -> InsertOutcome {
-        for &u in &self.pending {
-            if self.points[u as usize] == p {
-                return InsertOutcome::Duplicate(VertexId(u));
-            }
+        if let Some(&u) = self.pending_index.get(&point_key(p)) {
+            return InsertOutcome::Duplicate(VertexId(u));
         }
         let v = self.push_vertex(p);
         self.pending.push(v);
+        self.pending_index.insert(point_key(p), v);
         if self.extend_basis(v) {
             self.build_from_pending();
             if let Some(ch) = changes {
@@ -493,11 +494,16 @@ impl Triangulation {
         }
         self.last_tet = t0;
         let basis = std::mem::take(&mut self.basis);
+        self.pending_index = Default::default();
         let mut rest: Vec<u32> = std::mem::take(&mut self.pending)
             .into_iter()
             .filter(|v| !basis.contains(v))
             .collect();
         rest.sort_unstable();
+        // Spatial order keeps the walks short (the perturbation does not depend on the order).
+        let rest_pts: Vec<DVec3> = rest.iter().map(|&v| self.points[v as usize]).collect();
+        let (order, _) = hilbert::brio_hilbert_order(&rest_pts, 7);
+        let rest: Vec<u32> = order.iter().map(|&k| rest[k as usize]).collect();
         let mut rng = XorShift(self.rng);
         for v in rest {
             let p = self.points[v as usize];
@@ -1131,6 +1137,16 @@ fn prefetch<T>(p: *const T) {
     }
     #[cfg(not(target_arch = "x86_64"))]
     let _ = p;
+}
+
+/// Hash key of exact coordinates (`-0.0` and `0.0` are the same point).
+#[inline]
+pub(crate) fn point_key(p: DVec3) -> [u64; 3] {
+    [
+        (p.x + 0.0).to_bits(),
+        (p.y + 0.0).to_bits(),
+        (p.z + 0.0).to_bits(),
+    ]
 }
 
 /// For local indices `(i, j)`, `i != j`: the other two local indices (in increasing order).

@@ -43,6 +43,8 @@ impl Triangulation {
         let vi = v.0;
         if self.dim < 3 {
             self.pending.retain(|&u| u != vi);
+            self.pending_index
+                .remove(&crate::point_key(self.points[vi as usize]));
             self.kill_vertex(vi);
             self.recompute_basis();
             return Ok(());
@@ -203,6 +205,8 @@ impl Triangulation {
             .collect();
         for u in self.pending.clone() {
             self.vtet[u as usize] = NONE;
+            self.pending_index
+                .insert(crate::point_key(self.points[u as usize]), u);
         }
         self.recompute_basis();
     }

@@ -59,7 +59,8 @@ impl Triangulation {
                     "tets exist in a lower-dimensional state".into(),
                 ));
             }
-            if self.pending.len() != self.n_vertices {
+            if self.pending.len() != self.n_vertices || self.pending_index.len() != self.n_vertices
+            {
                 return Err(ValidationError::Counts("pending vertices".into()));
             }
             return Ok(());

@@ -580,3 +580,25 @@ fn remove_all_cospherical_hull_vertices_one_by_one() {
     dt.validate().unwrap();
     assert_empty_spheres(&dt);
 }
+
+#[test]
+fn large_coplanar_input_stays_two_dimensional() {
+    // 40k points in one plane (with duplicates): the pending state must not be quadratic.
+    let mut rng = Pcg64::seed_from_u64(8);
+    let mut pts: Vec<DVec3> = (0..40_000)
+        .map(|_| DVec3::new(rng.gen(), rng.gen(), 0.25))
+        .collect();
+    pts.extend_from_within(0..1000);
+    pts.push(DVec3::new(0.5, 0.5, -0.0 + 0.25));
+    let (mut dt, ids) = Triangulation::from_points(&pts).unwrap();
+    assert_eq!(dt.dimension(), 2);
+    assert_eq!(dt.num_vertices(), 40_000 + 1);
+    assert_eq!(ids[0], ids[40_000]);
+    dt.validate().unwrap();
+    let mut ch = Changes::default();
+    dt.remove(ids[3], &mut ch).unwrap();
+    dt.validate().unwrap();
+    dt.insert(DVec3::new(0.1, 0.2, 0.9), None, &mut ch).unwrap();
+    assert_eq!(dt.dimension(), 3);
+    dt.validate().unwrap();
+}
