@@ -47,6 +47,10 @@
 //!   first tetrahedron and inserts the pending points.
 //! * **Vertex ids** are assigned in insertion order and never reused (the perturbation orders
 //!   points by id, so a new point always has the largest index).
+//! * **Construction.** [`Triangulation::from_points`] inserts BRIO rounds in Hilbert order;
+//!   from 200 000 points on a multi-core machine the large rounds are inserted by several
+//!   threads with per-tet locks ([`Triangulation::from_points_with_threads`] chooses the
+//!   count). The triangulation is the same either way (only tet ids differ).
 //!
 //! # References
 //!
