@@ -52,6 +52,12 @@
 //!   threads with per-tet locks ([`Triangulation::from_points_with_threads`] chooses the
 //!   count). The triangulation is the same either way (only tet ids differ).
 //!
+//! # Range
+//!
+//! Predicates are exact as long as their floating-point intermediates neither overflow nor
+//! underflow in the last-resort expansion arithmetic: keep coordinates within about
+//! `1e-60..1e60` in magnitude (the integer paths cover far more, but not every mix).
+//!
 //! # References
 //!
 //! Bowyer (1981), Watson (1981); Devillers & Teillaud, *Perturbations for Delaunay and weighted

@@ -602,3 +602,17 @@ fn large_coplanar_input_stays_two_dimensional() {
     assert_eq!(dt.dimension(), 3);
     dt.validate().unwrap();
 }
+
+#[test]
+fn tiny_and_huge_scales() {
+    for scale in [1e-30, 1e-12, 1e12, 1e30] {
+        let pts: Vec<DVec3> = grid(5)
+            .into_iter()
+            .chain(random_points(200, 50))
+            .map(|p| p * scale)
+            .collect();
+        let (dt, _) = Triangulation::from_points(&pts).unwrap();
+        dt.validate().unwrap();
+        assert_empty_spheres(&dt);
+    }
+}
