@@ -2,7 +2,9 @@
 
 mod common;
 
+use std::ffi::OsStr;
 use std::path::Path;
+use std::process::Output;
 
 use common::*;
 use serde_json::Value;
@@ -36,6 +38,40 @@ fn built_ins() -> Vec<String> {
     names
 }
 
+/// `surfmesh implicit SURFACE -o OUT ARGS...`.
+fn implicit(surface: &str, out: &Path, args: &[&str]) -> Output {
+    let mut all: Vec<&OsStr> = vec![
+        "implicit".as_ref(),
+        surface.as_ref(),
+        "-o".as_ref(),
+        out.as_os_str(),
+    ];
+    all.extend(args.iter().map(OsStr::new));
+    surfmesh(all)
+}
+
+/// `surfmesh remesh INPUT -o OUT ARGS...`.
+fn remesh(input: &Path, out: &Path, args: &[&str]) -> Output {
+    let mut all: Vec<&OsStr> = vec![
+        "remesh".as_ref(),
+        input.as_os_str(),
+        "-o".as_ref(),
+        out.as_os_str(),
+    ];
+    all.extend(args.iter().map(OsStr::new));
+    surfmesh(all)
+}
+
+/// Asserts the JSON report of a run stopped early says so, and that its output was still written.
+fn assert_incomplete(run: &Value, out: &Path, what: &str) {
+    assert_eq!(run["complete"], false, "{what}: {run}");
+    assert!(run["stop_reason"].is_string(), "{what}: {run}");
+    assert!(
+        out.exists(),
+        "{what}: the incomplete output is still written"
+    );
+}
+
 /// Expected genus and components of the built-ins whose topology a coarse run must get.
 fn expected_topology(name: &str) -> Option<(i64, u64)> {
     Some(match name {
@@ -60,27 +96,14 @@ fn every_built_in_surface() {
     let dir = tempfile::tempdir().unwrap();
     for name in built_ins() {
         let out = dir.path().join(format!("{name}.obj"));
-        let mut args = vec![
-            "implicit".to_string(),
-            name.clone(),
-            "-o".into(),
-            out.to_str().unwrap().into(),
-            "--size".into(),
-            "5%".into(),
-            "--max-vertices".into(),
-            "20000".into(),
-            "--json".into(),
-        ];
+        let mut args = vec!["--size", "5%", "--max-vertices", "20000", "--json"];
         // A distance bound makes the edges of the cylinder refine without end.
         if name != "cylinder" && !SHARP.contains(&name.as_str()) {
-            args.extend(["--distance".into(), "0.5%".into()]);
+            args.extend(["--distance", "0.5%"]);
         }
-        let o = surfmesh(&args);
+        let o = implicit(&name, &out, &args);
         if SHARP.contains(&name.as_str()) && o.status.code() == Some(3) {
-            let run = one_json(&o, &name);
-            assert_eq!(run["complete"], false, "{name}: {run}");
-            assert!(run["stop_reason"].is_string(), "{name}: {run}");
-            assert!(out.exists(), "{name}: the incomplete output is written");
+            assert_incomplete(&one_json(&o, &name), &out, &name);
             continue;
         }
         let run = json_ok(&o, &name);
@@ -170,17 +193,11 @@ fn remesh_model(model: &str, genus: i64) {
     );
     for ext in FORMATS {
         let out = dir.path().join(format!("out.{ext}"));
-        let o = surfmesh([
-            "remesh".as_ref(),
-            input.as_os_str(),
-            "-o".as_ref(),
-            out.as_os_str(),
-            "--size".as_ref(),
-            "3%".as_ref(),
-            "--distance".as_ref(),
-            "0.3%".as_ref(),
-            "--json".as_ref(),
-        ]);
+        let o = remesh(
+            &input,
+            &out,
+            &["--size", "3%", "--distance", "0.3%", "--json"],
+        );
         let run = json_ok(&o, &format!("{model} -> {ext}"));
         assert!(b(&run, "complete"), "{model} -> {ext}: {run}");
         assert_good_mesh(&run, model);
@@ -238,26 +255,12 @@ fn glb_round_trip_and_defaults() {
     let dir = tempfile::tempdir().unwrap();
     let glb = dir.path().join("torus.glb");
     // No size options at all: the documented defaults apply.
-    let o = surfmesh([
-        "implicit",
-        "torus",
-        "-o",
-        glb.to_str().unwrap(),
-        "--json",
-        "--size",
-        "5%",
-    ]);
+    let o = implicit("torus", &glb, &["--json", "--size", "5%"]);
     let run = json_ok(&o, "torus.glb");
     assert_eq!(run["genus"].as_i64(), Some(1));
     // The GLB written is a valid remesh input; remeshing it again keeps the topology.
     let obj = dir.path().join("again.obj");
-    let o = surfmesh([
-        "remesh".as_ref(),
-        glb.as_os_str(),
-        "-o".as_ref(),
-        obj.as_os_str(),
-        "--json".as_ref(),
-    ]);
+    let o = remesh(&glb, &obj, &["--json"]);
     let again = json_ok(&o, "remesh torus.glb");
     assert_eq!(again["params"]["defaults_used"], true, "{again}");
     assert_eq!(again["genus"].as_i64(), Some(1), "{again}");
@@ -272,29 +275,14 @@ fn glb_round_trip_and_defaults() {
 fn human_summary_and_quiet() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("s.off");
-    let o = surfmesh([
-        "implicit",
-        "sphere",
-        "-o",
-        out.to_str().unwrap(),
-        "--size",
-        "10%",
-    ]);
+    let o = implicit("sphere", &out, &["--size", "10%"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let text = stdout(&o);
     assert!(
         text.contains("wrote") && text.contains("closed") && text.contains("genus 0"),
         "{text}"
     );
-    let o = surfmesh([
-        "implicit",
-        "sphere",
-        "-o",
-        out.to_str().unwrap(),
-        "--size",
-        "10%",
-        "--quiet",
-    ]);
+    let o = implicit("sphere", &out, &["--size", "10%", "--quiet"]);
     assert!(o.status.success());
     assert!(
         stdout(&o).is_empty() && stderr(&o).is_empty(),
@@ -309,22 +297,13 @@ fn human_summary_and_quiet() {
 fn vertex_budget_marks_incomplete() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("t.obj");
-    let o = surfmesh([
-        "implicit",
+    let o = implicit(
         "torus",
-        "-o",
-        out.to_str().unwrap(),
-        "--size",
-        "0.5%",
-        "--max-vertices",
-        "300",
-        "--json",
-    ]);
+        &out,
+        &["--size", "0.5%", "--max-vertices", "300", "--json"],
+    );
     assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
-    let run = one_json(&o, "budget");
-    assert_eq!(run["complete"], false, "{run}");
-    assert!(run["stop_reason"].is_string(), "{run}");
-    assert!(out.exists(), "the incomplete output is still written");
+    assert_incomplete(&one_json(&o, "budget"), &out, "budget");
 }
 
 #[test]
@@ -332,16 +311,7 @@ fn open_bunny_with_allow_open() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("bunny.ply");
     let input = meshes().join("stanford-bunny.obj");
-    let o = surfmesh([
-        "remesh".as_ref(),
-        input.as_os_str(),
-        "-o".as_ref(),
-        out.as_os_str(),
-        "--allow-open".as_ref(),
-        "--size".as_ref(),
-        "3%".as_ref(),
-        "--json".as_ref(),
-    ]);
+    let o = remesh(&input, &out, &["--allow-open", "--size", "3%", "--json"]);
     let run = json_ok(&o, "bunny --allow-open");
     assert!(b(&run, "complete"), "{run}");
     assert!(b(&run, "manifold"), "{run}");
@@ -360,15 +330,7 @@ fn delsmsurf2_on_built_ins() {
     let dir = tempfile::tempdir().unwrap();
     for (name, genus) in [("sphere", 0), ("torus", 1)] {
         let out = dir.path().join(format!("{name}.glb"));
-        let o = surfmesh([
-            "implicit",
-            name,
-            "-o",
-            out.to_str().unwrap(),
-            "--algo",
-            "delsmsurf2",
-            "--json",
-        ]);
+        let o = implicit(name, &out, &["--algo", "delsmsurf2", "--json"]);
         let run = json_ok(&o, &format!("delsmsurf2 {name}"));
         assert_eq!(run["params"]["algorithm"], "delsmsurf2");
         assert!(b(&run, "complete"), "{name}: {run}");
@@ -382,32 +344,14 @@ fn delsmsurf2_on_built_ins() {
 fn lfs_relative_size() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("torus.off");
-    let o = surfmesh([
-        "implicit",
-        "torus",
-        "-o",
-        out.to_str().unwrap(),
-        "--eps",
-        "0.4",
-        "--json",
-    ]);
+    let o = implicit("torus", &out, &["--eps", "0.4", "--json"]);
     let run = json_ok(&o, "--eps");
     assert_eq!(run["params"]["eps"], 0.4);
     assert!(run["params"]["size"].is_null(), "{run}");
     assert!(b(&run, "complete"), "{run}");
     assert_eq!(check(&out)["genus"].as_i64(), Some(1));
     // --eps and --size together: the smaller bound wins, so more vertices than --eps alone.
-    let o = surfmesh([
-        "implicit",
-        "torus",
-        "-o",
-        out.to_str().unwrap(),
-        "--eps",
-        "0.4",
-        "--size",
-        "1.5%",
-        "--json",
-    ]);
+    let o = implicit("torus", &out, &["--eps", "0.4", "--size", "1.5%", "--json"]);
     let both = json_ok(&o, "--eps --size");
     assert!(
         both["vertices"].as_u64() > run["vertices"].as_u64(),
