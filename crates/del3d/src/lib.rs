@@ -232,7 +232,7 @@ struct Boundary {
 }
 
 /// A 3D Delaunay triangulation (see the crate docs for the conventions).
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct Triangulation {
     pub(crate) points: Vec<DVec3>,
     /// Vertex → incident tetrahedron (NONE for removed / pending vertices).
@@ -268,11 +268,28 @@ impl Triangulation {
     /// An empty triangulation (`dimension() == -1`).
     pub fn new() -> Self {
         Triangulation {
+            points: Vec::new(),
+            vtet: Vec::new(),
+            alive_v: Vec::new(),
+            tets: Vec::new(),
+            flags: Vec::new(),
+            free: Vec::new(),
             inf_tet: NONE,
+            n_finite_tets: 0,
+            n_vertices: 0,
             last_tet: NONE,
             dim: -1,
+            pending: Vec::new(),
+            pending_index: Default::default(),
+            basis: Vec::new(),
             rng: 0x2545_F491_4F6C_DD1D,
-            ..Default::default()
+            cavity: Vec::new(),
+            outs: Vec::new(),
+            bnd: Vec::new(),
+            new_tets: Vec::new(),
+            hash: Vec::new(),
+            stamp: 0,
+            expected_vertices: 0,
         }
     }
 
@@ -1157,6 +1174,13 @@ pub(crate) fn point_key(p: DVec3) -> [u64; 3] {
         (p.y + 0.0).to_bits(),
         (p.z + 0.0).to_bits(),
     ]
+}
+
+impl Default for Triangulation {
+    /// Same as [`Triangulation::new`].
+    fn default() -> Self {
+        Self::new()
+    }
 }
 
 /// For local indices `(i, j)`, `i != j`: the other two local indices (in increasing order).

@@ -553,6 +553,13 @@ fn parallel_build_matches_sequential() {
 fn triangulation_is_send_sync_clone() {
     fn check<T: Send + Sync + Clone>() {}
     check::<Triangulation>();
+    let mut dt = Triangulation::default();
+    assert_eq!(dt.dimension(), -1);
+    let mut ch = Changes::default();
+    for p in random_points(50, 60) {
+        dt.insert(p, None, &mut ch).unwrap();
+    }
+    dt.validate().unwrap();
 }
 
 #[test]
