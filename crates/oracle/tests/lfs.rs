@@ -1,6 +1,8 @@
 //! PoleFeatureSize against exact feature sizes: unit sphere (lfs 1) and torus
 //! R = 1, r = 0.35 (lfs 0.35 on the surface); plus a mesh and the helper sizes.
 
+mod common;
+
 use glam::DVec3;
 use oracle::{
     Aabb, ConstantFeatureSize, Crossing, ExactFeatureSize, FeatureSize, LfsParams, MeshSurface,
@@ -8,6 +10,8 @@ use oracle::{
 };
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
+
+use common::icosphere;
 
 /// A minimal analytic surface: closest point and bbox are exact; crossings are not
 /// needed by the feature-size estimate and are answered by dense bisection.
@@ -212,44 +216,7 @@ fn floor_cap_and_lipschitz() {
 #[test]
 fn mesh_lfs_of_an_icosphere() {
     // A finely subdivided sphere: the mesh estimate is close to 1 as well.
-    let mut m = TriMesh::new(
-        vec![
-            DVec3::X,
-            -DVec3::X,
-            DVec3::Y,
-            -DVec3::Y,
-            DVec3::Z,
-            -DVec3::Z,
-        ],
-        vec![
-            [0, 2, 4],
-            [2, 1, 4],
-            [1, 3, 4],
-            [3, 0, 4],
-            [2, 0, 5],
-            [1, 2, 5],
-            [3, 1, 5],
-            [0, 3, 5],
-        ],
-    );
-    for _ in 0..5 {
-        let mut mid = std::collections::HashMap::new();
-        let mut pos = m.positions.clone();
-        let mut tris = Vec::new();
-        let mut midpoint = |a: u32, b: u32, pos: &mut Vec<DVec3>| -> u32 {
-            *mid.entry((a.min(b), a.max(b))).or_insert_with(|| {
-                pos.push((0.5 * (pos[a as usize] + pos[b as usize])).normalize());
-                (pos.len() - 1) as u32
-            })
-        };
-        for &[a, b, c] in &m.triangles {
-            let ab = midpoint(a, b, &mut pos);
-            let bc = midpoint(b, c, &mut pos);
-            let ca = midpoint(c, a, &mut pos);
-            tris.extend([[a, ab, ca], [ab, b, bc], [ca, bc, c], [ab, bc, ca]]);
-        }
-        m = TriMesh::new(pos, tris);
-    }
+    let m = icosphere(5);
     let s = MeshSurface::new(m).unwrap();
     let lfs = PoleFeatureSize::for_mesh(&s, &LfsParams::default().with_num_samples(4000)).unwrap();
     let mut rng = Pcg64::seed_from_u64(4);
