@@ -262,18 +262,40 @@ fn refine<S: Surface + ?Sized>(
     if initial.is_empty() {
         return Err(MeshingError::NoSurface);
     }
+    // Keep initial points at least the minimum size apart: a ring wider than
+    // a small component projects several points onto nearly the same spot,
+    // and near-duplicates would give needle triangles no refinement removes.
+    let mut kept: Vec<DVec3> = Vec::with_capacity(initial.len());
+    let keep = |p: DVec3, kept: &mut Vec<DVec3>| {
+        let far = kept.iter().all(|q| (*q - p).length() >= criteria.min_size);
+        if far {
+            kept.push(p);
+        }
+        far
+    };
     let mut inserted = 0usize;
     for p in initial.drain(..) {
-        if let InsertOutcome::Inserted(_) = rd.insert(p, None)? {
-            inserted += 1;
-        }
-    }
-    if rd.triangulation().dimension() < 3 {
-        for p in spanning_points(surface) {
+        if keep(p, &mut kept) {
             if let InsertOutcome::Inserted(_) = rd.insert(p, None)? {
                 inserted += 1;
             }
         }
+    }
+    if rd.triangulation().dimension() < 3 {
+        for p in spanning_points(surface) {
+            if keep(p, &mut kept) {
+                if let InsertOutcome::Inserted(_) = rd.insert(p, None)? {
+                    inserted += 1;
+                }
+            }
+        }
+    }
+    if rd.triangulation().dimension() < 3 {
+        return Err(MeshingError::InvalidParameter(format!(
+            "the surface is smaller than the minimum size {:.3e}: its samples do not span three \
+             dimensions; lower the minimum size (--min-size) or the bounding box",
+            criteria.min_size
+        )));
     }
     *report.insertions.entry("initial".into()).or_default() += inserted;
     progress(Progress {

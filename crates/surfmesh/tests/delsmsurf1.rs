@@ -211,3 +211,21 @@ fn a_thin_torus_keeps_its_handle_at_a_coarse_size_thanks_to_the_topology_checks(
     let (_, plain) = run(&s, &plain_params);
     assert_ne!(plain.genus, Some(1), "{plain:?}");
 }
+
+#[test]
+fn tiny_components_give_clean_triangles_or_a_clear_error() {
+    use oracle::implicit::ImplicitSurface;
+    use oracle::Aabb;
+    let bbox = Aabb::new(DVec3::splat(-1.0), DVec3::splat(1.0));
+    // Radius 0.01 in a box of diagonal 3.5: the initial ring is wider than the
+    // sphere; its projections must not leave near-duplicate vertices.
+    let small = ImplicitSurface::new(|p: DVec3| p.length() - 0.01, bbox).with_lipschitz(1.0);
+    let (mesh, report) = run(&small, &MeshingParams::default());
+    assert!(report.complete, "{:?}", report.stop_reason);
+    assert!(report.min_angle_deg >= 30.0, "{report:?}");
+    mesh.validate().unwrap();
+    // Radius 0.001, below the default minimum size (1e-3 of the diagonal): an error.
+    let tiny = ImplicitSurface::new(|p: DVec3| p.length() - 0.001, bbox).with_lipschitz(1.0);
+    let err = mesh_surface(&tiny, None, &MeshingParams::default(), &mut |_| {}).unwrap_err();
+    assert!(err.to_string().contains("minimum size"), "{err}");
+}
