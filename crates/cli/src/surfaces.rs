@@ -89,11 +89,19 @@ pub fn implicit(spec: &str, bbox: Option<&str>) -> Result<ImplicitSurface, CliEr
             ),
         );
     };
-    ImplicitSurface::from_expression(spec, bbox).map_err(|e| {
+    let surface = ImplicitSurface::from_expression(spec, bbox).map_err(|e| {
         CliError::input_msg(format!("cannot parse the expression {spec:?}: {e}")).hint(
             "use x, y, z, numbers, + - * / ^ (or **), parentheses and functions like sqrt, sin, cos, abs, min, max; f < 0 inside",
         )
-    })
+    })?;
+    if let Some(p) = surface.inside_on_boundary(64) {
+        return Err(CliError::input_msg(format!(
+            "the expression is negative (inside) at ({:.4}, {:.4}, {:.4}) on the bounding box: the surface is not closed inside --bbox",
+            p.x, p.y, p.z
+        ))
+        .hint("enlarge --bbox until the expression is positive on all of its boundary (an unbounded surface needs clipping, e.g. max(f, box))"));
+    }
+    Ok(surface)
 }
 
 /// About `n` points on an implicit surface (octree sampling reaches every component).

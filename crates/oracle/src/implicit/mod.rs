@@ -300,6 +300,33 @@ impl ImplicitSurface {
         self.params.root_tolerance * self.bbox.diagonal()
     }
 
+    /// A point of the bounding box's boundary where f < 0, if the `n × n`
+    /// sample grid of some face finds one: then the inside reaches the box and
+    /// the surface is not closed inside it (an unbounded surface such as an
+    /// infinite cylinder, or a box too small). `None` when every sample is
+    /// outside (f ≥ 0); a thin sliver of inside between samples can escape.
+    pub fn inside_on_boundary(&self, n: usize) -> Option<DVec3> {
+        let n = n.max(2);
+        let (lo, hi) = (self.bbox.min, self.bbox.max);
+        for axis in 0..3 {
+            let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
+            for side in [lo[axis], hi[axis]] {
+                for i in 0..n {
+                    for j in 0..n {
+                        let mut p = DVec3::ZERO;
+                        p[axis] = side;
+                        p[u] = lo[u] + (hi[u] - lo[u]) * i as f64 / (n - 1) as f64;
+                        p[v] = lo[v] + (hi[v] - lo[v]) * j as f64 / (n - 1) as f64;
+                        if self.value(p) < 0.0 {
+                            return Some(p);
+                        }
+                    }
+                }
+            }
+        }
+        None
+    }
+
     /// Seed points computed at a given grid resolution and subdivision depth
     /// (see [`Surface::seed_points`] for the guarantee).
     pub fn seed_points_with(&self, resolution: usize, subdivision: u32) -> Vec<DVec3> {
