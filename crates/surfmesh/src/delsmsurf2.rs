@@ -27,6 +27,7 @@ use glam::DVec3;
 use oracle::topology::{line_in_polygon, ConvexCell, SurfacePoint, TopologyQueries};
 use oracle::{Crossing, TopologyOracle, TriMesh};
 
+use crate::criteria::SurfaceBall;
 use crate::delsmsurf1::vertex_is_manifold;
 use crate::geometry::radius_edge_ratio;
 use crate::output::{describe_mesh, extract_mesh};
@@ -73,6 +74,30 @@ struct Violation {
     hint: Option<TetId>,
     /// The restricted facet it refines, marked stuck if the point is a duplicate.
     slot: Option<u32>,
+}
+
+/// The violation inserting the centre of `ball`, a surface ball of the restricted facet
+/// in `slot` (a facet of tet `tet`); `None`, counted in `skipped`, when the ball's radius
+/// is below `min_size`.
+fn ball_violation(
+    ball: &SurfaceBall,
+    min_size: f64,
+    skipped: &mut usize,
+    reason: &'static str,
+    tet: TetId,
+    slot: u32,
+) -> Option<Violation> {
+    if ball.squared_radius.sqrt() < min_size {
+        *skipped += 1;
+        return None;
+    }
+    Some(Violation {
+        point: ball.center,
+        normal: ball.normal,
+        reason,
+        hint: Some(tet),
+        slot: Some(slot),
+    })
 }
 
 /// The subroutines that can fire, for tests (which subroutine found what).
@@ -403,17 +428,14 @@ impl<'a> Driver<'a> {
         } else {
             return None;
         };
-        if ball.squared_radius.sqrt() < self.min_size {
-            self.topo_skipped += 1;
-            return None;
-        }
-        Some(Violation {
-            point: ball.center,
-            normal: ball.normal,
-            reason: VOR_EDGE,
-            hint: Some(f.facet.tet),
-            slot: Some(slot),
-        })
+        ball_violation(
+            ball,
+            self.min_size,
+            &mut self.topo_skipped,
+            VOR_EDGE,
+            f.facet.tet,
+            slot,
+        )
     }
 
     fn topo_disk(&mut self, v: VertexId) -> Option<Violation> {
@@ -431,20 +453,16 @@ impl<'a> Driver<'a> {
                 best = Some((r2, s));
             }
         }
-        let (r2, s) = best?;
-        if r2.sqrt() < self.min_size {
-            self.topo_skipped += 1;
-            return None;
-        }
+        let (_, s) = best?;
         let f = self.rd.facet(s)?;
-        let b = f.largest_ball();
-        Some(Violation {
-            point: b.center,
-            normal: b.normal,
-            reason: TOPO_DISK,
-            hint: Some(f.facet.tet),
-            slot: Some(s),
-        })
+        ball_violation(
+            f.largest_ball(),
+            self.min_size,
+            &mut self.topo_skipped,
+            TOPO_DISK,
+            f.facet.tet,
+            s,
+        )
     }
 
     /// The Voronoi polygon of the Delaunay edge `ab` (circumcenters of the tets around
@@ -647,18 +665,14 @@ impl<'a> Driver<'a> {
         if !(radius_edge_ratio(a, b, c) > 1.0 + self.lambda) {
             return None;
         }
-        let ball = f.largest_ball();
-        if ball.squared_radius.sqrt() < self.min_size {
-            self.skipped += 1;
-            return None;
-        }
-        Some(Violation {
-            point: ball.center,
-            normal: ball.normal,
-            reason: QUALITY,
-            hint: Some(f.facet.tet),
-            slot: Some(slot),
-        })
+        ball_violation(
+            f.largest_ball(),
+            self.min_size,
+            &mut self.skipped,
+            QUALITY,
+            f.facet.tet,
+            slot,
+        )
     }
 
     fn smooth(&mut self, a: VertexId, b: VertexId) -> Option<Violation> {
@@ -697,18 +711,14 @@ impl<'a> Driver<'a> {
         if f.stuck {
             return None;
         }
-        let ball = f.largest_ball();
-        if ball.squared_radius.sqrt() < self.min_size {
-            self.skipped += 1;
-            return None;
-        }
-        Some(Violation {
-            point: ball.center,
-            normal: ball.normal,
-            reason: SMOOTH,
-            hint: Some(f.facet.tet),
-            slot: Some(s),
-        })
+        ball_violation(
+            f.largest_ball(),
+            self.min_size,
+            &mut self.skipped,
+            SMOOTH,
+            f.facet.tet,
+            s,
+        )
     }
 
     /// The first violation, in the survey's order: Topology's four subroutines, then
