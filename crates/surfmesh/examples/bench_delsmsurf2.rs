@@ -9,17 +9,13 @@
 //! Surfaces: sphere, torus, genus2, tanglecube, thin_torus (R = 1, r = 0.05),
 //! two_spheres (0.02 apart), capsule (length 2, radius 0.04).
 
+mod common;
+
 use glam::DVec3;
 use oracle::implicit::{builtin, sdf::Sdf, ImplicitSurface};
 use surfmesh::{mesh_surface, Algorithm, MeshingParams};
 
-fn arg<T: std::str::FromStr>(args: &[String], name: &str, default: T) -> T {
-    args.iter()
-        .position(|a| a == name)
-        .and_then(|i| args.get(i + 1))
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(default)
-}
+use common::arg;
 
 fn surface(name: &str) -> Option<ImplicitSurface> {
     Some(match name {

@@ -8,18 +8,14 @@
 //! `seconds` is the median over `--repeat` runs of the whole `mesh_surface`
 //! call (initial sample, refinement, manifold pass, extraction).
 
+mod common;
+
 use glam::DVec3;
 use oracle::implicit::builtin;
 use oracle::{Surface, TriMesh};
 use surfmesh::{mesh_surface, MeshingParams};
 
-fn arg<T: std::str::FromStr>(args: &[String], name: &str, default: T) -> T {
-    args.iter()
-        .position(|a| a == name)
-        .and_then(|i| args.get(i + 1))
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(default)
-}
+use common::arg;
 
 /// Mesh-to-surface distance over dense barycentric samples of every triangle.
 fn hausdorff_mesh_to_surface(mesh: &TriMesh, surface: &dyn Surface) -> f64 {

@@ -10,19 +10,15 @@
 //! input self-intersection check, which CGAL does not do (the CLI runs it
 //! to reject bad inputs); `seconds` is the median `mesh_surface` time.
 
+mod common;
+
 use std::path::PathBuf;
 use std::time::Instant;
 
 use oracle::{MeshSurface, MeshSurfaceParams};
 use surfmesh::{mesh_surface, MeshingParams};
 
-fn arg<T: std::str::FromStr>(args: &[String], name: &str, default: T) -> T {
-    args.iter()
-        .position(|a| a == name)
-        .and_then(|i| args.get(i + 1))
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(default)
-}
+use common::arg;
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
