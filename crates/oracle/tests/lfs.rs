@@ -11,7 +11,7 @@ use oracle::{
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
 
-use common::icosphere;
+use common::{icosphere, random_unit};
 
 /// A minimal analytic surface: closest point and bbox are exact; crossings are not
 /// needed by the feature-size estimate and are answered by dense bisection.
@@ -96,20 +96,6 @@ fn torus() -> Analytic {
     }
 }
 
-fn random_on_sphere(rng: &mut Pcg64) -> DVec3 {
-    loop {
-        let v = DVec3::new(
-            rng.gen_range(-1.0..1.0),
-            rng.gen_range(-1.0..1.0),
-            rng.gen_range(-1.0..1.0),
-        );
-        let l = v.length();
-        if l > 0.1 && l <= 1.0 {
-            return v / l;
-        }
-    }
-}
-
 fn random_on_torus(rng: &mut Pcg64) -> DVec3 {
     // Area-uniform: the tube angle is weighted by the local circumference.
     loop {
@@ -142,7 +128,7 @@ fn sphere_lfs_within_15_percent() {
     assert!(lfs.samples().len() > 2000, "{lfs:?}");
     assert!(!lfs.poles().is_empty());
     let mut rng = Pcg64::seed_from_u64(1);
-    let pts: Vec<DVec3> = (0..1000).map(|_| random_on_sphere(&mut rng)).collect();
+    let pts: Vec<DVec3> = (0..1000).map(|_| random_unit(&mut rng)).collect();
     let exact = ExactFeatureSize::sphere(DVec3::ZERO);
     let (worst, mean) = compare(&lfs, &exact, &pts);
     eprintln!("sphere: {lfs:?} worst {worst:.4} mean ratio {mean:.4}");
@@ -221,7 +207,7 @@ fn mesh_lfs_of_an_icosphere() {
     let lfs = PoleFeatureSize::for_mesh(&s, &LfsParams::default().with_num_samples(4000)).unwrap();
     let mut rng = Pcg64::seed_from_u64(4);
     let pts: Vec<DVec3> = (0..300)
-        .map(|_| s.closest_point(random_on_sphere(&mut rng)).0)
+        .map(|_| s.closest_point(random_unit(&mut rng)).0)
         .collect();
     let (worst, mean) = compare(&lfs, &ExactFeatureSize::sphere(DVec3::ZERO), &pts);
     eprintln!("icosphere mesh: {lfs:?} worst {worst:.4} mean {mean:.4}");
@@ -248,7 +234,7 @@ fn builtin_implicit_sphere_and_torus() {
     let params = LfsParams::default().with_num_samples(4000);
     let sphere = builtin::sphere();
     let lfs = PoleFeatureSize::build(&sphere, &params).unwrap();
-    let pts: Vec<DVec3> = (0..1000).map(|_| random_on_sphere(&mut rng)).collect();
+    let pts: Vec<DVec3> = (0..1000).map(|_| random_unit(&mut rng)).collect();
     let (worst, mean) = compare(&lfs, &ConstantFeatureSize(builtin::SPHERE_LFS), &pts);
     eprintln!("implicit sphere: {lfs:?} worst {worst:.4} mean {mean:.4}");
     assert!(worst < 0.15, "{worst}");

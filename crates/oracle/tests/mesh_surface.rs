@@ -10,7 +10,7 @@ use oracle::{CrossingKind, MeshSurface, MeshSurfaceError, Surface, TriMesh};
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
 
-use common::{icosphere, octahedron};
+use common::{icosphere, octahedron, random_unit};
 
 /// Positions-only OBJ reader (polygons fan-triangulated, negative indices, no splitting
 /// at texture seams).
@@ -92,20 +92,6 @@ fn winding_number(m: &TriMesh, p: DVec3) -> f64 {
         w += 2.0 * num.atan2(den);
     }
     w / (4.0 * std::f64::consts::PI)
-}
-
-fn random_unit(rng: &mut Pcg64) -> DVec3 {
-    loop {
-        let v = DVec3::new(
-            rng.gen_range(-1.0..1.0),
-            rng.gen_range(-1.0..1.0),
-            rng.gen_range(-1.0..1.0),
-        );
-        let l = v.length();
-        if l > 0.1 && l <= 1.0 {
-            return v / l;
-        }
-    }
 }
 
 #[test]

@@ -2,6 +2,8 @@
 
 use glam::DVec3;
 use oracle::TriMesh;
+use rand::Rng;
+use rand_pcg::Pcg64;
 
 /// Regular octahedron with vertices at `center ± r` along the axes, outward-oriented.
 pub fn octahedron(center: DVec3, r: f64) -> TriMesh {
@@ -48,4 +50,19 @@ pub fn icosphere(levels: usize) -> TriMesh {
         m = TriMesh::new(pos, tris);
     }
     m
+}
+
+/// A uniformly random unit vector (rejection sampling in the unit ball).
+pub fn random_unit(rng: &mut Pcg64) -> DVec3 {
+    loop {
+        let v = DVec3::new(
+            rng.gen_range(-1.0..1.0),
+            rng.gen_range(-1.0..1.0),
+            rng.gen_range(-1.0..1.0),
+        );
+        let l = v.length();
+        if l > 0.1 && l <= 1.0 {
+            return v / l;
+        }
+    }
 }
