@@ -6,6 +6,7 @@ use del3d::{Changes, Dual, Facet, InsertOutcome, TetId, Triangulation, VertexId}
 use glam::DVec3;
 use oracle::{Crossing, CrossingKind, Surface};
 use rayon::prelude::*;
+use smallvec::SmallVec;
 
 use crate::criteria::SurfaceBall;
 use crate::geometry::triangle_circumcenter;
@@ -28,7 +29,9 @@ pub struct RestrictedFacet {
     /// The same facet seen from the other tet.
     pub mirror: Facet,
     /// One ball per crossing of the dual edge, in order along the edge.
-    pub balls: Vec<SurfaceBall>,
+    /// (Inline storage: almost every dual edge crosses once, and a heap
+    /// allocation per restricted facet showed in profiles.)
+    pub balls: SmallVec<[SurfaceBall; 1]>,
     /// Changes whenever the slot is reused; queue entries compare it.
     pub stamp: u32,
     /// Set when refining this facet failed (its ball center duplicates a
