@@ -70,9 +70,6 @@ pub struct RestrictedDelaunay<'s, S: Surface + ?Sized> {
     /// Circumcenter of every finite tet, computed once when the tet is created
     /// (each tet serves up to four dual edges).
     tet_circumcenter: Vec<DVec3>,
-    /// Whether that circumcenter is equidistant from the tet's vertices to
-    /// 1e-10 (false for near-flat tets; see [`dual`]).
-    tet_center_sharp: Vec<bool>,
     /// Tets created during the current batch (each once).
     batch_created: Vec<TetId>,
     changes: Changes,
@@ -97,7 +94,6 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
             round: 0,
             tet_round: Vec::new(),
             tet_circumcenter: Vec::new(),
-            tet_center_sharp: Vec::new(),
             batch_created: Vec::new(),
             changes: Changes::default(),
             pending: Vec::new(),
@@ -238,7 +234,6 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
             self.tet_facet.resize(max_tet, [NONE; 4]);
             self.tet_round.resize(max_tet, 0);
             self.tet_circumcenter.resize(max_tet, DVec3::NAN);
-            self.tet_center_sharp.resize(max_tet, false);
         }
         for &t in &changes.created {
             self.tet_facet[t.index()] = [NONE; 4];
@@ -258,20 +253,11 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
             if !self.dt.is_tet_alive(t) {
                 continue;
             }
-            let (center, sharp) = if self.dt.is_infinite_tet(t) {
-                (DVec3::NAN, false)
+            self.tet_circumcenter[t.index()] = if self.dt.is_infinite_tet(t) {
+                DVec3::NAN
             } else {
-                let [a, b, c, d] = self.dt.tet_vertices(t).map(|v| self.dt.point(v));
-                let o = del3d::predicates::circumcenter(a, b, c, d);
-                // Well conditioned when the four radii agree to 1e-10.
-                let r2 = (a - o).length_squared();
-                let sharp = [b, c, d]
-                    .iter()
-                    .all(|p| ((*p - o).length_squared() - r2).abs() <= 1e-10 * r2);
-                (o, sharp)
+                self.dt.circumcenter(t)
             };
-            self.tet_circumcenter[t.index()] = center;
-            self.tet_center_sharp[t.index()] = sharp;
         }
         // Each new facet once: facets between two new tets from the smaller id.
         self.pending.clear();
@@ -315,18 +301,16 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
         let dt = &self.dt;
         let surface = self.surface;
         let cc = &self.tet_circumcenter;
-        let sharp = &self.tet_center_sharp;
-        let query =
-            |&(f, m): &(Facet, Facet), out: &mut Vec<Crossing>| match dual(dt, cc, sharp, f, m) {
-                Dual::Segment(a, b) => {
-                    if a == b {
-                        out.clear();
-                    } else {
-                        surface.segment_crossings(a, b, out)
-                    }
+        let query = |&(f, m): &(Facet, Facet), out: &mut Vec<Crossing>| match dual(dt, cc, f, m) {
+            Dual::Segment(a, b) => {
+                if a == b {
+                    out.clear();
+                } else {
+                    surface.segment_crossings(a, b, out)
                 }
-                Dual::Ray { origin, direction } => surface.ray_crossings(origin, direction, out),
-            };
+            }
+            Dual::Ray { origin, direction } => surface.ray_crossings(origin, direction, out),
+        };
         if n >= PARALLEL_BATCH {
             self.pending
                 .par_iter()
@@ -378,7 +362,6 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
             self.tet_facet.resize(mi + 1, [NONE; 4]);
             self.tet_round.resize(mi + 1, 0);
             self.tet_circumcenter.resize(mi + 1, DVec3::NAN);
-            self.tet_center_sharp.resize(mi + 1, false);
         }
         self.tet_facet[mi][m.lf as usize] = slot;
         for v in vertices {
@@ -415,11 +398,9 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
     }
 }
 
-/// The dual Voronoi edge of facet `f` (mirror `m`): the segment between the
-/// two tets' cached circumcenters when both are well conditioned (`sharp`),
-/// else built on the facet's own axis — the line through the triangle's
-/// circumcenter along its normal — with the circumcenters only bounding the
-/// edge along that line.
+/// The dual Voronoi edge of facet `f` (mirror `m`), built on the facet's own
+/// axis: the line through the triangle's circumcenter along its normal. The
+/// tets' cached circumcenters only bound the edge along that line.
 ///
 /// Why not the segment between the two circumcenters: a near-flat tet (four
 /// sample points almost on one circle, common once every point lies on a
@@ -427,13 +408,12 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
 /// of its radius even with an exact orientation in the denominator — and a
 /// crossing on such a segment is not equidistant from the facet's vertices, so
 /// its "surface Delaunay ball" is not empty and refinement puts points next to
-/// existing vertices. On the axis every point is equidistant from the three
+/// existing vertices. (Checking that a circumcenter is equidistant from its
+/// four vertices does not detect this: near four almost cocircular points the
+/// whole axis of their circle is almost equidistant.) On the axis every point is equidistant from the three
 /// vertices; a wrong extent only matters for the flat tet's fourth vertex,
 /// which lies almost on the facet's circle, so the ball is still nearly empty.
-fn dual(dt: &Triangulation, cc: &[DVec3], sharp: &[bool], f: Facet, m: Facet) -> Dual {
-    if sharp[f.tet.index()] && sharp[m.tet.index()] {
-        return Dual::Segment(cc[f.tet.index()], cc[m.tet.index()]);
-    }
+fn dual(dt: &Triangulation, cc: &[DVec3], f: Facet, m: Facet) -> Dual {
     let (f_inf, m_inf) = (dt.is_infinite_tet(f.tet), dt.is_infinite_tet(m.tet));
     if f_inf && m_inf {
         // Both sides infinite only happens for a flat triangulation.

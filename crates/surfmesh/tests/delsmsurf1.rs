@@ -229,3 +229,27 @@ fn tiny_components_give_clean_triangles_or_a_clear_error() {
     let err = mesh_surface(&tiny, None, &MeshingParams::default(), &mut |_| {}).unwrap_err();
     assert!(err.to_string().contains("minimum size"), "{err}");
 }
+
+#[test]
+fn mirrored_spheres_with_nearly_flat_tets_keep_every_angle_above_30() {
+    use oracle::implicit::ImplicitSurface;
+    use oracle::Aabb;
+    // Two unit spheres 3 apart, as an expression (no analytic gradient): the
+    // mirrored samples make many near-flat tets whose circumcenters are
+    // ill-conditioned. Twice they led refinement to insert points next to
+    // existing vertices (needle triangles, non-manifold edges).
+    let s = ImplicitSurface::from_expression(
+        "min(x^2+y^2+z^2-1, (x-3)^2+y^2+z^2-1)",
+        Aabb::new(DVec3::new(-1.5, -1.5, -1.5), DVec3::new(4.5, 1.5, 1.5)),
+    )
+    .unwrap();
+    let params = MeshingParams::default()
+        .with_uniform_size(0.1)
+        .with_distance(0.01);
+    let (mesh, report) = run(&s, &params);
+    assert!(report.complete, "{:?}", report.stop_reason);
+    assert_eq!(report.skipped_below_min_size, 0);
+    assert!(report.min_angle_deg >= 30.0, "{report:?}");
+    assert_eq!(report.components, 2);
+    mesh.validate().unwrap();
+}
