@@ -585,8 +585,18 @@ impl<'scope> Coverage<'scope> {
         let mut far: Vec<(f64, DVec3, f64)> = Vec::new();
         for &w in &self.witnesses {
             let Some(h) = size_at(w) else { continue };
-            let (v, d) = nearest_vertex(dt, w, self.hint, &mut self.scratch);
-            self.hint = Some(dt.vertex_tet(v));
+            // Most witnesses have a vertex of their own tet close enough; only
+            // the others need the walk to their true nearest sample.
+            let t = dt.locate(w, self.hint);
+            self.hint = Some(t);
+            let near_enough = dt
+                .tet_vertices(t)
+                .into_iter()
+                .any(|v| !v.is_infinite() && (dt.point(v) - w).length() <= Self::SLACK * h);
+            if near_enough {
+                continue;
+            }
+            let (_, d) = nearest_vertex(dt, w, Some(t), &mut self.scratch);
             if d > Self::SLACK * h {
                 far.push((d, w, h));
             }
