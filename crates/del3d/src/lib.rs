@@ -207,10 +207,46 @@ const OUT: u8 = 2;
 
 /// Entry of the edge hash used to link the new tetrahedra of a cavity.
 #[derive(Copy, Clone, Debug, Default)]
-struct HashEntry {
+pub(crate) struct HashEntry {
     key: u64,
     val: u32,
     stamp: u32,
+}
+
+/// Pair up the new tets around edge `(a, c)` of a cavity star: the first
+/// face to arrive stores its neighbour code `val` and gets `None`; the second
+/// gets the first one's code (and the slot is retired). `hash.len()` is a
+/// power of two with `shift = 64 − log2(len)`; entries of older stamps are
+/// free, so the table never needs clearing.
+#[inline(always)]
+pub(crate) fn pair_star_edge(
+    hash: &mut [HashEntry],
+    shift: u32,
+    stamp: u32,
+    a: u32,
+    c: u32,
+    val: u32,
+) -> Option<u32> {
+    let mask = hash.len() - 1;
+    let key = if a < c {
+        ((a as u64) << 32) | c as u64
+    } else {
+        ((c as u64) << 32) | a as u64
+    };
+    let mut h = (key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> shift) as usize;
+    loop {
+        let e = &mut hash[h];
+        if e.stamp != stamp {
+            *e = HashEntry { key, val, stamp };
+            return None;
+        }
+        if e.key == key {
+            // Leave the slot occupied with an impossible key.
+            e.key = u64::MAX;
+            return Some(e.val);
+        }
+        h = (h + 1) & mask;
+    }
 }
 
 /// A tetrahedron record: 32 bytes, half a cache line.
@@ -877,31 +913,10 @@ impl Triangulation {
                 // The two vertices other than positions f and j.
                 let (e0, e1) = OTHER2[f][j];
                 let (a, c) = (b.verts[e0], b.verts[e1]);
-                let key = if a < c {
-                    ((a as u64) << 32) | c as u64
-                } else {
-                    ((c as u64) << 32) | a as u64
-                };
-                let mut h = (key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> shift) as usize;
-                loop {
-                    let e = &mut self.hash[h];
-                    if e.stamp != stamp {
-                        *e = HashEntry {
-                            key,
-                            val: 4 * t + j as u32,
-                            stamp,
-                        };
-                        break;
-                    }
-                    if e.key == key {
-                        let o = e.val;
-                        // Leave the slot occupied with an impossible key.
-                        e.key = u64::MAX;
-                        self.tets[tu].n[j] = o;
-                        self.tets[(o >> 2) as usize].n[(o & 3) as usize] = 4 * t + j as u32;
-                        break;
-                    }
-                    h = (h + 1) & mask;
+                let val = 4 * t + j as u32;
+                if let Some(o) = pair_star_edge(&mut self.hash, shift, stamp, a, c, val) {
+                    self.tets[tu].n[j] = o;
+                    self.tets[(o >> 2) as usize].n[(o & 3) as usize] = val;
                 }
             }
         }

@@ -19,7 +19,7 @@ use glam::DVec3;
 
 use crate::hilbert::XorShift;
 use crate::predicates::{self, orient3d};
-use crate::{Tet, Triangulation, DEAD, FACET, INF, NONE, OTHER2};
+use crate::{pair_star_edge, HashEntry, Tet, Triangulation, DEAD, FACET, INF, NONE, OTHER2};
 
 const IN: u8 = 1;
 const OUT: u8 = 2;
@@ -89,13 +89,6 @@ impl Shared {
     fn valid_vertices(&self, tv: &[u32; 4]) -> bool {
         tv.iter().all(|&v| v == INF || (v as usize) < self.npoints)
     }
-}
-
-#[derive(Copy, Clone, Default)]
-struct HashEntry {
-    key: u64,
-    val: u32,
-    stamp: u32,
 }
 
 #[derive(Copy, Clone)]
@@ -460,30 +453,10 @@ impl Worker<'_> {
                 }
                 let (e0, e1) = OTHER2[f][j];
                 let (a, c) = (verts[e0], verts[e1]);
-                let key = if a < c {
-                    ((a as u64) << 32) | c as u64
-                } else {
-                    ((c as u64) << 32) | a as u64
-                };
-                let mut h = (key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> shift) as usize;
-                loop {
-                    let e = &mut self.hash[h];
-                    if e.stamp != stamp {
-                        *e = HashEntry {
-                            key,
-                            val: 4 * t + j as u32,
-                            stamp,
-                        };
-                        break;
-                    }
-                    if e.key == key {
-                        let o = e.val;
-                        e.key = u64::MAX;
-                        sh.set_n(t, j, o);
-                        sh.set_n(o >> 2, (o & 3) as usize, 4 * t + j as u32);
-                        break;
-                    }
-                    h = (h + 1) & mask;
+                let val = 4 * t + j as u32;
+                if let Some(o) = pair_star_edge(&mut self.hash, shift, stamp, a, c, val) {
+                    sh.set_n(t, j, o);
+                    sh.set_n(o >> 2, (o & 3) as usize, val);
                 }
             }
         }
