@@ -13,6 +13,7 @@ use glam::DVec3;
 use oracle::{FeatureSize, Surface, TriMesh};
 use rayon::prelude::*;
 
+use crate::geometry::triangle_circumcenter;
 use crate::criteria::{
     Distance, FacetCriterion, FacetView, FieldSize, LfsSize, Shape, UniformSize,
 };
@@ -357,7 +358,18 @@ fn refine<S: Surface + ?Sized>(
                     break;
                 }
                 let hint = Some(f.facet.tet);
-                match rd.insert_deferred(c.center, hint)? {
+                let corners = f.vertices.map(|v| rd.triangulation().point(v));
+                let mut outcome = rd.insert_deferred(c.center, hint)?;
+                if let InsertOutcome::Duplicate(_) = outcome {
+                    // At a sharp feature the dual edge can leave the facet and
+                    // meet the surface at an existing vertex. Fall back on the
+                    // surface point nearest the triangle's circumcenter, when
+                    // it is clear of the vertices around it.
+                    if let Some(p) = fallback_point(&rd, corners, criteria.min_size) {
+                        outcome = rd.insert_deferred(p, hint)?;
+                    }
+                }
+                match outcome {
                     InsertOutcome::Inserted(_) => {
                         *report.insertions.entry(names[c.reason].into()).or_default() += 1;
                         done += 1;
@@ -468,6 +480,31 @@ fn refine<S: Surface + ?Sized>(
     if stop_reason.is_none() && !report.closed && !params.allow_boundary {
         stop_reason = Some("output is not closed".into());
     }
+    // Facets below the minimum size are left as they are; when that leaves
+    // the output under the angle bound, the run did not deliver what was asked.
+    if stop_reason.is_none()
+        && skipped > 0
+        && params.angle_deg > 0.0
+        && report.min_angle_deg < params.angle_deg - 1e-9
+    {
+        stop_reason = Some(format!(
+            "{skipped} facets were below the minimum size {:.3e} and left unrefined; the smallest \
+             angle is {:.2}° (a sharp feature or a detail below the minimum size: lower --min-size)",
+            criteria.min_size, report.min_angle_deg
+        ));
+    }
+    // A facet whose refinement point already is a vertex stays as it is:
+    // say so if it still violates a criterion.
+    let stuck_bad = rd
+        .facets()
+        .filter(|(_, f)| f.stuck)
+        .count();
+    if stop_reason.is_none() && stuck_bad > 0 {
+        stop_reason = Some(format!(
+            "{stuck_bad} facets violate a criterion but cannot be refined (their refinement point \
+             is already a vertex; a sharp feature?)"
+        ));
+    }
     report.complete = stop_reason.is_none();
     report.stop_reason = stop_reason;
     report.seconds = start.elapsed().as_secs_f64();
@@ -479,6 +516,28 @@ fn refine<S: Surface + ?Sized>(
         max_vertices: params.max_vertices,
     });
     Ok((mesh, report))
+}
+
+/// The surface point nearest to the circumcenter of triangle `corners`, if
+/// no vertex of the tet containing it is closer than `min_separation`.
+fn fallback_point<S: Surface + ?Sized>(
+    rd: &RestrictedDelaunay<'_, S>,
+    corners: [DVec3; 3],
+    min_separation: f64,
+) -> Option<DVec3> {
+    let [a, b, c] = corners;
+    let (p, _) = rd.surface().closest_point(triangle_circumcenter(a, b, c));
+    if !p.is_finite() {
+        return None;
+    }
+    let dt = rd.triangulation();
+    let t = dt.locate(p, None);
+    let clear = dt
+        .tet_vertices(t)
+        .into_iter()
+        .filter(|v| !v.is_infinite())
+        .all(|v| (dt.point(v) - p).length() >= min_separation);
+    clear.then_some(p)
 }
 
 /// Judge the facets the last operation created and queue the bad ones;

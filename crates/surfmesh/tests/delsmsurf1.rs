@@ -253,3 +253,56 @@ fn mirrored_spheres_with_nearly_flat_tets_keep_every_angle_above_30() {
     assert_eq!(report.components, 2);
     mesh.validate().unwrap();
 }
+
+#[test]
+fn complete_means_the_angle_bound_holds_even_on_sharp_inputs() {
+    use oracle::MeshSurface;
+    // Two unit cubes (sharp edges and corners, no feature protection): the run
+    // may stop short at the minimum size, but it may not call itself complete
+    // with triangles under the bound.
+    let mut positions = Vec::new();
+    let mut triangles = Vec::new();
+    for off in [0.0, 3.0] {
+        let b = positions.len() as u32;
+        for i in 0..8 {
+            positions.push(DVec3::new(
+                (i & 1) as f64 + off,
+                ((i >> 1) & 1) as f64,
+                (i >> 2) as f64,
+            ));
+        }
+        for t in [
+            [0, 2, 1],
+            [1, 2, 3],
+            [4, 5, 6],
+            [5, 7, 6],
+            [0, 1, 5],
+            [0, 5, 4],
+            [2, 6, 7],
+            [2, 7, 3],
+            [0, 4, 6],
+            [0, 6, 2],
+            [1, 3, 7],
+            [1, 7, 5],
+        ] {
+            triangles.push(t.map(|k| k + b));
+        }
+    }
+    let s = MeshSurface::new(TriMesh::new(positions, triangles)).unwrap();
+    let params = MeshingParams::default()
+        .with_uniform_size(0.085)
+        .with_distance(0.0042);
+    let (mesh, report) = run(&s, &params);
+    assert_eq!(report.components, 2);
+    if report.complete {
+        assert!(report.min_angle_deg >= 30.0 - 1e-9, "{report:?}");
+        mesh.validate().unwrap();
+    } else {
+        let reason = report.stop_reason.unwrap_or_default();
+        assert!(!reason.is_empty());
+        assert!(
+            report.min_angle_deg < 30.0 || !report.manifold || !report.closed,
+            "{reason}"
+        );
+    }
+}
