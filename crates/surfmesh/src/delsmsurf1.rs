@@ -13,10 +13,10 @@ use glam::DVec3;
 use oracle::{FeatureSize, Surface, TriMesh};
 use rayon::prelude::*;
 
-use crate::geometry::triangle_circumcenter;
 use crate::criteria::{
     Distance, FacetCriterion, FacetView, FieldSize, LfsSize, Shape, UniformSize,
 };
+use crate::geometry::triangle_circumcenter;
 use crate::initial::{initial_sample, spanning_points};
 use crate::output::{describe_mesh, extract_mesh};
 use crate::params::{MeshingParams, SizeSpec};
@@ -495,10 +495,7 @@ fn refine<S: Surface + ?Sized>(
     }
     // A facet whose refinement point already is a vertex stays as it is:
     // say so if it still violates a criterion.
-    let stuck_bad = rd
-        .facets()
-        .filter(|(_, f)| f.stuck)
-        .count();
+    let stuck_bad = rd.facets().filter(|(_, f)| f.stuck).count();
     if stop_reason.is_none() && stuck_bad > 0 {
         stop_reason = Some(format!(
             "{stuck_bad} facets violate a criterion but cannot be refined (their refinement point \
