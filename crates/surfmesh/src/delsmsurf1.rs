@@ -259,7 +259,7 @@ fn refine<S: Surface + ?Sized>(
 
     let mut rd = RestrictedDelaunay::new(surface);
     let spacing = initial_spacing(surface, lfs.as_deref(), params);
-    let mut initial = initial_sample(surface, &spacing, params.seed);
+    let initial = initial_sample(surface, &spacing, params.seed);
     if initial.is_empty() {
         return Err(MeshingError::NoSurface);
     }
@@ -275,21 +275,19 @@ fn refine<S: Surface + ?Sized>(
         far
     };
     let mut inserted = 0usize;
-    for p in initial.drain(..) {
-        if keep(p, &mut kept) {
-            if let InsertOutcome::Inserted(_) = rd.insert(p, None)? {
-                inserted += 1;
-            }
-        }
-    }
-    if rd.triangulation().dimension() < 3 {
-        for p in spanning_points(surface) {
+    let mut insert_initial = |points: Vec<DVec3>, rd: &mut RestrictedDelaunay<'_, S>| {
+        for p in points {
             if keep(p, &mut kept) {
                 if let InsertOutcome::Inserted(_) = rd.insert(p, None)? {
                     inserted += 1;
                 }
             }
         }
+        Ok::<(), MeshingError>(())
+    };
+    insert_initial(initial, &mut rd)?;
+    if rd.triangulation().dimension() < 3 {
+        insert_initial(spanning_points(surface), &mut rd)?;
     }
     if rd.triangulation().dimension() < 3 {
         return Err(MeshingError::InvalidParameter(format!(
@@ -434,6 +432,15 @@ fn refine<S: Surface + ?Sized>(
             let Some(cov) = coverage.as_mut() else { break };
             let missed = cov.uncovered(&rd, &size_at);
             if missed.is_empty() {
+                break;
+            }
+            if rd.triangulation().num_vertices() >= params.max_vertices {
+                // Without this the loop would find the same witnesses forever.
+                stop_reason = Some(format!(
+                    "vertex budget of {} reached with {} parts of the surface not yet sampled",
+                    params.max_vertices,
+                    missed.len()
+                ));
                 break;
             }
             for p in missed {
@@ -714,18 +721,10 @@ fn initial_spacing<'a, S: Surface + ?Sized>(
     params: &'a MeshingParams,
 ) -> impl Fn(DVec3) -> f64 + 'a {
     let cap = surface.bbox().diagonal() / 20.0;
-    move |p: DVec3| {
-        let h = match &params.size {
-            Some(SizeSpec::Uniform(h)) => *h,
-            Some(SizeSpec::LfsRelative(eps)) => lfs.map_or(cap, |l| eps * l.lfs(p)),
-            Some(SizeSpec::Field(h)) => h(p),
-            None => cap,
-        };
-        if h.is_finite() && h > 0.0 {
-            h.min(cap)
-        } else {
-            cap
-        }
+    let size_at = size_bound(lfs, params.size.as_ref());
+    move |p: DVec3| match size_at(p) {
+        Some(h) if h.is_finite() && h > 0.0 => h.min(cap),
+        _ => cap,
     }
 }
 
