@@ -207,45 +207,64 @@ const OUT: u8 = 2;
 
 /// Entry of the edge hash used to link the new tetrahedra of a cavity.
 #[derive(Copy, Clone, Debug, Default)]
-pub(crate) struct HashEntry {
+struct HashEntry {
     key: u64,
     val: u32,
     stamp: u32,
 }
 
-/// Pair up the new tets around edge `(a, c)` of a cavity star: the first
-/// face to arrive stores its neighbour code `val` and gets `None`; the second
-/// gets the first one's code (and the slot is retired). `hash.len()` is a
-/// power of two with `shift = 64 − log2(len)`; entries of older stamps are
-/// free, so the table never needs clearing.
-#[inline(always)]
-pub(crate) fn pair_star_edge(
-    hash: &mut [HashEntry],
-    shift: u32,
+/// Open-addressing hash that pairs up the new tets of a cavity star around
+/// each of their edges. Entries of older stamps are free, so it is never
+/// cleared between insertions.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct EdgeHash {
+    entries: Vec<HashEntry>,
     stamp: u32,
-    a: u32,
-    c: u32,
-    val: u32,
-) -> Option<u32> {
-    let mask = hash.len() - 1;
-    let key = if a < c {
-        ((a as u64) << 32) | c as u64
-    } else {
-        ((c as u64) << 32) | a as u64
-    };
-    let mut h = (key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> shift) as usize;
-    loop {
-        let e = &mut hash[h];
-        if e.stamp != stamp {
-            *e = HashEntry { key, val, stamp };
-            return None;
+    shift: u32,
+}
+
+impl EdgeHash {
+    /// Make room for a star of `faces` boundary facets and start a new round.
+    pub(crate) fn begin(&mut self, faces: usize) {
+        let need = (faces * 4).next_power_of_two().max(64);
+        if self.entries.len() < need {
+            self.entries = vec![HashEntry::default(); need];
+            self.stamp = 0;
         }
-        if e.key == key {
-            // Leave the slot occupied with an impossible key.
-            e.key = u64::MAX;
-            return Some(e.val);
+        self.stamp = self.stamp.wrapping_add(1);
+        if self.stamp == 0 {
+            self.entries.iter_mut().for_each(|e| e.stamp = 0);
+            self.stamp = 1;
         }
-        h = (h + 1) & mask;
+        self.shift = 64 - (self.entries.len() - 1).count_ones();
+    }
+
+    /// Pair up the new tets around edge `(a, c)`: the first face to arrive
+    /// stores its neighbour code `val` and gets `None`; the second gets the
+    /// first one's code (and the slot is retired).
+    #[inline(always)]
+    pub(crate) fn pair(&mut self, a: u32, c: u32, val: u32) -> Option<u32> {
+        let mask = self.entries.len() - 1;
+        let stamp = self.stamp;
+        let key = if a < c {
+            ((a as u64) << 32) | c as u64
+        } else {
+            ((c as u64) << 32) | a as u64
+        };
+        let mut h = (key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> self.shift) as usize;
+        loop {
+            let e = &mut self.entries[h];
+            if e.stamp != stamp {
+                *e = HashEntry { key, val, stamp };
+                return None;
+            }
+            if e.key == key {
+                // Leave the slot occupied with an impossible key.
+                e.key = u64::MAX;
+                return Some(e.val);
+            }
+            h = (h + 1) & mask;
+        }
     }
 }
 
@@ -294,8 +313,7 @@ pub struct Triangulation {
     outs: Vec<u32>,
     bnd: Vec<Boundary>,
     new_tets: Vec<u32>,
-    hash: Vec<HashEntry>,
-    stamp: u32,
+    hash: EdgeHash,
     /// Number of points `from_points` will insert (0 otherwise): guides array growth.
     expected_vertices: usize,
 }
@@ -323,8 +341,7 @@ impl Triangulation {
             outs: Vec::new(),
             bnd: Vec::new(),
             new_tets: Vec::new(),
-            hash: Vec::new(),
-            stamp: 0,
+            hash: EdgeHash::default(),
             expected_vertices: 0,
         }
     }
@@ -859,19 +876,7 @@ impl Triangulation {
         let nb = self.bnd.len();
         self.new_tets.clear();
         // Hash table keyed by the edge opposite (apex, face) — every edge is shared by two.
-        let need = (nb * 4).next_power_of_two().max(64);
-        if self.hash.len() < need {
-            self.hash = vec![HashEntry::default(); need];
-            self.stamp = 0;
-        }
-        self.stamp = self.stamp.wrapping_add(1);
-        if self.stamp == 0 {
-            self.hash.iter_mut().for_each(|e| e.stamp = 0);
-            self.stamp = 1;
-        }
-        let stamp = self.stamp;
-        let mask = self.hash.len() - 1;
-        let shift = 64 - mask.count_ones();
+        self.hash.begin(nb);
         let ncav = self.cavity.len();
         for i in 0..nb {
             let b = self.bnd[i];
@@ -914,7 +919,7 @@ impl Triangulation {
                 let (e0, e1) = OTHER2[f][j];
                 let (a, c) = (b.verts[e0], b.verts[e1]);
                 let val = 4 * t + j as u32;
-                if let Some(o) = pair_star_edge(&mut self.hash, shift, stamp, a, c, val) {
+                if let Some(o) = self.hash.pair(a, c, val) {
                     self.tets[tu].n[j] = o;
                     self.tets[(o >> 2) as usize].n[(o & 3) as usize] = val;
                 }

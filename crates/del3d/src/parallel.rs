@@ -19,7 +19,7 @@ use glam::DVec3;
 
 use crate::hilbert::XorShift;
 use crate::predicates::{self, orient3d};
-use crate::{pair_star_edge, HashEntry, Tet, Triangulation, DEAD, FACET, INF, NONE, OTHER2};
+use crate::{EdgeHash, Tet, Triangulation, DEAD, FACET, INF, NONE, OTHER2};
 
 const IN: u8 = 1;
 const OUT: u8 = 2;
@@ -122,8 +122,7 @@ struct Worker<'a> {
     outs: Vec<u32>,
     bnd: Vec<Boundary>,
     new_tets: Vec<u32>,
-    hash: Vec<HashEntry>,
-    stamp: u32,
+    hash: EdgeHash,
     free: Vec<u32>,
     last: u32,
     rng: XorShift,
@@ -402,19 +401,7 @@ impl Worker<'_> {
         let sh = self.sh;
         let nb = self.bnd.len();
         self.new_tets.clear();
-        let need = (nb * 4).next_power_of_two().max(64);
-        if self.hash.len() < need {
-            self.hash = vec![HashEntry::default(); need];
-            self.stamp = 0;
-        }
-        self.stamp = self.stamp.wrapping_add(1);
-        if self.stamp == 0 {
-            self.hash.iter_mut().for_each(|e| e.stamp = 0);
-            self.stamp = 1;
-        }
-        let stamp = self.stamp;
-        let mask = self.hash.len() - 1;
-        let shift = 64 - mask.count_ones();
+        self.hash.begin(nb);
         let ncav = self.cavity.len();
         for &t in &self.cavity {
             if !sh.tv(t).contains(&INF) {
@@ -454,7 +441,7 @@ impl Worker<'_> {
                 let (e0, e1) = OTHER2[f][j];
                 let (a, c) = (verts[e0], verts[e1]);
                 let val = 4 * t + j as u32;
-                if let Some(o) = pair_star_edge(&mut self.hash, shift, stamp, a, c, val) {
+                if let Some(o) = self.hash.pair(a, c, val) {
                     sh.set_n(t, j, o);
                     sh.set_n(o >> 2, (o & 3) as usize, val);
                 }
@@ -543,8 +530,7 @@ impl Triangulation {
                             outs: Vec::with_capacity(64),
                             bnd: Vec::with_capacity(128),
                             new_tets: Vec::with_capacity(128),
-                            hash: Vec::new(),
-                            stamp: 0,
+                            hash: EdgeHash::default(),
                             free,
                             last: start,
                             rng: XorShift(0x2545_F491_4F6C_DD1D ^ ((k as u64 + 1) * 0x9E37)),
