@@ -5,7 +5,7 @@
 
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 use del3d::{InsertOutcome, VertexId};
@@ -225,8 +225,8 @@ pub(crate) fn run<S: Surface + ?Sized>(
     let start = Instant::now();
     let criteria = CriteriaSet::new(surface, lfs.clone(), params)?;
     // The coverage witnesses are only needed once the criteria hold: sample
-    // them on another thread while refinement runs — unless the caller asked
-    // for one thread (a rayon pool of one), then at the point of use.
+    // them in a background task while refinement runs — unless the caller
+    // asked for one thread (a rayon pool of one), then at the point of use.
     let sample = move || {
         oracle::lfs::sample_surface(surface, Coverage::WITNESSES, params.seed)
             .into_iter()
@@ -238,8 +238,18 @@ pub(crate) fn run<S: Surface + ?Sized>(
         let coverage = wanted.then(|| Coverage::lazy(Box::new(sample)));
         return refine(surface, lfs, params, progress, criteria, coverage, start);
     }
-    std::thread::scope(|scope| {
-        let coverage = wanted.then(|| Coverage::background(scope.spawn(sample)));
+    // The sampler is a task of rayon's pool, not a thread of its own: it uses
+    // the pool itself, and a pool worker blocked on a thread that waits for
+    // the pool deadlocks once every worker runs a mesher (concurrent callers).
+    let slot: SamplerSlot = Mutex::new(None);
+    rayon::in_place_scope(|scope| {
+        let coverage = wanted.then(|| {
+            scope.spawn(|_| {
+                let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(sample));
+                *slot.lock().unwrap_or_else(|e| e.into_inner()) = Some(result);
+            });
+            Coverage::background(&slot)
+        });
         refine(surface, lfs, params, progress, criteria, coverage, start)
     })
 }
@@ -553,7 +563,7 @@ fn evaluate_created<S: Surface + ?Sized>(
     skipped: &mut usize,
 ) {
     let created = rd.created_facets();
-    if created.len() < PARALLEL_EVALUATION {
+    if created.len() < PARALLEL_EVALUATION || rayon::current_num_threads() <= 1 {
         for &s in created {
             if let Some(c) = criteria.evaluate(rd, s, skipped) {
                 heap.push(c);
@@ -587,10 +597,28 @@ fn size_bound<'a>(
     }
 }
 
-/// Witnesses still being sampled: on a thread of their own, or on first use.
+/// Where the background sampler leaves its witnesses (or its panic).
+type SamplerSlot = Mutex<Option<std::thread::Result<Vec<DVec3>>>>;
+
+/// Witnesses still being sampled: by a task of rayon's pool, or on first use.
 enum Pending<'scope> {
-    Thread(std::thread::ScopedJoinHandle<'scope, Vec<DVec3>>),
+    Task(&'scope SamplerSlot),
     Lazy(Box<dyn FnOnce() -> Vec<DVec3> + 'scope>),
+}
+
+/// The witnesses of the sampler task, once it has finished. While waiting,
+/// run other tasks of the pool — the sampler itself when nobody took it.
+fn wait_for_sampler(slot: &SamplerSlot) -> Vec<DVec3> {
+    loop {
+        if let Some(result) = slot.lock().unwrap_or_else(|e| e.into_inner()).take() {
+            // A panic in the sampler is a bug; surface it rather than hide it.
+            return result.unwrap_or_else(|e| std::panic::resume_unwind(e));
+        }
+        match rayon::yield_now() {
+            Some(rayon::Yield::Executed) => {}
+            _ => std::thread::yield_now(),
+        }
+    }
 }
 
 /// Surface points that every correct sample must come near: an even spread
@@ -611,8 +639,8 @@ impl<'scope> Coverage<'scope> {
     /// size bound stays within about one bound of its site).
     const SLACK: f64 = 2.0;
 
-    fn background(handle: std::thread::ScopedJoinHandle<'scope, Vec<DVec3>>) -> Self {
-        Self::with(Pending::Thread(handle))
+    fn background(slot: &'scope SamplerSlot) -> Self {
+        Self::with(Pending::Task(slot))
     }
 
     fn lazy(sample: Box<dyn FnOnce() -> Vec<DVec3> + 'scope>) -> Self {
@@ -637,10 +665,7 @@ impl<'scope> Coverage<'scope> {
         size_at: &dyn Fn(DVec3) -> Option<f64>,
     ) -> Vec<DVec3> {
         match self.pending.take() {
-            // A panic in the sampler is a bug; surface it rather than hide it.
-            Some(Pending::Thread(h)) => {
-                self.witnesses = h.join().unwrap_or_else(|e| std::panic::resume_unwind(e))
-            }
+            Some(Pending::Task(slot)) => self.witnesses = wait_for_sampler(slot),
             Some(Pending::Lazy(f)) => self.witnesses = f(),
             None => {}
         }

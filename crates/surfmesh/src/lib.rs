@@ -60,7 +60,8 @@ pub enum MeshingError {
 /// Mesh `surface` with the algorithm and criteria of `params`.
 ///
 /// `lfs` is needed only for [`SizeSpec::LfsRelative`]. `progress` is called
-/// now and then with counts (for progress bars).
+/// now and then with counts (for progress bars), from a thread of rayon's
+/// global pool (the run happens there), hence `Send`.
 ///
 /// # Guarantees
 /// On return with `report.complete == true`: the mesh is closed, edge- and
@@ -83,9 +84,15 @@ pub fn mesh_surface<S: Surface + ?Sized>(
     surface: &S,
     lfs: Option<Arc<dyn FeatureSize>>,
     params: &MeshingParams,
-    progress: &mut dyn FnMut(Progress),
+    progress: &mut (dyn FnMut(Progress) + Send),
 ) -> Result<(TriMesh, Report), MeshingError> {
-    match params.algorithm {
+    // Run on a worker of rayon's pool, not on the calling thread: parallel
+    // batches forked from outside the pool would leave the caller blocked
+    // while the pool's workers (as many as cores) spin up, so the caller's
+    // sequential work and the workers' spinning would share the cores.
+    // Inside the pool the driver is one of the workers and the others steal
+    // halves of its batches.
+    rayon::scope(|_| match params.algorithm {
         Algorithm::DelSmSurf1 => delsmsurf1::run(surface, lfs, params, progress),
         Algorithm::DelSmSurf2 => match surface.as_topology_oracle() {
             Some(oracle) => delsmsurf2::run(oracle, params, progress),
@@ -96,5 +103,5 @@ pub fn mesh_surface<S: Surface + ?Sized>(
                     .into(),
             )),
         },
-    }
+    })
 }

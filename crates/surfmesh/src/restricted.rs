@@ -19,6 +19,30 @@ const NONE: u32 = u32::MAX;
 /// a rayon fork costs more than a handful of oracle calls.
 const PARALLEL_BATCH: usize = 512;
 
+/// Per-tet data, in one record so that testing a facet against an old tet
+/// across the cavity boundary touches one cache line instead of three arrays.
+#[derive(Clone, Copy, Debug)]
+struct TetRecord {
+    /// Circumcenter, computed once when the tet is created (each tet serves up
+    /// to four dual edges); NaN for infinite tets.
+    circumcenter: DVec3,
+    /// For every local face: the restricted-facet slot, or NONE.
+    facet: [u32; 4],
+    /// The round (batch) that created the tet.
+    round: u32,
+    /// Whether the tet has the infinite vertex.
+    infinite: bool,
+}
+
+impl TetRecord {
+    const EMPTY: TetRecord = TetRecord {
+        circumcenter: DVec3::NAN,
+        facet: [NONE; 4],
+        round: 0,
+        infinite: false,
+    };
+}
+
 /// One restricted facet and its surface Delaunay balls.
 #[derive(Clone, Debug)]
 pub struct RestrictedFacet {
@@ -56,8 +80,8 @@ impl RestrictedFacet {
 pub struct RestrictedDelaunay<'s, S: Surface + ?Sized> {
     surface: &'s S,
     dt: Triangulation,
-    /// For every tet slot and local face: the restricted-facet slot, or NONE.
-    tet_facet: Vec<[u32; 4]>,
+    /// What the restricted triangulation keeps per del3d tet slot.
+    tets: Vec<TetRecord>,
     slots: Vec<Option<RestrictedFacet>>,
     free_slots: Vec<u32>,
     num_restricted: usize,
@@ -66,10 +90,6 @@ pub struct RestrictedDelaunay<'s, S: Surface + ?Sized> {
     next_stamp: u32,
     /// Round counter marking tets created by the current operation.
     round: u32,
-    tet_round: Vec<u32>,
-    /// Circumcenter of every finite tet, computed once when the tet is created
-    /// (each tet serves up to four dual edges).
-    tet_circumcenter: Vec<DVec3>,
     /// Tets created during the current batch (each once).
     batch_created: Vec<TetId>,
     changes: Changes,
@@ -85,15 +105,13 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
         RestrictedDelaunay {
             surface,
             dt: Triangulation::new(),
-            tet_facet: Vec::new(),
+            tets: Vec::new(),
             slots: Vec::new(),
             free_slots: Vec::new(),
             num_restricted: 0,
             vertex_facets: Vec::new(),
             next_stamp: 1,
             round: 0,
-            tet_round: Vec::new(),
-            tet_circumcenter: Vec::new(),
             batch_created: Vec::new(),
             changes: Changes::default(),
             pending: Vec::new(),
@@ -213,12 +231,10 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
     fn record_changes(&mut self) {
         let changes = std::mem::take(&mut self.changes);
         for &t in &changes.removed {
-            let ti = t.index();
-            if ti >= self.tet_facet.len() {
+            let Some(rec) = self.tets.get(t.index()) else {
                 continue;
-            }
-            for lf in 0..4 {
-                let slot = self.tet_facet[ti][lf];
+            };
+            for slot in rec.facet {
                 if slot != NONE {
                     self.remove_slot(slot);
                 }
@@ -230,15 +246,14 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
             .map(|t| t.index() + 1)
             .max()
             .unwrap_or(0);
-        if self.tet_facet.len() < max_tet {
-            self.tet_facet.resize(max_tet, [NONE; 4]);
-            self.tet_round.resize(max_tet, 0);
-            self.tet_circumcenter.resize(max_tet, DVec3::NAN);
+        if self.tets.len() < max_tet {
+            self.tets.resize(max_tet, TetRecord::EMPTY);
         }
         for &t in &changes.created {
-            self.tet_facet[t.index()] = [NONE; 4];
-            if self.tet_round[t.index()] != self.round {
-                self.tet_round[t.index()] = self.round;
+            let rec = &mut self.tets[t.index()];
+            rec.facet = [NONE; 4];
+            if rec.round != self.round {
+                rec.round = self.round;
                 self.batch_created.push(t);
             }
         }
@@ -253,7 +268,10 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
             if !self.dt.is_tet_alive(t) {
                 continue;
             }
-            self.tet_circumcenter[t.index()] = if self.dt.is_infinite_tet(t) {
+            let infinite = self.dt.is_infinite_tet(t);
+            let rec = &mut self.tets[t.index()];
+            rec.infinite = infinite;
+            rec.circumcenter = if infinite {
                 DVec3::NAN
             } else {
                 self.dt.circumcenter(t)
@@ -268,8 +286,10 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
             for lf in 0..4u8 {
                 let f = Facet { tet: t, lf };
                 let m = self.dt.mirror_facet(f);
-                let mi = m.tet.index();
-                let mirror_is_new = mi < self.tet_round.len() && self.tet_round[mi] == self.round;
+                let mirror_is_new = self
+                    .tets
+                    .get(m.tet.index())
+                    .is_some_and(|r| r.round == self.round);
                 if mirror_is_new && m.tet < t {
                     continue;
                 }
@@ -300,8 +320,8 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
         }
         let dt = &self.dt;
         let surface = self.surface;
-        let cc = &self.tet_circumcenter;
-        let query = |&(f, m): &(Facet, Facet), out: &mut Vec<Crossing>| match dual(dt, cc, f, m) {
+        let tets = &self.tets;
+        let query = |&(f, m): &(Facet, Facet), out: &mut Vec<Crossing>| match dual(dt, tets, f, m) {
             Dual::Segment(a, b) => {
                 if a == b {
                     out.clear();
@@ -311,7 +331,7 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
             }
             Dual::Ray { origin, direction } => surface.ray_crossings(origin, direction, out),
         };
-        if n >= PARALLEL_BATCH {
+        if n >= PARALLEL_BATCH && rayon::current_num_threads() > 1 {
             self.pending
                 .par_iter()
                 .zip(self.crossings[..n].par_iter_mut())
@@ -356,14 +376,12 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
             }
         };
         self.num_restricted += 1;
-        self.tet_facet[f.tet.index()][f.lf as usize] = slot;
+        self.tets[f.tet.index()].facet[f.lf as usize] = slot;
         let mi = m.tet.index();
-        if mi >= self.tet_facet.len() {
-            self.tet_facet.resize(mi + 1, [NONE; 4]);
-            self.tet_round.resize(mi + 1, 0);
-            self.tet_circumcenter.resize(mi + 1, DVec3::NAN);
+        if mi >= self.tets.len() {
+            self.tets.resize(mi + 1, TetRecord::EMPTY);
         }
-        self.tet_facet[mi][m.lf as usize] = slot;
+        self.tets[mi].facet[m.lf as usize] = slot;
         for v in vertices {
             let vi = v.index();
             if vi >= self.vertex_facets.len() {
@@ -380,9 +398,9 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
             return;
         };
         for h in [rec.facet, rec.mirror] {
-            if let Some(e) = self.tet_facet.get_mut(h.tet.index()) {
-                if e[h.lf as usize] == slot {
-                    e[h.lf as usize] = NONE;
+            if let Some(e) = self.tets.get_mut(h.tet.index()) {
+                if e.facet[h.lf as usize] == slot {
+                    e.facet[h.lf as usize] = NONE;
                 }
             }
         }
@@ -413,8 +431,8 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
 /// whole axis of their circle is almost equidistant.) On the axis every point is equidistant from the three
 /// vertices; a wrong extent only matters for the flat tet's fourth vertex,
 /// which lies almost on the facet's circle, so the ball is still nearly empty.
-fn dual(dt: &Triangulation, cc: &[DVec3], f: Facet, m: Facet) -> Dual {
-    let (f_inf, m_inf) = (dt.is_infinite_tet(f.tet), dt.is_infinite_tet(m.tet));
+fn dual(dt: &Triangulation, tets: &[TetRecord], f: Facet, m: Facet) -> Dual {
+    let (f_inf, m_inf) = (tets[f.tet.index()].infinite, tets[m.tet.index()].infinite);
     if f_inf && m_inf {
         // Both sides infinite only happens for a flat triangulation.
         return dt.facet_dual(f);
@@ -424,14 +442,14 @@ fn dual(dt: &Triangulation, cc: &[DVec3], f: Facet, m: Facet) -> Dual {
     let [p, q, r] = dt.facet_vertices(fin).map(|v| dt.point(v));
     let n = (q - p).cross(r - p).normalize_or_zero();
     let center = triangle_circumcenter(p, q, r);
-    let t_in = (cc[fin.tet.index()] - center).dot(n);
+    let t_in = (tets[fin.tet.index()].circumcenter - center).dot(n);
     if other_inf {
         return Dual::Ray {
             origin: center + t_in * n,
             direction: n,
         };
     }
-    let t_out = (cc[other.tet.index()] - center).dot(n);
+    let t_out = (tets[other.tet.index()].circumcenter - center).dot(n);
     debug_assert!(
         t_in.is_finite() && t_out.is_finite(),
         "every finite tet was reported as created"

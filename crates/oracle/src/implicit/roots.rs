@@ -3,6 +3,7 @@
 //! See the module docs of [`super`] for the method and its guarantee.
 
 use glam::DVec3;
+use smallvec::SmallVec;
 
 use super::{inside, ImplicitSurface};
 use crate::surface::{Aabb, CrossingKind};
@@ -28,15 +29,35 @@ enum Leaf {
 /// against pathological fields; normal queries use a few dozen).
 const MAX_INTERVALS: usize = 1 << 18;
 
+/// Crossings found along one query; a query rarely has more than a few.
+pub(crate) type Found = SmallVec<[RawCrossing; 4]>;
+
+/// An interval of the subdivision: ends, values, depth, and the Lipschitz bound
+/// inherited from the interval it was computed on (valid on every sub-interval).
+#[derive(Clone, Copy)]
+struct Interval {
+    t0: f64,
+    f0: f64,
+    t1: f64,
+    f1: f64,
+    depth: u32,
+    bound: f64,
+    /// Length (in t) of the interval the bound was computed on; NaN before any.
+    bound_span: f64,
+}
+
 /// All crossings of `a + t d`, `t ∈ [t_lo, t_hi]`, sorted by t and deduplicated.
+///
+/// Works without heap allocation in the common case (small inline stacks): the
+/// mesher calls this for every new Delaunay facet.
 pub(crate) fn find_crossings(
     s: &ImplicitSurface,
     a: DVec3,
     d: DVec3,
     t_lo: f64,
     t_hi: f64,
-) -> Vec<RawCrossing> {
-    let mut found = Vec::new();
+) -> Found {
+    let mut found = Found::new();
     let len = d.length();
     if !(len > 0.0) || !(t_hi >= t_lo) {
         return found;
@@ -48,18 +69,41 @@ pub(crate) fn find_crossings(
     let tan_tol = s.params.tangent_tolerance * diag;
 
     // Subdivision, depth first and left first, so leaves come out sorted by t.
-    let mut leaves = Vec::new();
-    let mut stack = vec![(t_lo, g(t_lo), t_hi, g(t_hi), 0u32)];
+    let mut leaves: SmallVec<[Leaf; 8]> = SmallVec::new();
+    let mut stack: SmallVec<[Interval; 64]> = SmallVec::new();
+    stack.push(Interval {
+        t0: t_lo,
+        f0: g(t_lo),
+        t1: t_hi,
+        f1: g(t_hi),
+        depth: 0,
+        bound: f64::NAN,
+        bound_span: f64::NAN,
+    });
     let mut processed = 0usize;
-    while let Some((t0, f0, t1, f1, depth)) = stack.pop() {
+    while let Some(mut iv) = stack.pop() {
+        let Interval {
+            t0,
+            f0,
+            t1,
+            f1,
+            depth,
+            ..
+        } = iv;
         processed += 1;
         let ell = (t1 - t0) * len;
         let stop = ell <= min_len || depth >= 60 || processed >= MAX_INTERVALS;
         if inside(f0) == inside(f1) {
-            let bound = s.lipschitz_bound(&Aabb::new(a + t0 * d, a + t1 * d));
+            // A bound over a box is valid over every sub-box, so an interval reuses
+            // its ancestor's bound until it is 8 times shorter, when a fresh (tighter)
+            // local bound is worth its cost.
+            if !(t1 - t0 > 0.125 * iv.bound_span) {
+                iv.bound = s.lipschitz_bound(&Aabb::new(a + t0 * d, a + t1 * d));
+                iv.bound_span = t1 - t0;
+            }
             // No zero when |f0| + |f1| > L ℓ. NaN values are discarded (no information).
             let sum = f0.abs() + f1.abs();
-            if !(sum <= bound * ell * (1.0 + 1e-12)) {
+            if !(sum <= iv.bound * ell * (1.0 + 1e-12)) {
                 continue;
             }
             if stop {
@@ -72,8 +116,18 @@ pub(crate) fn find_crossings(
         }
         let tm = 0.5 * (t0 + t1);
         let fm = g(tm);
-        stack.push((tm, fm, t1, f1, depth + 1));
-        stack.push((t0, f0, tm, fm, depth + 1));
+        stack.push(Interval {
+            t0: tm,
+            f0: fm,
+            depth: depth + 1,
+            ..iv
+        });
+        stack.push(Interval {
+            t1: tm,
+            f1: fm,
+            depth: depth + 1,
+            ..iv
+        });
     }
 
     let mut i = 0;
@@ -90,7 +144,8 @@ pub(crate) fn find_crossings(
             }
             Leaf::Suspect { t0, f0, .. } => {
                 // Gather the run of adjacent suspects into nodes (t, f).
-                let mut nodes = vec![(t0, f0)];
+                let mut nodes: SmallVec<[(f64, f64); 16]> = SmallVec::new();
+                nodes.push((t0, f0));
                 let mut j = i;
                 while j < leaves.len() {
                     match leaves[j] {
@@ -139,7 +194,7 @@ fn examine_run(
     ends: (f64, f64),
     tol_t: f64,
     tan_tol: f64,
-    found: &mut Vec<RawCrossing>,
+    found: &mut Found,
 ) {
     let outside = !inside(nodes[0].1);
     let sigma = if outside { 1.0 } else { -1.0 };
@@ -345,11 +400,11 @@ pub(crate) fn refine_root(
 /// Merges crossings closer than `tol` (in t): an in/out pair of transversal crossings
 /// becomes one tangential contact; a tangential contact next to a transversal crossing
 /// is absorbed by it.
-fn dedup(v: &mut Vec<RawCrossing>, tol: f64) {
+fn dedup(v: &mut Found, tol: f64) {
     if v.len() < 2 {
         return;
     }
-    let mut out: Vec<RawCrossing> = Vec::with_capacity(v.len());
+    let mut out = Found::new();
     for &c in v.iter() {
         if let Some(last) = out.last_mut() {
             if c.t - last.t <= tol {
