@@ -342,6 +342,9 @@ fn refine<S: Surface + ?Sized>(
 
     let mut stop_reason: Option<String> = None;
     let mut since_progress = 0usize;
+    // Insertions per criterion (by index in `names`), folded into the report
+    // at the end rather than looked up by name at every insertion.
+    let mut by_reason = vec![0usize; names.len()];
     let size_at = size_bound(lfs.as_deref(), criteria.size.as_ref());
     'outer: loop {
         // Phase 1: the criteria, worst facet first. Candidates are inserted in
@@ -379,7 +382,7 @@ fn refine<S: Surface + ?Sized>(
                 }
                 match outcome {
                     InsertOutcome::Inserted(_) => {
-                        *report.insertions.entry(names[c.reason].into()).or_default() += 1;
+                        by_reason[c.reason] += 1;
                         done += 1;
                     }
                     InsertOutcome::Duplicate(_) => rd.mark_stuck(c.slot),
@@ -485,6 +488,11 @@ fn refine<S: Surface + ?Sized>(
         evaluate_created(&criteria, &rd, &mut heap, &mut skipped);
     }
 
+    for (name, &k) in names.iter().zip(&by_reason) {
+        if k > 0 {
+            *report.insertions.entry((*name).into()).or_default() += k;
+        }
+    }
     let mesh = extract_mesh(&rd);
     describe_mesh(&mesh, &mut report);
     report.skipped_below_min_size = skipped;

@@ -93,7 +93,8 @@ pub struct RestrictedDelaunay<'s, S: Surface + ?Sized> {
     /// Tets created during the current batch (each once).
     batch_created: Vec<TetId>,
     changes: Changes,
-    pending: Vec<(Facet, Facet)>,
+    /// New facets to test: the facet, its mirror, and its dual edge.
+    pending: Vec<(Facet, Facet, Dual)>,
     crossings: Vec<Vec<Crossing>>,
     created_facets: Vec<u32>,
     touched_vertices: Vec<VertexId>,
@@ -297,7 +298,11 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
                 if vs.iter().any(|v| v.is_infinite()) {
                     continue;
                 }
-                self.pending.push((f, m));
+                // The dual edge is built here, while the mirror's record (just
+                // read) is in cache: built later, in the parallel pass, it cost
+                // a cache miss per facet on the cavity boundary.
+                let d = dual(&self.dt, &self.tets, f, m);
+                self.pending.push((f, m, d));
             }
         }
         self.batch_created = created;
@@ -306,7 +311,7 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
             if self.crossings[i].is_empty() {
                 continue;
             }
-            let (f, m) = self.pending[i];
+            let (f, m, _) = self.pending[i];
             let crossings = std::mem::take(&mut self.crossings[i]);
             self.add_facet(f, m, &crossings);
             self.crossings[i] = crossings;
@@ -318,10 +323,8 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
         if self.crossings.len() < n {
             self.crossings.resize_with(n, Vec::new);
         }
-        let dt = &self.dt;
         let surface = self.surface;
-        let tets = &self.tets;
-        let query = |&(f, m): &(Facet, Facet), out: &mut Vec<Crossing>| match dual(dt, tets, f, m) {
+        let query = |(_, _, d): &(Facet, Facet, Dual), out: &mut Vec<Crossing>| match *d {
             Dual::Segment(a, b) => {
                 if a == b {
                     out.clear();
