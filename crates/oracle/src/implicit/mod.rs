@@ -21,7 +21,10 @@
 //! interval of a query segment is discarded only when `|f(t0)| + |f(t1)| > L·ℓ`
 //! (ℓ its spatial length, L a bound on `|∇f|` over its box), which proves that f has no
 //! zero there. Intervals that cannot be discarded are split down to
-//! [`ImplicitParams::min_interval`] × bbox diagonal; sign changes are then refined by a
+//! [`ImplicitParams::min_interval`] × bbox diagonal — at the midpoint, or, when the
+//! margins `|f(t0)|/L` and `|f(t1)|/L` next to the ends (where f cannot vanish) leave
+//! at most a quarter of the interval, into those two margins and the core between
+//! them. Sign changes are then refined by a
 //! safeguarded Illinois (regula falsi) iteration to [`ImplicitParams::root_tolerance`]
 //! × bbox diagonal, and runs of undecided same-sign intervals are searched for a minimum
 //! of |f|: a minimum of the other sign gives two crossings, a minimum within the

@@ -93,18 +93,23 @@ pub(crate) fn find_crossings(
         processed += 1;
         let ell = (t1 - t0) * len;
         let stop = ell <= min_len || depth >= 60 || processed >= MAX_INTERVALS;
-        if inside(f0) == inside(f1) {
-            // A bound over a box is valid over every sub-box, so an interval reuses
-            // its ancestor's bound until it is 8 times shorter, when a fresh (tighter)
-            // local bound is worth its cost.
+        let same_sign = inside(f0) == inside(f1);
+        if same_sign {
+            // No zero when |f0| + |f1| > L ℓ. NaN values are discarded (no information).
+            // A bound over a box is valid over every sub-box: try the ancestor's bound
+            // first, and compute a fresh (tighter) local one only when that fails and
+            // the interval is 8 times shorter than the box it was computed on.
+            let sum = f0.abs() + f1.abs();
+            let culls = |bound: f64| !(sum <= bound * ell * (1.0 + 1e-12));
+            if iv.bound.is_finite() && culls(iv.bound) {
+                continue;
+            }
             if !(t1 - t0 > 0.125 * iv.bound_span) {
                 iv.bound = s.lipschitz_bound(&Aabb::new(a + t0 * d, a + t1 * d));
                 iv.bound_span = t1 - t0;
-            }
-            // No zero when |f0| + |f1| > L ℓ. NaN values are discarded (no information).
-            let sum = f0.abs() + f1.abs();
-            if !(sum <= iv.bound * ell * (1.0 + 1e-12)) {
-                continue;
+                if culls(iv.bound) {
+                    continue;
+                }
             }
             if stop {
                 leaves.push(Leaf::Suspect { t0, f0, t1, f1 });
@@ -112,6 +117,37 @@ pub(crate) fn find_crossings(
             }
         } else if stop {
             leaves.push(Leaf::Bracket { t0, f0, t1, f1 });
+            continue;
+        } else if !iv.bound.is_finite() {
+            iv.bound = s.lipschitz_bound(&Aabb::new(a + t0 * d, a + t1 * d));
+            iv.bound_span = t1 - t0;
+        }
+        // Undecided. |f(t)| ≥ |f0| − L·len·|t − t0| > 0 near t0 (and likewise near
+        // t1), so zeros can only lie in the core between those two margins. When the
+        // bound is close to the slope of f along the line — a distance-like field
+        // crossed near its normal, as a dual edge usually is — the core is a small
+        // fraction of the interval, and two evaluations at its ends shrink the interval
+        // far more than two bisections would.
+        let scale = iv.bound * len;
+        let ta = t0 + f0.abs() / scale;
+        let tb = t1 - f1.abs() / scale;
+        if ta > t0 && tb < t1 && ta < tb && tb - ta <= 0.25 * (t1 - t0) {
+            let (fa, fb) = (g(ta), g(tb));
+            // The three pieces tile [t0, t1], so the leaves stay in order and
+            // adjacent as with bisection. The margins only choose split points:
+            // the outer pieces are tested like any other interval (and pass the
+            // test at once when the bound holds), so no crossing depends on them.
+            let piece = |t0, f0, t1, f1| Interval {
+                t0,
+                f0,
+                t1,
+                f1,
+                depth: depth + 1,
+                ..iv
+            };
+            stack.push(piece(tb, fb, t1, f1));
+            stack.push(piece(ta, fa, tb, fb));
+            stack.push(piece(t0, f0, ta, fa));
             continue;
         }
         let tm = 0.5 * (t0 + t1);

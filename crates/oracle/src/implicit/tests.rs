@@ -95,6 +95,71 @@ fn sphere_segments_match_analytic() {
     assert!(checked > 200, "{checked}");
 }
 
+/// A thin spherical shell (radii 0.5 and 0.51) as an exact SDF: its Lipschitz bound 1
+/// equals the slope along radial lines, so the root finder splits radial segments at the
+/// ends of the core between its margins, which are exactly the roots (f = 0 at a split
+/// point). Every crossing of the two close spheres must be found once, radial or along
+/// chords.
+#[test]
+fn thin_shell_crossings_are_all_found() {
+    let (r_in, r_out) = (0.5, 0.51);
+    let s = Sdf::sphere(r_out)
+        .difference(Sdf::sphere(r_in))
+        .into_surface();
+    let mut r = rng();
+    // Radial segments from the center: exactly the two spheres.
+    for _ in 0..100 {
+        let dir = DVec3::new(
+            r.gen_range(-1.0..1.0),
+            r.gen_range(-1.0..1.0),
+            r.gen_range(-1.0..1.0),
+        )
+        .normalize();
+        let got = crossings(&s, DVec3::ZERO, dir);
+        assert_eq!(got.len(), 2, "radial {dir}: {got:?}");
+        assert!((got[0].point.length() - r_in).abs() < 1e-10, "{got:?}");
+        assert!((got[1].point.length() - r_out).abs() < 1e-10, "{got:?}");
+        assert!(got.iter().all(|c| c.kind == CrossingKind::Transversal));
+    }
+    // Random chords: the analytic crossings of both spheres.
+    let b = Aabb::new(DVec3::splat(-0.7), DVec3::splat(0.7));
+    let mut checked = 0;
+    'segments: for _ in 0..400 {
+        let (a, e) = (rand_point(&mut r, &b), rand_point(&mut r, &b));
+        let d = e - a;
+        let mut expect = Vec::new();
+        for radius in [r_in, r_out] {
+            let (qa, qb, qc) = (d.dot(d), 2.0 * a.dot(d), a.dot(a) - radius * radius);
+            let disc = qb * qb - 4.0 * qa * qc;
+            if disc.abs() < 1e-4 {
+                continue 'segments; // near-tangent chords are not this test's subject
+            }
+            if disc > 0.0 {
+                for t in [
+                    (-qb - disc.sqrt()) / (2.0 * qa),
+                    (-qb + disc.sqrt()) / (2.0 * qa),
+                ] {
+                    if (0.0..=1.0).contains(&t) {
+                        expect.push(t);
+                    }
+                }
+            }
+        }
+        expect.sort_by(f64::total_cmp);
+        let got = crossings(&s, a, e);
+        assert_eq!(
+            got.len(),
+            expect.len(),
+            "chord {a} {e}: {got:?} vs {expect:?}"
+        );
+        for (c, t) in got.iter().zip(&expect) {
+            assert!((c.t - t).abs() * d.length() < 1e-9, "{} vs {t}", c.t);
+        }
+        checked += expect.len();
+    }
+    assert!(checked > 100, "{checked}");
+}
+
 #[test]
 fn torus_axis_and_tube_crossings() {
     let s = builtin::torus();
