@@ -142,6 +142,18 @@ pub trait Surface: Send + Sync {
         }
     }
 
+    /// A radius `r ≥ 0` such that the open ball of radius `r` around `p` does not meet
+    /// the surface, when that is cheap to know (an implicit surface: one evaluation and
+    /// a Lipschitz bound); `0` when nothing is known, which is always correct.
+    ///
+    /// A segment covered by two such balls around its ends (`r_a + r_b > |b − a|`)
+    /// cannot cross the surface: a mesher tests that before paying for
+    /// [`Surface::segment_crossings`]. The default returns 0.
+    fn clearance(&self, p: DVec3) -> f64 {
+        let _ = p;
+        0.0
+    }
+
     /// The closest surface point to `p` and the unit outward normal there.
     fn closest_point(&self, p: DVec3) -> (DVec3, DVec3);
 

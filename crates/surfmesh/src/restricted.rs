@@ -32,6 +32,9 @@ struct TetRecord {
     round: u32,
     /// Whether the tet has the infinite vertex.
     infinite: bool,
+    /// A radius around the circumcenter that the surface does not enter
+    /// ([`Surface::clearance`]; 0 when unknown or for infinite tets).
+    clearance: f64,
 }
 
 impl TetRecord {
@@ -40,6 +43,7 @@ impl TetRecord {
         facet: [NONE; 4],
         round: 0,
         infinite: false,
+        clearance: 0.0,
     };
 }
 
@@ -272,11 +276,13 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
             let infinite = self.dt.is_infinite_tet(t);
             let rec = &mut self.tets[t.index()];
             rec.infinite = infinite;
-            rec.circumcenter = if infinite {
-                DVec3::NAN
+            if infinite {
+                rec.circumcenter = DVec3::NAN;
+                rec.clearance = 0.0;
             } else {
-                self.dt.circumcenter(t)
-            };
+                rec.circumcenter = self.dt.circumcenter(t);
+                rec.clearance = self.surface.clearance(rec.circumcenter);
+            }
         }
         // Each new facet once: facets between two new tets from the smaller id.
         self.pending.clear();
@@ -302,6 +308,9 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
                 // read) is in cache: built later, in the parallel pass, it cost
                 // a cache miss per facet on the cavity boundary.
                 let d = dual(&self.dt, &self.tets, f, m);
+                if self.clear_of_surface(f, m, &d) {
+                    continue;
+                }
                 self.pending.push((f, m, d));
             }
         }
@@ -316,6 +325,34 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
             self.add_facet(f, m, &crossings);
             self.crossings[i] = crossings;
         }
+    }
+
+    /// Whether the dual segment `d` of facet `f` (mirror `m`) certainly misses
+    /// the surface: it lies in the union of the two surface-free balls around
+    /// its tets' circumcenters (each shrunk by the circumcenter's distance to
+    /// the facet's axis, where the segment's ends are). One field evaluation
+    /// per tet instead of a segment query per facet.
+    fn clear_of_surface(&self, f: Facet, m: Facet, d: &Dual) -> bool {
+        let Dual::Segment(a, b) = *d else {
+            return false;
+        };
+        let (rf, rm) = (&self.tets[f.tet.index()], &self.tets[m.tet.index()]);
+        if !(rf.clearance > 0.0 && rm.clearance > 0.0) {
+            return false;
+        }
+        // The segment's ends are the two circumcenters projected on the axis,
+        // in either order.
+        let (da, db) = (
+            (rf.circumcenter - a)
+                .length()
+                .min((rf.circumcenter - b).length()),
+            (rm.circumcenter - a)
+                .length()
+                .min((rm.circumcenter - b).length()),
+        );
+        let reach = (rf.clearance - da) + (rm.clearance - db);
+        // A hair of slack for the rounding of the radii and lengths.
+        reach * (1.0 - 1e-9) > (b - a).length()
     }
 
     fn compute_pending_crossings(&mut self) {

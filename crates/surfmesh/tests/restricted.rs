@@ -88,3 +88,76 @@ fn surface_delaunay_balls_are_empty_and_circumscribe_their_facet() {
         }
     }
 }
+
+/// The same surface without the clearance shortcut (the trait's default).
+struct NoClearance(ImplicitSurface);
+
+impl Surface for NoClearance {
+    fn bbox(&self) -> Aabb {
+        self.0.bbox()
+    }
+    fn segment_crossings(&self, a: DVec3, b: DVec3, out: &mut Vec<oracle::Crossing>) {
+        self.0.segment_crossings(a, b, out)
+    }
+    fn ray_crossings(&self, o: DVec3, d: DVec3, out: &mut Vec<oracle::Crossing>) {
+        self.0.ray_crossings(o, d, out)
+    }
+    fn closest_point(&self, p: DVec3) -> (DVec3, DVec3) {
+        self.0.closest_point(p)
+    }
+    fn is_inside(&self, p: DVec3) -> bool {
+        self.0.is_inside(p)
+    }
+    fn seed_points(&self) -> Vec<DVec3> {
+        self.0.seed_points()
+    }
+}
+
+/// Skipping facets whose dual edge lies in two surface-free balls (one field
+/// evaluation per tet) must give exactly the restricted facets that testing
+/// every dual edge gives, on a sample that puts many tets near the surface.
+#[test]
+fn clearance_culling_keeps_every_restricted_facet() {
+    let with = oracle::implicit::builtin::torus();
+    let without = NoClearance(oracle::implicit::builtin::torus());
+    let mut rng = Pcg64::seed_from_u64(11);
+    let mut a = RestrictedDelaunay::new(&with);
+    let mut b = RestrictedDelaunay::new(&without);
+    let bb = with.bbox();
+    let mut culled_somewhere = false;
+    for i in 0..3000 {
+        // Surface points (nearest points of random ones) and some off-surface
+        // points, so that dual edges of every length occur.
+        let x = DVec3::new(
+            rng.gen_range(bb.min.x..bb.max.x),
+            rng.gen_range(bb.min.y..bb.max.y),
+            rng.gen_range(bb.min.z..bb.max.z),
+        );
+        let p = if i % 10 == 0 {
+            x
+        } else {
+            with.closest_point(x).0
+        };
+        a.insert(p, None).expect("finite point");
+        b.insert(p, None).expect("finite point");
+        culled_somewhere |= with.clearance(x) > 0.0;
+    }
+    assert!(culled_somewhere);
+    let (ka, kb) = (facet_keys(&a), facet_keys(&b));
+    assert!(ka.len() > 1000, "{}", ka.len());
+    assert_eq!(ka, kb);
+}
+
+/// The restricted facets as sorted vertex triples with their ball counts.
+fn facet_keys<S: Surface + ?Sized>(rd: &RestrictedDelaunay<'_, S>) -> Vec<([u32; 3], usize)> {
+    let mut v: Vec<([u32; 3], usize)> = rd
+        .facets()
+        .map(|(_, f)| {
+            let mut k = f.vertices.map(|v| v.0);
+            k.sort_unstable();
+            (k, f.balls.len())
+        })
+        .collect();
+    v.sort_unstable();
+    v
+}

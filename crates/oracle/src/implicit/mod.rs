@@ -493,6 +493,36 @@ impl Surface for ImplicitSurface {
         }
     }
 
+    fn clearance(&self, p: DVec3) -> f64 {
+        if !p.is_finite() {
+            return 0.0;
+        }
+        // The surface lies in the query box; crossings are only searched there.
+        let qb = self.query_box();
+        let gap = (qb.min - p).max(p - qb.max).max(DVec3::ZERO).length();
+        if gap > 0.0 {
+            return gap;
+        }
+        let v = self.value(p).abs();
+        if !v.is_finite() {
+            return 0.0;
+        }
+        // |f(x)| ≥ |f(p)| − L|x − p| > 0 for |x − p| < |f(p)|/L, inside the (convex)
+        // box where L holds. The bound over the whole box gives a first radius r; the
+        // bound over the box of radius 2r around p, often tighter, may give up to 2r.
+        let r = v / self.lipschitz_bound(&self.bbox);
+        if !(r > 0.0) || !r.is_finite() {
+            return 0.0;
+        }
+        let near = Aabb::new(p - DVec3::splat(2.0 * r), p + DVec3::splat(2.0 * r));
+        let r2 = (v / self.lipschitz_bound(&near)).min(2.0 * r);
+        if r2 > r {
+            r2
+        } else {
+            r
+        }
+    }
+
     fn segment_crossings_batch(&self, segments: &[(DVec3, DVec3)], out: &mut Vec<Vec<Crossing>>) {
         out.resize_with(segments.len(), Vec::new);
         out.truncate(segments.len());

@@ -160,6 +160,35 @@ fn thin_shell_crossings_are_all_found() {
     assert!(checked > 100, "{checked}");
 }
 
+/// `clearance(p)` never exceeds the distance from p to the surface (exact for the
+/// sphere and the torus), and is not trivially small.
+#[test]
+fn clearance_is_a_surface_free_radius() {
+    let cases: [(ImplicitSurface, fn(DVec3) -> f64); 2] = [
+        (builtin::sphere(), |p: DVec3| (p.length() - 1.0).abs()),
+        (builtin::torus(), |p: DVec3| {
+            let rho = (p.x * p.x + p.y * p.y).sqrt();
+            (((rho - builtin::TORUS_MAJOR).powi(2) + p.z * p.z).sqrt() - builtin::TORUS_MINOR).abs()
+        }),
+    ];
+    let mut r = rng();
+    for (s, dist) in cases {
+        let b = s.bbox().expanded(0.5);
+        let (mut sum_ratio, mut n) = (0.0, 0);
+        for _ in 0..2000 {
+            let p = rand_point(&mut r, &b);
+            let c = s.clearance(p);
+            let d = dist(p);
+            assert!(c >= 0.0 && c <= d * (1.0 + 1e-12) + 1e-12, "{p}: {c} > {d}");
+            if d > 0.0 {
+                sum_ratio += c / d;
+                n += 1;
+            }
+        }
+        assert!(sum_ratio / n as f64 > 0.2, "{}", sum_ratio / n as f64);
+    }
+}
+
 #[test]
 fn torus_axis_and_tube_crossings() {
     let s = builtin::torus();
