@@ -6,6 +6,11 @@
 #
 #   bash scripts/bench_vs_cgal.sh            # needs: apt-get install libcgal-dev
 #   REPEAT=5 bash scripts/bench_vs_cgal.sh
+#   SKIP_DT3=1 bash scripts/bench_vs_cgal.sh   # keep bench/results/dt3.jsonl
+#
+# Each configuration runs REPEAT times (FINE_REPEAT times for the fine
+# 0.02/0.001 setting, default 2); the tables take the median. Programs of one
+# configuration run back to back, so machine noise hits both sides alike.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$PWD
@@ -24,7 +29,9 @@ cargo build --release -p del3d --example bench
 cargo build --release -p surfmesh --example bench_implicit --example bench_polyhedral
 T=$ROOT/target/release/examples
 
-: > "$OUT/dt3.jsonl"; : > "$OUT/implicit.jsonl"; : > "$OUT/polyhedral.jsonl"
+: > "$OUT/implicit.jsonl"; : > "$OUT/polyhedral.jsonl"
+if [ -z "${SKIP_DT3:-}" ]; then
+: > "$OUT/dt3.jsonl"
 for n in 100000 1000000; do
   for d in cube sphere; do
     for i in $(seq 1 "$REPEAT"); do
@@ -34,11 +41,12 @@ for n in 100000 1000000; do
     done
   done
 done
+fi
 
 for setting in "0.05 0.005" "0.02 0.001"; do
   set -- $setting
   for s in sphere torus genus2 tanglecube; do
-    rep=$REPEAT; [ "$1" = 0.02 ] && rep=1
+    rep=$REPEAT; [ "$1" = 0.02 ] && rep=${FINE_REPEAT:-2}
     for m in surface_mesher mesh3; do
       for i in $(seq 1 $rep); do
         "$CGAL/bin/cgal_implicit" --surface $s --method $m --angle 30 --radius $1 --distance $2 --seed 0 \
