@@ -15,9 +15,12 @@ use crate::MeshingError;
 /// Marker for "no restricted facet here".
 const NONE: u32 = u32::MAX;
 
-/// Below this many facets to test, crossings are computed sequentially:
+/// Below this many new tets in a batch, their facets are tested sequentially:
 /// a rayon fork costs more than a handful of oracle calls.
-const PARALLEL_BATCH: usize = 512;
+const PARALLEL_TETS: usize = 256;
+
+/// A new restricted facet found by a batch: facet, mirror, crossings of its dual.
+type Hit = (Facet, Facet, SmallVec<[Crossing; 2]>);
 
 /// Per-tet data, in one record so that testing a facet against an old tet
 /// across the cavity boundary touches one cache line instead of three arrays.
@@ -97,9 +100,13 @@ pub struct RestrictedDelaunay<'s, S: Surface + ?Sized> {
     /// Tets created during the current batch (each once).
     batch_created: Vec<TetId>,
     changes: Changes,
-    /// New facets to test: the facet, its mirror, and its dual edge.
-    pending: Vec<(Facet, Facet, Dual)>,
-    crossings: Vec<Vec<Crossing>>,
+    /// Per tet of `batch_created`: infinite flag, circumcenter, clearance
+    /// (None for tets already destroyed again).
+    described: Vec<Option<(bool, DVec3, f64)>>,
+    /// The batch's new restricted facets, before they get slots.
+    hits: Vec<Hit>,
+    /// Crossings of one query (sequential path).
+    scratch: Vec<Crossing>,
     created_facets: Vec<u32>,
     touched_vertices: Vec<VertexId>,
 }
@@ -119,8 +126,9 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
             round: 0,
             batch_created: Vec::new(),
             changes: Changes::default(),
-            pending: Vec::new(),
-            crossings: Vec::new(),
+            described: Vec::new(),
+            hits: Vec::new(),
+            scratch: Vec::new(),
             created_facets: Vec::new(),
             touched_vertices: Vec::new(),
         }
@@ -269,118 +277,96 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
     /// and add the restricted ones.
     pub fn finish_batch(&mut self) {
         let created = std::mem::take(&mut self.batch_created);
-        for &t in &created {
-            if !self.dt.is_tet_alive(t) {
-                continue;
+        // Circumcenter and clearance of every new tet (a field evaluation each
+        // for an implicit surface: in parallel for large batches).
+        let (dt, surface) = (&self.dt, self.surface);
+        let describe = |t: TetId| -> Option<(bool, DVec3, f64)> {
+            if !dt.is_tet_alive(t) {
+                return None;
             }
-            let infinite = self.dt.is_infinite_tet(t);
-            let rec = &mut self.tets[t.index()];
-            rec.infinite = infinite;
-            if infinite {
-                rec.circumcenter = DVec3::NAN;
-                rec.clearance = 0.0;
-            } else {
-                rec.circumcenter = self.dt.circumcenter(t);
-                rec.clearance = self.surface.clearance(rec.circumcenter);
+            if dt.is_infinite_tet(t) {
+                return Some((true, DVec3::NAN, 0.0));
+            }
+            let cc = dt.circumcenter(t);
+            Some((false, cc, surface.clearance(cc)))
+        };
+        if created.len() >= PARALLEL_TETS && rayon::current_num_threads() > 1 {
+            created
+                .par_iter()
+                .map(|&t| describe(t))
+                .collect_into_vec(&mut self.described);
+        } else {
+            self.described.clear();
+            self.described.extend(created.iter().map(|&t| describe(t)));
+        }
+        for (&t, d) in created.iter().zip(&self.described) {
+            if let Some((infinite, circumcenter, clearance)) = *d {
+                let rec = &mut self.tets[t.index()];
+                rec.infinite = infinite;
+                rec.circumcenter = circumcenter;
+                rec.clearance = clearance;
             }
         }
-        // Each new facet once: facets between two new tets from the smaller id.
-        self.pending.clear();
-        for &t in &created {
-            if !self.dt.is_tet_alive(t) {
-                continue;
+        // Then every new facet once (a facet between two new tets from the
+        // smaller id), tested end to end where its tet's data was just read:
+        // ownership, dual edge, the clearance shortcut, the oracle query.
+        let (dt, tets, round) = (&self.dt, &self.tets, self.round);
+        let test_facets_of = |t: TetId, scratch: &mut Vec<Crossing>, hits: &mut Vec<Hit>| {
+            if !dt.is_tet_alive(t) {
+                return;
             }
             for lf in 0..4u8 {
                 let f = Facet { tet: t, lf };
-                let m = self.dt.mirror_facet(f);
-                let mirror_is_new = self
-                    .tets
-                    .get(m.tet.index())
-                    .is_some_and(|r| r.round == self.round);
+                let m = dt.mirror_facet(f);
+                let mirror_is_new = tets.get(m.tet.index()).is_some_and(|r| r.round == round);
                 if mirror_is_new && m.tet < t {
                     continue;
                 }
-                let vs = self.dt.facet_vertices(f);
-                if vs.iter().any(|v| v.is_infinite()) {
+                if dt.facet_vertices(f).iter().any(|v| v.is_infinite()) {
                     continue;
                 }
-                // The dual edge is built here, while the mirror's record (just
-                // read) is in cache: built later, in the parallel pass, it cost
-                // a cache miss per facet on the cavity boundary.
-                let d = dual(&self.dt, &self.tets, f, m);
-                if self.clear_of_surface(f, m, &d) {
+                let d = dual(dt, tets, f, m);
+                if clear_of_surface(tets, f, m, &d) {
                     continue;
                 }
-                self.pending.push((f, m, d));
-            }
-        }
-        self.batch_created = created;
-        self.compute_pending_crossings();
-        for i in 0..self.pending.len() {
-            if self.crossings[i].is_empty() {
-                continue;
-            }
-            let (f, m, _) = self.pending[i];
-            let crossings = std::mem::take(&mut self.crossings[i]);
-            self.add_facet(f, m, &crossings);
-            self.crossings[i] = crossings;
-        }
-    }
-
-    /// Whether the dual segment `d` of facet `f` (mirror `m`) certainly misses
-    /// the surface: it lies in the union of the two surface-free balls around
-    /// its tets' circumcenters (each shrunk by the circumcenter's distance to
-    /// the facet's axis, where the segment's ends are). One field evaluation
-    /// per tet instead of a segment query per facet.
-    fn clear_of_surface(&self, f: Facet, m: Facet, d: &Dual) -> bool {
-        let Dual::Segment(a, b) = *d else {
-            return false;
-        };
-        let (rf, rm) = (&self.tets[f.tet.index()], &self.tets[m.tet.index()]);
-        if !(rf.clearance > 0.0 && rm.clearance > 0.0) {
-            return false;
-        }
-        // The segment's ends are the two circumcenters projected on the axis,
-        // in either order.
-        let (da, db) = (
-            (rf.circumcenter - a)
-                .length()
-                .min((rf.circumcenter - b).length()),
-            (rm.circumcenter - a)
-                .length()
-                .min((rm.circumcenter - b).length()),
-        );
-        let reach = (rf.clearance - da) + (rm.clearance - db);
-        // A hair of slack for the rounding of the radii and lengths.
-        reach * (1.0 - 1e-9) > (b - a).length()
-    }
-
-    fn compute_pending_crossings(&mut self) {
-        let n = self.pending.len();
-        if self.crossings.len() < n {
-            self.crossings.resize_with(n, Vec::new);
-        }
-        let surface = self.surface;
-        let query = |(_, _, d): &(Facet, Facet, Dual), out: &mut Vec<Crossing>| match *d {
-            Dual::Segment(a, b) => {
-                if a == b {
-                    out.clear();
-                } else {
-                    surface.segment_crossings(a, b, out)
+                match d {
+                    Dual::Segment(a, b) if a == b => continue,
+                    Dual::Segment(a, b) => surface.segment_crossings(a, b, scratch),
+                    Dual::Ray { origin, direction } => {
+                        surface.ray_crossings(origin, direction, scratch)
+                    }
+                }
+                if !scratch.is_empty() {
+                    hits.push((f, m, SmallVec::from_slice(scratch)));
                 }
             }
-            Dual::Ray { origin, direction } => surface.ray_crossings(origin, direction, out),
         };
-        if n >= PARALLEL_BATCH && rayon::current_num_threads() > 1 {
-            self.pending
-                .par_iter()
-                .zip(self.crossings[..n].par_iter_mut())
-                .for_each(|(p, out)| query(p, out));
+        let mut hits = std::mem::take(&mut self.hits);
+        hits.clear();
+        if created.len() >= PARALLEL_TETS && rayon::current_num_threads() > 1 {
+            let parts: Vec<Vec<Hit>> = created
+                .par_chunks(64)
+                .map_init(Vec::new, |scratch, chunk| {
+                    let mut part = Vec::new();
+                    for &t in chunk {
+                        test_facets_of(t, scratch, &mut part);
+                    }
+                    part
+                })
+                .collect();
+            hits.extend(parts.into_iter().flatten());
         } else {
-            for (p, out) in self.pending.iter().zip(self.crossings[..n].iter_mut()) {
-                query(p, out);
+            let mut scratch = std::mem::take(&mut self.scratch);
+            for &t in &created {
+                test_facets_of(t, &mut scratch, &mut hits);
             }
+            self.scratch = scratch;
         }
+        for (f, m, crossings) in hits.drain(..) {
+            self.add_facet(f, m, &crossings);
+        }
+        self.hits = hits;
+        self.batch_created = created;
     }
 
     fn add_facet(&mut self, f: Facet, m: Facet, crossings: &[Crossing]) {
@@ -454,6 +440,34 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
         self.free_slots.push(slot);
         self.num_restricted -= 1;
     }
+}
+
+/// Whether the dual segment `d` of facet `f` (mirror `m`) certainly misses the
+/// surface: it lies in the union of the two surface-free balls around its tets'
+/// circumcenters (each shrunk by the circumcenter's distance to the facet's
+/// axis, where the segment's ends are). One field evaluation per tet instead
+/// of a segment query per facet.
+fn clear_of_surface(tets: &[TetRecord], f: Facet, m: Facet, d: &Dual) -> bool {
+    let Dual::Segment(a, b) = *d else {
+        return false;
+    };
+    let (rf, rm) = (&tets[f.tet.index()], &tets[m.tet.index()]);
+    if !(rf.clearance > 0.0 && rm.clearance > 0.0) {
+        return false;
+    }
+    // The segment's ends are the two circumcenters projected on the axis, in
+    // either order; a circumcenter is nearest to its own projection.
+    let (da, db) = (
+        (rf.circumcenter - a)
+            .length()
+            .min((rf.circumcenter - b).length()),
+        (rm.circumcenter - a)
+            .length()
+            .min((rm.circumcenter - b).length()),
+    );
+    let reach = (rf.clearance - da) + (rm.clearance - db);
+    // A hair of slack for the rounding of the radii and lengths.
+    reach * (1.0 - 1e-9) > (b - a).length()
 }
 
 /// The dual Voronoi edge of facet `f` (mirror `m`), built on the facet's own
