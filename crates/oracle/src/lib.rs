@@ -6,6 +6,7 @@
 //! [`Surface`], for implicit surfaces and for triangle meshes, plus the
 //! capability traits [`FeatureSize`] and [`TopologyOracle`].
 
+mod clearance_grid;
 pub mod implicit;
 pub mod lfs;
 pub mod mesh_surface;

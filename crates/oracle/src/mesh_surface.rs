@@ -51,6 +51,7 @@ use rayon::prelude::*;
 use robust::Coord3D;
 use thiserror::Error;
 
+use crate::clearance_grid::ClearanceGrid;
 use crate::surface::{Aabb, Crossing, CrossingKind, Surface};
 use crate::trimesh::{MeshDefect, TopologyReport, TriMesh, UnionFind};
 
@@ -339,6 +340,8 @@ pub struct MeshSurface {
     /// (`u32::MAX` on boundary edges; one arbitrary face on non-manifold edges).
     neighbors: Vec<[u32; 3]>,
     bvh: Bvh2,
+    /// Lower bounds of the distance to the triangles ([`Surface::clearance`]).
+    clearance: ClearanceGrid,
     bbox: Aabb,
     /// A box slightly larger than `bbox`, for clipping rays.
     clip_box: Aabb,
@@ -603,6 +606,7 @@ impl MeshSurface {
         let bbox = clean.bbox();
         let margin = 1e-9 * bbox.diagonal().max(f64::MIN_POSITIVE) + 1e-300;
         let clip_box = bbox.expanded(margin);
+        let clearance = ClearanceGrid::build(&clean.positions, &clean.triangles, bbox);
         let watertight = topology.closed && topology.edge_manifold && topology.vertex_manifold;
 
         let mut surface = MeshSurface {
@@ -611,6 +615,7 @@ impl MeshSurface {
             vertex_normals,
             neighbors,
             bvh,
+            clearance,
             bbox,
             clip_box,
             seeds: Vec::new(),
@@ -1104,6 +1109,13 @@ impl Surface for MeshSurface {
 
     fn as_topology_oracle(&self) -> Option<&dyn crate::TopologyOracle> {
         Some(self)
+    }
+
+    /// A lower bound of the distance from `p` to the triangles, from a grid of Chebyshev
+    /// cell distances (about 1/96 of the longest bbox side per cell): exact enough to
+    /// let a mesher skip segments far from the surface, one array read per query.
+    fn clearance(&self, p: DVec3) -> f64 {
+        self.clearance.clearance(p)
     }
 
     /// All crossings of the closed segment `[a, b]`, sorted by `t`; a contact at a shared

@@ -89,10 +89,10 @@ fn surface_delaunay_balls_are_empty_and_circumscribe_their_facet() {
     }
 }
 
-/// The same surface without the clearance shortcut (the trait's default).
-struct NoClearance(ImplicitSurface);
+/// A surface without the clearance shortcut (the trait's default).
+struct NoClearance<'a, S: Surface>(&'a S);
 
-impl Surface for NoClearance {
+impl<S: Surface> Surface for NoClearance<'_, S> {
     fn bbox(&self) -> Aabb {
         self.0.bbox()
     }
@@ -113,21 +113,18 @@ impl Surface for NoClearance {
     }
 }
 
-/// Skipping facets whose dual edge lies in two surface-free balls (one field
-/// evaluation per tet) must give exactly the restricted facets that testing
-/// every dual edge gives, on a sample that puts many tets near the surface.
-#[test]
-fn clearance_culling_keeps_every_restricted_facet() {
-    let with = oracle::implicit::builtin::torus();
-    let without = NoClearance(oracle::implicit::builtin::torus());
+/// Skipping facets whose dual edge lies in two surface-free balls (one
+/// clearance query per tet) must give exactly the restricted facets that
+/// testing every dual edge gives, on a sample that puts many tets near the
+/// surface: surface points and, one in ten, points off the surface.
+fn check_clearance_culling<S: Surface>(surface: &S) {
+    let without = NoClearance(surface);
     let mut rng = Pcg64::seed_from_u64(11);
-    let mut a = RestrictedDelaunay::new(&with);
+    let mut a = RestrictedDelaunay::new(surface);
     let mut b = RestrictedDelaunay::new(&without);
-    let bb = with.bbox();
-    let mut culled_somewhere = false;
+    let bb = surface.bbox();
+    let mut clear = 0;
     for i in 0..3000 {
-        // Surface points (nearest points of random ones) and some off-surface
-        // points, so that dual edges of every length occur.
         let x = DVec3::new(
             rng.gen_range(bb.min.x..bb.max.x),
             rng.gen_range(bb.min.y..bb.max.y),
@@ -136,16 +133,30 @@ fn clearance_culling_keeps_every_restricted_facet() {
         let p = if i % 10 == 0 {
             x
         } else {
-            with.closest_point(x).0
+            surface.closest_point(x).0
         };
         a.insert(p, None).expect("finite point");
         b.insert(p, None).expect("finite point");
-        culled_somewhere |= with.clearance(x) > 0.0;
+        clear += (surface.clearance(x) > 0.0) as usize;
     }
-    assert!(culled_somewhere);
+    assert!(
+        clear > 300,
+        "the surface hardly reports clearances: {clear}"
+    );
     let (ka, kb) = (facet_keys(&a), facet_keys(&b));
     assert!(ka.len() > 1000, "{}", ka.len());
     assert_eq!(ka, kb);
+}
+
+#[test]
+fn clearance_culling_keeps_every_restricted_facet() {
+    let torus = oracle::implicit::builtin::torus();
+    check_clearance_culling(&torus);
+    // The same torus as a triangle mesh (its own remesh): the grid clearance.
+    let params = surfmesh::MeshingParams::default().with_uniform_size(0.05);
+    let (mesh, _) = surfmesh::mesh_surface(&torus, None, &params, &mut |_| {}).expect("meshing");
+    let mesh_torus = oracle::MeshSurface::new(mesh).expect("a clean mesh");
+    check_clearance_culling(&mesh_torus);
 }
 
 /// The restricted facets as sorted vertex triples with their ball counts.
