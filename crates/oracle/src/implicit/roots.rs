@@ -97,14 +97,13 @@ pub(crate) fn find_crossings(
         if same_sign {
             // No zero when |f0| + |f1| > L ℓ. NaN values are discarded (no information).
             // A bound over a box is valid over every sub-box: try the ancestor's bound
-            // first, and compute a fresh (tighter) local one only when that fails and
-            // the interval is 8 times shorter than the box it was computed on.
+            // first, and compute a fresh (tighter) local one only when that fails.
             let sum = f0.abs() + f1.abs();
             let culls = |bound: f64| !(sum <= bound * ell * (1.0 + 1e-12));
             if iv.bound.is_finite() && culls(iv.bound) {
                 continue;
             }
-            if !(t1 - t0 > 0.125 * iv.bound_span) {
+            if !(t1 - t0 >= iv.bound_span) {
                 iv.bound = s.lipschitz_bound(&Aabb::new(a + t0 * d, a + t1 * d));
                 iv.bound_span = t1 - t0;
                 if culls(iv.bound) {
@@ -118,7 +117,8 @@ pub(crate) fn find_crossings(
         } else if stop {
             leaves.push(Leaf::Bracket { t0, f0, t1, f1 });
             continue;
-        } else if !iv.bound.is_finite() {
+        } else if !(t1 - t0 >= iv.bound_span) {
+            // A sign change: the margins below need the tightest bound available.
             iv.bound = s.lipschitz_bound(&Aabb::new(a + t0 * d, a + t1 * d));
             iv.bound_span = t1 - t0;
         }
