@@ -4,7 +4,7 @@
 
 use del3d::{Changes, Dual, Facet, InsertOutcome, TetId, Triangulation, VertexId};
 use glam::DVec3;
-use oracle::{Crossing, CrossingKind, Surface};
+use oracle::{Aabb, Crossing, CrossingKind, Surface};
 use rayon::prelude::*;
 use smallvec::SmallVec;
 
@@ -86,6 +86,8 @@ impl RestrictedFacet {
 /// re-tested against the surface; the facets of removed tets leave.
 pub struct RestrictedDelaunay<'s, S: Surface + ?Sized> {
     surface: &'s S,
+    /// The surface's box, slightly enlarged: dual edges are clipped to it.
+    clip_box: Aabb,
     dt: Triangulation,
     /// What the restricted triangulation keeps per del3d tet slot.
     tets: Vec<TetRecord>,
@@ -114,8 +116,11 @@ pub struct RestrictedDelaunay<'s, S: Surface + ?Sized> {
 impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
     /// An empty restricted triangulation of `surface`.
     pub fn new(surface: &'s S) -> Self {
+        let bbox = surface.bbox();
+        let margin = 1e-9 * bbox.diagonal().max(f64::MIN_POSITIVE);
         RestrictedDelaunay {
             surface,
+            clip_box: bbox.expanded(margin),
             dt: Triangulation::new(),
             tets: Vec::new(),
             slots: Vec::new(),
@@ -310,7 +315,7 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
         // Then every new facet once (a facet between two new tets from the
         // smaller id), tested end to end where its tet's data was just read:
         // ownership, dual edge, the clearance shortcut, the oracle query.
-        let (dt, tets, round) = (&self.dt, &self.tets, self.round);
+        let (dt, tets, round, clip_box) = (&self.dt, &self.tets, self.round, &self.clip_box);
         let test_facets_of = |t: TetId, scratch: &mut Vec<Crossing>, hits: &mut Vec<Hit>| {
             if !dt.is_tet_alive(t) {
                 return;
@@ -325,7 +330,7 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
                 if dt.facet_vertices(f).iter().any(|v| v.is_infinite()) {
                     continue;
                 }
-                let d = dual(dt, tets, f, m);
+                let d = dual(dt, tets, clip_box, f, m);
                 if clear_of_surface(tets, f, m, &d) {
                     continue;
                 }
@@ -485,7 +490,7 @@ fn clear_of_surface(tets: &[TetRecord], f: Facet, m: Facet, d: &Dual) -> bool {
 /// whole axis of their circle is almost equidistant.) On the axis every point is equidistant from the three
 /// vertices; a wrong extent only matters for the flat tet's fourth vertex,
 /// which lies almost on the facet's circle, so the ball is still nearly empty.
-fn dual(dt: &Triangulation, tets: &[TetRecord], f: Facet, m: Facet) -> Dual {
+fn dual(dt: &Triangulation, tets: &[TetRecord], clip_box: &Aabb, f: Facet, m: Facet) -> Dual {
     let (f_inf, m_inf) = (tets[f.tet.index()].infinite, tets[m.tet.index()].infinite);
     if f_inf && m_inf {
         // Both sides infinite only happens for a flat triangulation.
@@ -497,18 +502,27 @@ fn dual(dt: &Triangulation, tets: &[TetRecord], f: Facet, m: Facet) -> Dual {
     let n = (q - p).cross(r - p).normalize_or_zero();
     let center = triangle_circumcenter(p, q, r);
     let t_in = (tets[fin.tet.index()].circumcenter - center).dot(n);
-    if other_inf {
-        return Dual::Ray {
-            origin: center + t_in * n,
-            direction: n,
-        };
+    let t_out = if other_inf {
+        f64::INFINITY
+    } else {
+        (tets[other.tet.index()].circumcenter - center).dot(n)
+    };
+    // A circumcenter that is not a number (an exactly flat tet) bounds
+    // nothing: test the whole axis.
+    let (lo, hi) = if t_in.is_nan() || t_out.is_nan() {
+        (f64::NEG_INFINITY, f64::INFINITY)
+    } else {
+        (t_in.min(t_out), t_in.max(t_out))
+    };
+    // Clip to the surface's box in the facet's own frame. Near-flat tets have
+    // circumcenters 1e12 away; a segment to such a point, handed over as is,
+    // leaves the oracle a parameter t whose last bit is 1e-4 in space, and its
+    // "crossings" fall off the surface by that much. Here the ends are
+    // computed from the facet's circumcenter, which lies near the surface.
+    match clip_box.clip_line(center, n, lo, hi) {
+        Some((a, b)) => Dual::Segment(center + a * n, center + b * n),
+        None => Dual::Segment(center, center),
     }
-    let t_out = (tets[other.tet.index()].circumcenter - center).dot(n);
-    debug_assert!(
-        t_in.is_finite() && t_out.is_finite(),
-        "every finite tet was reported as created"
-    );
-    Dual::Segment(center + t_in.min(t_out) * n, center + t_in.max(t_out) * n)
 }
 
 /// The shape of the restricted facets around one vertex.

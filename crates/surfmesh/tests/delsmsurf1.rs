@@ -306,3 +306,31 @@ fn complete_means_the_angle_bound_holds_even_on_sharp_inputs() {
         );
     }
 }
+
+/// A coarse sphere (size 5% of the CLI's box diagonal, distance 0.5%): its
+/// samples are cospherical up to rounding, and flat tets there have
+/// circumcenters 1e12 away. A dual edge to such a point, handed to the oracle
+/// unclipped, gave crossings 1e-4 off the surface and a run that ended in
+/// needles and non-manifold edges; dual edges are now clipped to the box in
+/// the facet's frame. Every vertex must be on the sphere, the run complete.
+#[test]
+fn a_coarse_sphere_keeps_every_vertex_on_the_surface() {
+    let s = builtin::sphere();
+    let params = MeshingParams::default()
+        .with_angle(30.0)
+        .with_uniform_size(0.190_525_588_832_576_53)
+        .with_distance(0.019_052_558_883_257_655)
+        .with_min_size(0.003_810_511_776_651_530_6)
+        .with_max_vertices(20_000);
+    let (mesh, report) = run(&s, &params);
+    for p in &mesh.positions {
+        assert!((p.length() - 1.0).abs() < 1e-9, "vertex {p} off the sphere");
+    }
+    assert!(report.complete, "{:?}", report.stop_reason);
+    mesh.validate().expect("closed, manifold, oriented");
+    assert!(
+        report.min_angle_deg >= 30.0 - 1e-9,
+        "{}",
+        report.min_angle_deg
+    );
+}

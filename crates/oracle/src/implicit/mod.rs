@@ -468,7 +468,15 @@ impl Surface for ImplicitSurface {
             return;
         }
         if let Some((t0, t1)) = self.query_box().clip_line(a, b - a, 0.0, 1.0) {
-            self.crossings_on(a, b, t0, t1, out);
+            // Search the clipped piece as a segment of its own: parametrised over
+            // a far endpoint (1e12 away), t would resolve no better than 1e-4 in
+            // space and the crossings would fall off the surface.
+            let d = b - a;
+            let (p, q) = (a + t0 * d, a + t1 * d);
+            self.crossings_on(p, q, 0.0, 1.0, out);
+            for c in out.iter_mut() {
+                c.t = t0 + c.t * (t1 - t0);
+            }
         }
     }
 

@@ -189,6 +189,19 @@ fn clearance_is_a_surface_free_radius() {
     }
 }
 
+/// A segment from a point 1e13 away (a flat tet's circumcenter) into the sphere: the
+/// crossing must still lie on the surface to the usual precision.
+#[test]
+fn crossings_of_a_segment_from_far_away_are_on_the_surface() {
+    let s = builtin::sphere();
+    let a = DVec3::new(-5531573647949.037, 3784760917017.757, 8006225016768.134);
+    let b = DVec3::new(-0.6111728662888921, 0.413008536984258, 0.6751975088004464);
+    let got = crossings(&s, a, b);
+    assert_eq!(got.len(), 1, "{got:?}");
+    assert!((got[0].point.length() - 1.0).abs() < 1e-10, "{:?}", got[0]);
+    assert!((0.0..=1.0).contains(&got[0].t));
+}
+
 #[test]
 fn torus_axis_and_tube_crossings() {
     let s = builtin::torus();
