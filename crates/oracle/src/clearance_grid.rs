@@ -108,10 +108,7 @@ impl ClearanceGrid {
         if !p.is_finite() {
             return 0.0;
         }
-        let gap = (self.bbox.min - p)
-            .max(p - self.bbox.max)
-            .max(DVec3::ZERO)
-            .length();
+        let gap = self.bbox.distance(p);
         let r = (p - self.min) / self.cell;
         let inside_grid = [r.x, r.y, r.z]
             .iter()
@@ -173,10 +170,7 @@ mod tests {
             DVec3::new(3.5, 2.0, -0.3),
         ];
         let triangles = vec![[0, 1, 2], [3, 4, 5]];
-        let mut bbox = Aabb::new(positions[0], positions[0]);
-        for &p in &positions {
-            bbox = Aabb::new(bbox.min.min(p), bbox.max.max(p));
-        }
+        let bbox = Aabb::from_points(positions.iter().copied()).expect("points");
         let grid = ClearanceGrid::build(&positions, &triangles, bbox);
         let mut seed = 0x2545_F491_4F6C_DD1Du64;
         let mut next = || {

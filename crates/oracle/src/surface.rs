@@ -35,6 +35,11 @@ impl Aabb {
         (self.max - self.min).length()
     }
 
+    /// Distance from `p` to the box (0 inside it).
+    pub fn distance(&self, p: DVec3) -> f64 {
+        (self.min - p).max(p - self.max).max(DVec3::ZERO).length()
+    }
+
     /// Center point.
     pub fn center(&self) -> DVec3 {
         0.5 * (self.min + self.max)

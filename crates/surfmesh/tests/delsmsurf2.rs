@@ -2,10 +2,13 @@
 //! easily goes wrong, one constructed violation per subroutine, mesh surfaces, λ sweep.
 
 use glam::DVec3;
-use oracle::implicit::{builtin, sdf::Sdf, ImplicitSurface};
+use oracle::implicit::{builtin, sdf::Sdf};
 use oracle::{MeshSurface, Surface, TopologyOracle, TriMesh};
 use surfmesh::delsmsurf2::{run_topology, Subroutine};
 use surfmesh::{mesh_surface, Algorithm, MeshingError, MeshingParams, Report};
+
+mod common;
+use common::DefaultsOnly;
 
 fn params(lambda: f64, seed: u64) -> MeshingParams {
     MeshingParams::default()
@@ -249,29 +252,8 @@ fn lambda_sweep_bounds_the_angles_and_grows_the_mesh() {
 
 #[test]
 fn a_surface_without_a_topology_oracle_is_refused_clearly() {
-    struct Plain(ImplicitSurface);
-    impl Surface for Plain {
-        fn bbox(&self) -> oracle::Aabb {
-            self.0.bbox()
-        }
-        fn segment_crossings(&self, a: DVec3, b: DVec3, out: &mut Vec<oracle::Crossing>) {
-            self.0.segment_crossings(a, b, out)
-        }
-        fn ray_crossings(&self, o: DVec3, d: DVec3, out: &mut Vec<oracle::Crossing>) {
-            self.0.ray_crossings(o, d, out)
-        }
-        fn closest_point(&self, p: DVec3) -> (DVec3, DVec3) {
-            self.0.closest_point(p)
-        }
-        fn is_inside(&self, p: DVec3) -> bool {
-            self.0.is_inside(p)
-        }
-        fn seed_points(&self) -> Vec<DVec3> {
-            self.0.seed_points()
-        }
-    }
     let err = mesh_surface(
-        &Plain(builtin::sphere()),
+        &DefaultsOnly(&builtin::sphere()),
         None,
         &params(0.5, 0),
         &mut |_| {},

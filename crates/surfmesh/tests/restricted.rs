@@ -10,6 +10,9 @@ use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
 use surfmesh::RestrictedDelaunay;
 
+mod common;
+use common::DefaultsOnly;
+
 fn two_spheres() -> ImplicitSurface {
     let f = |p: DVec3| (p.length() - 1.0).min((p - DVec3::new(3.0, 0.0, 0.0)).length() - 1.0);
     ImplicitSurface::new(
@@ -89,36 +92,13 @@ fn surface_delaunay_balls_are_empty_and_circumscribe_their_facet() {
     }
 }
 
-/// A surface without the clearance shortcut (the trait's default).
-struct NoClearance<'a, S: Surface>(&'a S);
-
-impl<S: Surface> Surface for NoClearance<'_, S> {
-    fn bbox(&self) -> Aabb {
-        self.0.bbox()
-    }
-    fn segment_crossings(&self, a: DVec3, b: DVec3, out: &mut Vec<oracle::Crossing>) {
-        self.0.segment_crossings(a, b, out)
-    }
-    fn ray_crossings(&self, o: DVec3, d: DVec3, out: &mut Vec<oracle::Crossing>) {
-        self.0.ray_crossings(o, d, out)
-    }
-    fn closest_point(&self, p: DVec3) -> (DVec3, DVec3) {
-        self.0.closest_point(p)
-    }
-    fn is_inside(&self, p: DVec3) -> bool {
-        self.0.is_inside(p)
-    }
-    fn seed_points(&self) -> Vec<DVec3> {
-        self.0.seed_points()
-    }
-}
-
 /// Skipping facets whose dual edge lies in two surface-free balls (one
 /// clearance query per tet) must give exactly the restricted facets that
 /// testing every dual edge gives, on a sample that puts many tets near the
 /// surface: surface points and, one in ten, points off the surface.
 fn check_clearance_culling<S: Surface>(surface: &S) {
-    let without = NoClearance(surface);
+    // The same surface without the clearance shortcut (the trait's default).
+    let without = DefaultsOnly(surface);
     let mut rng = Pcg64::seed_from_u64(11);
     let mut a = RestrictedDelaunay::new(surface);
     let mut b = RestrictedDelaunay::new(&without);

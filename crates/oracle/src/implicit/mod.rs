@@ -506,8 +506,7 @@ impl Surface for ImplicitSurface {
             return 0.0;
         }
         // The surface lies in the query box; crossings are only searched there.
-        let qb = self.query_box();
-        let gap = (qb.min - p).max(p - qb.max).max(DVec3::ZERO).length();
+        let gap = self.query_box().distance(p);
         if gap > 0.0 {
             return gap;
         }
@@ -523,12 +522,8 @@ impl Surface for ImplicitSurface {
             return 0.0;
         }
         let near = Aabb::new(p - DVec3::splat(2.0 * r), p + DVec3::splat(2.0 * r));
-        let r2 = (v / self.lipschitz_bound(&near)).min(2.0 * r);
-        if r2 > r {
-            r2
-        } else {
-            r
-        }
+        // `max` keeps r when the local bound gives NaN.
+        r.max((v / self.lipschitz_bound(&near)).min(2.0 * r))
     }
 
     fn segment_crossings_batch(&self, segments: &[(DVec3, DVec3)], out: &mut Vec<Vec<Crossing>>) {

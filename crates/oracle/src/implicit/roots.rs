@@ -80,6 +80,11 @@ pub(crate) fn find_crossings(
         bound: f64::NAN,
         bound_span: f64::NAN,
     });
+    // A fresh local bound over the interval's own box (its children inherit it).
+    let refresh_bound = |iv: &mut Interval| {
+        iv.bound = s.lipschitz_bound(&Aabb::new(a + iv.t0 * d, a + iv.t1 * d));
+        iv.bound_span = iv.t1 - iv.t0;
+    };
     let mut processed = 0usize;
     while let Some(mut iv) = stack.pop() {
         let Interval {
@@ -104,8 +109,7 @@ pub(crate) fn find_crossings(
                 continue;
             }
             if !(t1 - t0 >= iv.bound_span) {
-                iv.bound = s.lipschitz_bound(&Aabb::new(a + t0 * d, a + t1 * d));
-                iv.bound_span = t1 - t0;
+                refresh_bound(&mut iv);
                 if culls(iv.bound) {
                     continue;
                 }
@@ -119,8 +123,7 @@ pub(crate) fn find_crossings(
             continue;
         } else if !(t1 - t0 >= iv.bound_span) {
             // A sign change: the margins below need the tightest bound available.
-            iv.bound = s.lipschitz_bound(&Aabb::new(a + t0 * d, a + t1 * d));
-            iv.bound_span = t1 - t0;
+            refresh_bound(&mut iv);
         }
         // Undecided. |f(t)| ≥ |f0| − L·len·|t − t0| > 0 near t0 (and likewise near
         // t1), so zeros can only lie in the core between those two margins. When the
