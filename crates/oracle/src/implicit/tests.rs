@@ -52,6 +52,31 @@ fn brute_force(s: &ImplicitSurface, a: DVec3, b: DVec3, n: usize) -> Vec<f64> {
     ts
 }
 
+/// Where the segment `a + t (b − a)`, `t ∈ [0, 1]`, meets the sphere of radius `radius`
+/// about the origin, in increasing t, or `None` when the line is within `tangent_tol`
+/// (on the discriminant) of touching it.
+fn segment_sphere_params(a: DVec3, b: DVec3, radius: f64, tangent_tol: f64) -> Option<Vec<f64>> {
+    let d = b - a;
+    // |a + t d|² = radius².
+    let (qa, qb, qc) = (d.dot(d), 2.0 * a.dot(d), a.dot(a) - radius * radius);
+    let disc = qb * qb - 4.0 * qa * qc;
+    if disc.abs() < tangent_tol {
+        return None;
+    }
+    let mut ts = Vec::new();
+    if disc > 0.0 {
+        for t in [
+            (-qb - disc.sqrt()) / (2.0 * qa),
+            (-qb + disc.sqrt()) / (2.0 * qa),
+        ] {
+            if (0.0..=1.0).contains(&t) {
+                ts.push(t);
+            }
+        }
+    }
+    Some(ts)
+}
+
 #[test]
 fn sphere_segments_match_analytic() {
     let s = builtin::sphere();
@@ -61,23 +86,9 @@ fn sphere_segments_match_analytic() {
     for _ in 0..400 {
         let (a, e) = (rand_point(&mut r, &b), rand_point(&mut r, &b));
         let d = e - a;
-        // |a + t d|² = 1.
-        let (qa, qb, qc) = (d.dot(d), 2.0 * a.dot(d), a.dot(a) - 1.0);
-        let disc = qb * qb - 4.0 * qa * qc;
-        if disc.abs() < 1e-6 {
+        let Some(expect) = segment_sphere_params(a, e, 1.0, 1e-6) else {
             continue; // near-tangent lines are tested separately
-        }
-        let mut expect = Vec::new();
-        if disc > 0.0 {
-            for t in [
-                (-qb - disc.sqrt()) / (2.0 * qa),
-                (-qb + disc.sqrt()) / (2.0 * qa),
-            ] {
-                if (0.0..=1.0).contains(&t) {
-                    expect.push(t);
-                }
-            }
-        }
+        };
         let got = crossings(&s, a, e);
         assert_eq!(
             got.len(),
@@ -129,21 +140,10 @@ fn thin_shell_crossings_are_all_found() {
         let d = e - a;
         let mut expect = Vec::new();
         for radius in [r_in, r_out] {
-            let (qa, qb, qc) = (d.dot(d), 2.0 * a.dot(d), a.dot(a) - radius * radius);
-            let disc = qb * qb - 4.0 * qa * qc;
-            if disc.abs() < 1e-4 {
+            let Some(ts) = segment_sphere_params(a, e, radius, 1e-4) else {
                 continue 'segments; // near-tangent chords are not this test's subject
-            }
-            if disc > 0.0 {
-                for t in [
-                    (-qb - disc.sqrt()) / (2.0 * qa),
-                    (-qb + disc.sqrt()) / (2.0 * qa),
-                ] {
-                    if (0.0..=1.0).contains(&t) {
-                        expect.push(t);
-                    }
-                }
-            }
+            };
+            expect.extend(ts);
         }
         expect.sort_by(f64::total_cmp);
         let got = crossings(&s, a, e);
