@@ -44,6 +44,7 @@
 use std::collections::HashMap;
 use std::fmt;
 use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::OnceLock;
 
 use glam::DVec3;
 use obvhs::bvh2::Bvh2;
@@ -340,8 +341,9 @@ pub struct MeshSurface {
     /// (`u32::MAX` on boundary edges; one arbitrary face on non-manifold edges).
     neighbors: Vec<[u32; 3]>,
     bvh: Bvh2,
-    /// Lower bounds of the distance to the triangles ([`Surface::clearance`]).
-    clearance: ClearanceGrid,
+    /// Lower bounds of the distance to the triangles ([`Surface::clearance`]), built
+    /// on the first query: only meshing asks, not `check` or the other queries.
+    clearance: OnceLock<ClearanceGrid>,
     bbox: Aabb,
     /// A box slightly larger than `bbox`, for clipping rays.
     clip_box: Aabb,
@@ -606,7 +608,6 @@ impl MeshSurface {
         let bbox = clean.bbox();
         let margin = 1e-9 * bbox.diagonal().max(f64::MIN_POSITIVE) + 1e-300;
         let clip_box = bbox.expanded(margin);
-        let clearance = ClearanceGrid::build(&clean.positions, &clean.triangles, bbox);
         let watertight = topology.closed && topology.edge_manifold && topology.vertex_manifold;
 
         let mut surface = MeshSurface {
@@ -615,7 +616,7 @@ impl MeshSurface {
             vertex_normals,
             neighbors,
             bvh,
-            clearance,
+            clearance: OnceLock::new(),
             bbox,
             clip_box,
             seeds: Vec::new(),
@@ -1115,7 +1116,13 @@ impl Surface for MeshSurface {
     /// cell distances (about 1/96 of the longest bbox side per cell): exact enough to
     /// let a mesher skip segments far from the surface, one array read per query.
     fn clearance(&self, p: DVec3) -> f64 {
-        self.clearance.clearance(p)
+        // The build uses no rayon, so workers waiting here on the first call
+        // cannot be the ones it needs.
+        self.clearance
+            .get_or_init(|| {
+                ClearanceGrid::build(&self.mesh.positions, &self.mesh.triangles, self.bbox)
+            })
+            .clearance(p)
     }
 
     /// All crossings of the closed segment `[a, b]`, sorted by `t`; a contact at a shared
