@@ -282,6 +282,7 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
     /// and add the restricted ones.
     pub fn finish_batch(&mut self) {
         let created = std::mem::take(&mut self.batch_created);
+        let parallel = created.len() >= PARALLEL_TETS && rayon::current_num_threads() > 1;
         // Circumcenter and clearance of every new tet (a field evaluation each
         // for an implicit surface: in parallel for large batches).
         let (dt, surface) = (&self.dt, self.surface);
@@ -295,7 +296,7 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
             let cc = dt.circumcenter(t);
             Some((false, cc, surface.clearance(cc)))
         };
-        if created.len() >= PARALLEL_TETS && rayon::current_num_threads() > 1 {
+        if parallel {
             created
                 .par_iter()
                 .map(|&t| describe(t))
@@ -348,7 +349,7 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
         };
         let mut hits = std::mem::take(&mut self.hits);
         hits.clear();
-        if created.len() >= PARALLEL_TETS && rayon::current_num_threads() > 1 {
+        if parallel {
             let parts: Vec<Vec<Hit>> = created
                 .par_chunks(64)
                 .map_init(Vec::new, |scratch, chunk| {
