@@ -6,6 +6,9 @@ use glam::DVec3;
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
 
+mod common;
+use common::integer_sphere;
+
 fn random_points(n: usize, seed: u64) -> Vec<DVec3> {
     let mut rng = Pcg64::seed_from_u64(seed);
     (0..n)
@@ -19,28 +22,6 @@ fn grid(k: usize) -> Vec<DVec3> {
         for y in 0..k {
             for z in 0..k {
                 v.push(DVec3::new(x as f64, y as f64, z as f64));
-            }
-        }
-    }
-    v
-}
-
-/// Points exactly on the sphere of radius 5^2*13 = 325: integer solutions of x²+y²+z² = r².
-fn integer_sphere_points() -> Vec<DVec3> {
-    let r: i64 = 25;
-    let mut v = Vec::new();
-    for x in -r..=r {
-        for y in -r..=r {
-            let z2 = r * r - x * x - y * y;
-            if z2 < 0 {
-                continue;
-            }
-            let z = (z2 as f64).sqrt() as i64;
-            if z * z == z2 {
-                v.push(DVec3::new(x as f64, y as f64, z as f64));
-                if z != 0 {
-                    v.push(DVec3::new(x as f64, y as f64, -z as f64));
-                }
             }
         }
     }
@@ -142,7 +123,7 @@ fn grids() {
 
 #[test]
 fn points_exactly_on_a_sphere() {
-    let pts = integer_sphere_points();
+    let pts = integer_sphere(25);
     assert!(pts.len() > 100);
     let (dt, _) = Triangulation::from_points(&pts).unwrap();
     dt.validate().unwrap();
@@ -476,7 +457,7 @@ fn remove_random_subsets_and_reinsert() {
 
 #[test]
 fn remove_on_degenerate_inputs() {
-    for pts in [grid(5), integer_sphere_points()] {
+    for pts in [grid(5), integer_sphere(25)] {
         let (mut dt, ids) = Triangulation::from_points(&pts).unwrap();
         let mut ch = Changes::default();
         for (k, &v) in ids.iter().enumerate() {
@@ -565,7 +546,7 @@ fn triangulation_is_send_sync_clone() {
 #[test]
 fn remove_all_cospherical_hull_vertices_one_by_one() {
     // Every vertex is on the hull and every link is cospherical.
-    let pts = integer_sphere_points();
+    let pts = integer_sphere(25);
     let (mut dt, ids) = Triangulation::from_points(&pts).unwrap();
     let mut ch = Changes::default();
     let mut order: Vec<VertexId> = ids.clone();

@@ -4,6 +4,9 @@ use del3d::{Changes, Triangulation, VertexId};
 use glam::DVec3;
 use proptest::prelude::*;
 
+mod common;
+use common::integer_sphere;
+
 fn cfg() -> ProptestConfig {
     ProptestConfig {
         cases: std::env::var("PROPTEST_CASES")
@@ -29,26 +32,6 @@ fn build_both(pts: &[DVec3]) -> (Triangulation, Triangulation) {
     b.validate().unwrap();
     assert_eq!(a.num_vertices(), b.num_vertices());
     (a, b)
-}
-
-fn integer_sphere(r: i64) -> Vec<DVec3> {
-    let mut v = Vec::new();
-    for x in -r..=r {
-        for y in -r..=r {
-            let z2 = r * r - x * x - y * y;
-            if z2 < 0 {
-                continue;
-            }
-            let z = (z2 as f64).sqrt() as i64;
-            if z * z == z2 {
-                v.push(DVec3::new(x as f64, y as f64, z as f64));
-                if z != 0 {
-                    v.push(DVec3::new(x as f64, y as f64, -z as f64));
-                }
-            }
-        }
-    }
-    v
 }
 
 fn vec3(r: std::ops::Range<f64>) -> impl Strategy<Value = DVec3> {
