@@ -6,7 +6,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use glam::{DMat4, DVec3};
 use gltf::mesh::Mode;
-use oracle::TriMesh;
+use mesh::TriMesh;
 use serde_json::json;
 
 use crate::{Ctx, MeshIoError, RawMesh};

@@ -22,7 +22,7 @@
 //!
 //! ```
 //! use glam::DVec3;
-//! use oracle::TriMesh;
+//! use mesh::TriMesh;
 //! let dir = tempfile::tempdir().unwrap();
 //! let tet = TriMesh::new(
 //!     vec![DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::Z],
@@ -38,7 +38,7 @@ use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 use glam::DVec3;
-use oracle::TriMesh;
+use mesh::TriMesh;
 
 mod base64;
 mod gltf_io;

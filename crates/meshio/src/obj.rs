@@ -4,7 +4,7 @@ use std::fs::File;
 use std::io::{self, BufRead, BufReader, Read, Write};
 
 use glam::DVec3;
-use oracle::TriMesh;
+use mesh::TriMesh;
 
 use crate::{open_error, Ctx, MeshIoError, RawMesh};
 

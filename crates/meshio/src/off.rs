@@ -8,7 +8,7 @@
 use std::io::{self, Write};
 
 use glam::DVec3;
-use oracle::TriMesh;
+use mesh::TriMesh;
 
 use crate::{Ctx, MeshIoError, RawMesh};
 

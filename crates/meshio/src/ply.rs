@@ -4,7 +4,7 @@
 use std::io::{self, BufReader, ErrorKind, Write};
 
 use glam::DVec3;
-use oracle::TriMesh;
+use mesh::TriMesh;
 use ply_rs_bw::parser::{Parser, Reader};
 use ply_rs_bw::ply::{Property, PropertyAccess, PropertyAccessResult};
 

@@ -3,8 +3,8 @@
 use std::path::{Path, PathBuf};
 
 use glam::DVec3;
+use mesh::TriMesh;
 use meshio::{read_mesh, write_mesh, Format, MeshIoError};
-use oracle::TriMesh;
 
 fn shared_meshes() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/meshes")

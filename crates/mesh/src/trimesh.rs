@@ -1,0 +1,233 @@
+//! [`TriMesh`] and its clean-up operations (welding, degenerate and duplicate face
+//! removal), normals, volume and box. Its diagnostics live beside it:
+//! [`crate::topology`], [`crate::quality`], [`crate::defect`].
+
+use std::collections::HashMap;
+
+use glam::DVec3;
+
+use crate::aabb::Aabb;
+use crate::defect::MeshDefect;
+
+/// An indexed triangle mesh: positions and triangles as index triples into them.
+///
+/// Triangles are counter-clockwise seen from outside (right-hand rule gives the
+/// outward normal) in a valid output mesh; input meshes may violate anything, which
+/// [`TriMesh::check_indices`], [`TriMesh::topology`] and [`TriMesh::validate`] report.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct TriMesh {
+    /// Vertex positions.
+    pub positions: Vec<DVec3>,
+    /// Triangles as indices into `positions`.
+    pub triangles: Vec<[u32; 3]>,
+}
+
+impl TriMesh {
+    /// A mesh from positions and triangles (no checks; see [`TriMesh::check_indices`]).
+    pub fn new(positions: Vec<DVec3>, triangles: Vec<[u32; 3]>) -> Self {
+        TriMesh {
+            positions,
+            triangles,
+        }
+    }
+
+    /// Number of vertices (stored positions).
+    pub fn num_vertices(&self) -> usize {
+        self.positions.len()
+    }
+
+    /// Number of triangles.
+    pub fn num_triangles(&self) -> usize {
+        self.triangles.len()
+    }
+
+    /// The three corner positions of triangle `f` (indices must be valid).
+    pub fn triangle_positions(&self, f: usize) -> [DVec3; 3] {
+        let [a, b, c] = self.triangles[f];
+        [
+            self.positions[a as usize],
+            self.positions[b as usize],
+            self.positions[c as usize],
+        ]
+    }
+
+    /// Checks that every index is in range and every coordinate finite.
+    ///
+    /// # Errors
+    /// The first [`MeshDefect::NonFinitePosition`] or [`MeshDefect::IndexOutOfRange`] found.
+    pub fn check_indices(&self) -> Result<(), MeshDefect> {
+        for (vertex, &position) in self.positions.iter().enumerate() {
+            if !position.is_finite() {
+                return Err(MeshDefect::NonFinitePosition { vertex, position });
+            }
+        }
+        let n = self.positions.len();
+        for (face, tri) in self.triangles.iter().enumerate() {
+            for (corner, &index) in tri.iter().enumerate() {
+                if index as usize >= n {
+                    return Err(MeshDefect::IndexOutOfRange {
+                        face,
+                        corner,
+                        index,
+                        num_vertices: n,
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Welds vertices with bitwise-identical positions (−0.0 and 0.0 count as equal) and
+    /// drops vertices no triangle uses. Triangles with out-of-range indices are dropped.
+    /// Vertex order follows the first occurrence in `positions`; triangle order is kept.
+    pub fn merge_duplicate_positions(&self) -> TriMesh {
+        self.merge_duplicate_positions_with_map().0
+    }
+
+    /// [`TriMesh::merge_duplicate_positions`], also returning for each old vertex its new
+    /// index (`None` for dropped vertices).
+    pub fn merge_duplicate_positions_with_map(&self) -> (TriMesh, Vec<Option<u32>>) {
+        let n = self.positions.len();
+        let mut used = vec![false; n];
+        let mut triangles = Vec::with_capacity(self.triangles.len());
+        for tri in &self.triangles {
+            if tri.iter().all(|&i| (i as usize) < n) {
+                for &i in tri {
+                    used[i as usize] = true;
+                }
+                triangles.push(*tri);
+            }
+        }
+        let key = |p: DVec3| {
+            // Adding 0.0 maps -0.0 to +0.0 so both weld.
+            [
+                (p.x + 0.0).to_bits(),
+                (p.y + 0.0).to_bits(),
+                (p.z + 0.0).to_bits(),
+            ]
+        };
+        let mut by_pos: HashMap<[u64; 3], u32> = HashMap::with_capacity(n);
+        let mut map = vec![None; n];
+        let mut positions = Vec::new();
+        for (i, &p) in self.positions.iter().enumerate() {
+            if !used[i] {
+                continue;
+            }
+            let id = *by_pos.entry(key(p)).or_insert_with(|| {
+                positions.push(p);
+                (positions.len() - 1) as u32
+            });
+            map[i] = Some(id);
+        }
+        for tri in &mut triangles {
+            for i in tri.iter_mut() {
+                // Every index of a kept triangle is used, hence mapped.
+                *i = map[*i as usize].unwrap_or(0);
+            }
+        }
+        (
+            TriMesh {
+                positions,
+                triangles,
+            },
+            map,
+        )
+    }
+
+    /// Removes degenerate triangles (a repeated index, an out-of-range index, or a cross
+    /// product that is exactly zero in f64) and duplicate triangles (same vertex set,
+    /// whatever the rotation or orientation; the first one is kept).
+    /// Returns `(degenerate_removed, duplicates_removed)`.
+    pub fn remove_degenerate_and_duplicate_faces(&mut self) -> (usize, usize) {
+        let n = self.positions.len();
+        let mut seen: HashMap<[u32; 3], ()> = HashMap::with_capacity(self.triangles.len());
+        let (mut degenerate, mut duplicate) = (0, 0);
+        let positions = &self.positions;
+        self.triangles.retain(|&[a, b, c]| {
+            if a == b || b == c || a == c || [a, b, c].iter().any(|&i| i as usize >= n) {
+                degenerate += 1;
+                return false;
+            }
+            let (pa, pb, pc) = (
+                positions[a as usize],
+                positions[b as usize],
+                positions[c as usize],
+            );
+            if (pb - pa).cross(pc - pa) == DVec3::ZERO {
+                degenerate += 1;
+                return false;
+            }
+            let mut key = [a, b, c];
+            key.sort_unstable();
+            if seen.insert(key, ()).is_some() {
+                duplicate += 1;
+                return false;
+            }
+            true
+        });
+        (degenerate, duplicate)
+    }
+
+    /// Unit normal of each triangle (right-hand rule); zero for degenerate triangles
+    /// and triangles with out-of-range indices.
+    pub fn face_normals(&self) -> Vec<DVec3> {
+        let n = self.positions.len();
+        self.triangles
+            .iter()
+            .map(|tri| {
+                if tri.iter().any(|&i| i as usize >= n) {
+                    return DVec3::ZERO;
+                }
+                let [a, b, c] = tri.map(|i| self.positions[i as usize]);
+                (b - a).cross(c - a).normalize_or_zero()
+            })
+            .collect()
+    }
+
+    /// Angle-weighted vertex normals (each face normal weighted by the face's angle at the
+    /// vertex), normalised; zero for vertices no non-degenerate triangle uses.
+    pub fn vertex_normals(&self) -> Vec<DVec3> {
+        let n = self.positions.len();
+        let mut normals = vec![DVec3::ZERO; n];
+        let face_normals = self.face_normals();
+        for (tri, &fnrm) in self.triangles.iter().zip(&face_normals) {
+            if fnrm == DVec3::ZERO {
+                continue;
+            }
+            let p = tri.map(|i| self.positions[i as usize]);
+            for k in 0..3 {
+                let e1 = p[(k + 1) % 3] - p[k];
+                let e2 = p[(k + 2) % 3] - p[k];
+                let angle = e1.cross(e2).length().atan2(e1.dot(e2));
+                normals[tri[k] as usize] += angle * fnrm;
+            }
+        }
+        for nrm in &mut normals {
+            *nrm = nrm.normalize_or_zero();
+        }
+        normals
+    }
+
+    /// Signed enclosed volume: Σ a·(b×c)/6 over triangles (positive when a closed mesh is
+    /// outward oriented). Triangles with out-of-range indices are ignored.
+    pub fn signed_volume(&self) -> f64 {
+        let n = self.positions.len();
+        // Relative to a point near the mesh, so that far-away meshes keep their precision.
+        let origin = self.positions.first().copied().unwrap_or(DVec3::ZERO);
+        let mut vol = 0.0;
+        for tri in &self.triangles {
+            if tri.iter().any(|&i| i as usize >= n) {
+                continue;
+            }
+            let [a, b, c] = tri.map(|i| self.positions[i as usize] - origin);
+            vol += a.dot(b.cross(c));
+        }
+        vol / 6.0
+    }
+
+    /// Bounding box of all positions (a degenerate box at the origin for an empty mesh).
+    pub fn bbox(&self) -> Aabb {
+        Aabb::from_points(self.positions.iter().copied())
+            .unwrap_or_else(|| Aabb::new(DVec3::ZERO, DVec3::ZERO))
+    }
+}
