@@ -55,13 +55,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 
     let mesh = meshio::read_mesh(&input)?;
     let surface = MeshSurface::new(mesh)?;
-    if !surface.report().is_clean() {
-        return Err(format!(
-            "{}: {}",
-            input.display(),
-            surface.report().defects().join("; ")
-        )
-        .into());
+    // The input policy the CLI applies: a closed, manifold, self-intersection-free mesh.
+    if let Err(refusal) = surface.report().check_meshable(false) {
+        return Err(format!("{}: {refusal}", input.display()).into());
     }
     let bbox = surface.bbox();
     let diag = bbox.diagonal();

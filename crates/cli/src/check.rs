@@ -6,7 +6,7 @@ use rayon::prelude::*;
 use serde_json::{json, Value};
 
 use crate::error::CliError;
-use crate::report::{finite, mesh_fields};
+use crate::report::{defect_lines, finite, mesh_fields};
 use crate::surfaces;
 use crate::CheckArgs;
 
@@ -41,7 +41,7 @@ fn mesh_samples(s: &MeshSurface, n: usize, seed: u64) -> Vec<DVec3> {
 
 pub fn run(args: &CheckArgs) -> Result<u8, CliError> {
     let mesh = meshio::read_mesh(&args.mesh)?;
-    let mut out = mesh_fields(&mesh);
+    let mut out = mesh_fields(&mesh.summary());
     out.insert("mesh".into(), json!(args.mesh.display().to_string()));
     // A MeshSurface adds clean-up counts and the self-intersection check.
     let surface = MeshSurface::new(mesh.clone())
@@ -57,7 +57,7 @@ pub fn run(args: &CheckArgs) -> Result<u8, CliError> {
         "self_intersection_check_complete".into(),
         json!(r.self_intersections.complete),
     );
-    out.insert("defects".into(), json!(r.defects()));
+    out.insert("defects".into(), json!(defect_lines(r)));
 
     let n = args.samples.max(100);
     let distances = if let Some(reference) = &args.reference {

@@ -10,7 +10,7 @@ use surfmesh::{Algorithm, MeshingError, MeshingParams, SizeSpec};
 
 use crate::error::{CliError, EXIT_INCOMPLETE};
 use crate::progress::Bar;
-use crate::report::{input_report_json, run_json, run_summary};
+use crate::report::{input_report_json, refusal_hints, run_json, run_summary};
 use crate::surfaces;
 use crate::{AlgoArg, ImplicitArgs, MeshOpts, RemeshArgs};
 
@@ -211,10 +211,10 @@ fn mesh_and_write(
     })?;
     bar.finish();
     if opts.json {
-        let v = run_json(command, output, &mesh, &report, resolved.json, extra);
+        let v = run_json(command, output, &report, resolved.json, extra);
         println!("{v}");
     } else if !opts.quiet {
-        println!("{}", run_summary(output, &mesh, &report));
+        println!("{}", run_summary(output, &report));
     }
     if !report.complete {
         if !opts.json && !opts.quiet {
@@ -238,42 +238,11 @@ pub fn remesh(args: &RemeshArgs) -> Result<u8, CliError> {
     let surface = MeshSurface::new(mesh)
         .map_err(|e| CliError::input_msg(format!("{}: {e}", args.input.display())))?;
     let report = surface.report();
-    let t = &report.topology;
-    let open = t.boundary_edges > 0;
-    let blocking = (open && !args.allow_open)
-        || t.non_manifold_edges > 0
-        || t.non_manifold_vertices > 0
-        || t.misoriented_edges > 0
-        || report.self_intersections.pairs > 0;
-    if blocking {
-        let mut hints = Vec::new();
-        if open && !args.allow_open {
-            hints.push("close the holes (e.g. MeshLab: Filters > Remeshing > Close Holes, or Blender: Select > All by Trait > Non Manifold, then F to fill), or pass --allow-open to get a remeshed surface with boundary");
-        }
-        if t.non_manifold_edges > 0 || t.non_manifold_vertices > 0 {
-            hints.push("split or remove non-manifold edges and vertices (MeshLab: Filters > Cleaning and Repairing > Repair non Manifold Edges/Vertices)");
-        }
-        if report.self_intersections.pairs > 0 {
-            hints
-                .push("resolve self-intersections (e.g. a boolean union of the overlapping parts)");
-        }
-        if t.misoriented_edges > 0 {
-            hints.push(
-                "make face orientations consistent (MeshLab: Re-Orient all faces coherently)",
-            );
-        }
-        hints.push("`surfmesh check` shows the full report");
-        let what = if open && args.allow_open {
-            "the input is not a manifold surface, even allowing boundary"
-        } else {
-            "the input is not a closed, manifold surface, so its inside is undefined"
-        };
-        return Err(CliError::input_msg(format!(
-            "{}: {what}: {}",
-            args.input.display(),
-            report.defects().join("; ")
-        ))
-        .hint(hints.join("; ")));
+    if let Err(refusal) = report.check_meshable(args.allow_open) {
+        return Err(
+            CliError::input_msg(format!("{}: {refusal}", args.input.display()))
+                .hint(refusal_hints(&refusal)),
+        );
     }
     let diag = surface.bbox().diagonal();
     let (mut resolved, lfs) = resolve(opts, diag, || surfaces::mesh_feature_size(&surface))?;

@@ -2,14 +2,15 @@
 
 use std::collections::BTreeMap;
 
-use oracle::{MeshInputReport, TriMesh};
+use mesh::MeshSummary;
+use oracle::{InputDefect, InputRefusal, MeshInputReport};
 use serde_json::{json, Value};
 
 /// Topology and quality of a mesh as JSON fields (shared by meshing runs and `check`).
-pub fn mesh_fields(mesh: &TriMesh) -> serde_json::Map<String, Value> {
-    let t = mesh.topology();
-    let q = mesh.quality();
-    let manifold = t.edge_manifold && t.vertex_manifold;
+pub fn mesh_fields(summary: &MeshSummary) -> serde_json::Map<String, Value> {
+    let t = &summary.topology;
+    let q = &summary.quality;
+    let manifold = summary.manifold();
     let orientation = if !t.consistently_oriented {
         "inconsistent"
     } else if !t.closed {
@@ -20,8 +21,8 @@ pub fn mesh_fields(mesh: &TriMesh) -> serde_json::Map<String, Value> {
         "inward"
     };
     let v = json!({
-        "vertices": mesh.positions.len(),
-        "faces": mesh.triangles.len(),
+        "vertices": summary.vertices,
+        "faces": summary.faces,
         "closed": t.closed,
         "manifold": manifold,
         "edge_manifold": t.edge_manifold,
@@ -38,7 +39,7 @@ pub fn mesh_fields(mesh: &TriMesh) -> serde_json::Map<String, Value> {
         "min_angle_deg": finite(q.min_angle_deg),
         "mean_angle_deg": finite(q.mean_angle_deg),
         "max_radius_edge": finite(q.max_radius_edge_ratio),
-        "bbox_diagonal": finite(mesh.bbox().diagonal()),
+        "bbox_diagonal": finite(summary.bbox.diagonal()),
     });
     match v {
         Value::Object(m) => m,
@@ -79,20 +80,49 @@ pub fn input_report_json(r: &MeshInputReport) -> Value {
         "genus": t.genus,
         "self_intersecting_pairs": r.self_intersections.pairs,
         "self_intersection_check_complete": r.self_intersections.complete,
-        "defects": r.defects(),
+        "defects": defect_lines(r),
     })
+}
+
+/// The defects of an input, one line each (the `defects` JSON field).
+pub fn defect_lines(r: &MeshInputReport) -> Vec<String> {
+    r.defects().iter().map(InputDefect::to_string).collect()
+}
+
+/// How to repair the defects that refuse an input, as one hint line.
+pub fn refusal_hints(refusal: &InputRefusal) -> String {
+    let has = |f: fn(&InputDefect) -> bool| refusal.blocking().any(f);
+    let mut hints = Vec::new();
+    if has(|d| matches!(d, InputDefect::Open { .. })) {
+        hints.push("close the holes (e.g. MeshLab: Filters > Remeshing > Close Holes, or Blender: Select > All by Trait > Non Manifold, then F to fill), or pass --allow-open to get a remeshed surface with boundary");
+    }
+    if has(|d| {
+        matches!(
+            d,
+            InputDefect::NonManifoldEdges { .. } | InputDefect::NonManifoldVertices { .. }
+        )
+    }) {
+        hints.push("split or remove non-manifold edges and vertices (MeshLab: Filters > Cleaning and Repairing > Repair non Manifold Edges/Vertices)");
+    }
+    if has(|d| matches!(d, InputDefect::SelfIntersections { .. })) {
+        hints.push("resolve self-intersections (e.g. a boolean union of the overlapping parts)");
+    }
+    if has(|d| matches!(d, InputDefect::MisorientedEdges { .. })) {
+        hints.push("make face orientations consistent (MeshLab: Re-Orient all faces coherently)");
+    }
+    hints.push("`surfmesh check` shows the full report");
+    hints.join("; ")
 }
 
 /// The report of a meshing run (`remesh` / `implicit`), as one JSON object.
 pub fn run_json(
     command: &str,
     output: &std::path::Path,
-    mesh: &TriMesh,
     report: &surfmesh::Report,
     params: Value,
     extra: BTreeMap<&str, Value>,
 ) -> Value {
-    let mut m = mesh_fields(mesh);
+    let mut m = mesh_fields(&report.output);
     m.insert("command".into(), json!(command));
     m.insert("output".into(), json!(output.display().to_string()));
     m.insert("seconds".into(), json!(report.seconds));
@@ -111,14 +141,14 @@ pub fn run_json(
 }
 
 /// A short human summary of a meshing run.
-pub fn run_summary(output: &std::path::Path, mesh: &TriMesh, report: &surfmesh::Report) -> String {
-    let t = mesh.topology();
-    let q = mesh.quality();
+pub fn run_summary(output: &std::path::Path, report: &surfmesh::Report) -> String {
+    let t = &report.output.topology;
+    let q = &report.output.quality;
     let mut s = format!(
         "wrote {}: {} vertices, {} triangles in {:.2} s\n  {}, {}, {} component{}, genus {}\n  min angle {:.1}°, max radius-edge ratio {:.2}",
         output.display(),
-        mesh.positions.len(),
-        mesh.triangles.len(),
+        report.output.vertices,
+        report.output.faces,
         report.seconds,
         if t.closed { "closed" } else { "OPEN" },
         if t.edge_manifold && t.vertex_manifold { "manifold" } else { "NON-MANIFOLD" },

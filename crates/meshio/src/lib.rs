@@ -33,6 +33,8 @@
 //! assert_eq!(meshio::read_mesh(&path).unwrap(), tet);
 //! ```
 
+#![warn(missing_docs)]
+
 use std::fmt;
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};

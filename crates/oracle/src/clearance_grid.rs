@@ -45,7 +45,7 @@ impl ClearanceGrid {
         } else {
             1.0
         };
-        let min = bbox.min - DVec3::splat(cell);
+        let min = bbox.expanded(cell).min;
         let dims = [ext.x, ext.y, ext.z].map(|e| ((e / cell).ceil() as usize).max(1) + 2);
         let mut grid = ClearanceGrid {
             min,

@@ -6,6 +6,8 @@
 //! [`Surface`], for implicit surfaces and for triangle meshes, plus the
 //! capability traits [`FeatureSize`] and [`TopologyOracle`].
 
+#![warn(missing_docs)]
+
 mod clearance_grid;
 pub mod implicit;
 pub mod lfs;
@@ -19,7 +21,8 @@ pub use lfs::{
     sample_surface, ConstantFeatureSize, ExactFeatureSize, LfsError, LfsParams, PoleFeatureSize,
 };
 pub use mesh_surface::{
-    MeshInputReport, MeshSurface, MeshSurfaceError, MeshSurfaceParams, SelfIntersectionReport,
+    InputDefect, InputRefusal, MeshInputReport, MeshSurface, MeshSurfaceError, MeshSurfaceParams,
+    SelfIntersectionReport,
 };
 pub use surface::{Aabb, Crossing, CrossingKind, FeatureSize, Surface, TopologyOracle};
 pub use trimesh::{MeshDefect, QualityReport, TopologyReport, TriMesh};

@@ -6,7 +6,7 @@ mod common;
 use std::path::Path;
 
 use glam::DVec3;
-use oracle::{CrossingKind, MeshSurface, MeshSurfaceError, Surface, TriMesh};
+use oracle::{CrossingKind, InputDefect, MeshSurface, MeshSurfaceError, Surface, TriMesh};
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
 
@@ -126,9 +126,18 @@ fn bunny_reports_five_boundary_loops() {
     assert!(!s.is_closed());
     assert_eq!(r.topology.boundary_loops, 5, "{r}");
     assert!(
-        r.defects().iter().any(|d| d.contains("5 boundary loops")),
+        r.defects()
+            .iter()
+            .any(|d| d.to_string().contains("5 boundary loops")),
         "{r}"
     );
+    assert!(matches!(
+        r.defects()[..],
+        [InputDefect::Open {
+            boundary_loops: 5,
+            ..
+        }]
+    ));
 }
 
 #[test]
@@ -142,7 +151,9 @@ fn suzanne_report_names_its_defects() {
     assert!(r.topology.non_manifold_vertices > 0, "{r}");
     let defects = r.defects();
     assert!(
-        defects.iter().any(|d| d.contains("non-manifold edges")),
+        defects
+            .iter()
+            .any(|d| d.to_string().contains("non-manifold edges")),
         "{r}"
     );
     assert!(r.to_string().contains("duplicate faces dropped"), "{r}");
@@ -158,13 +169,73 @@ fn cow_report_names_its_defects() {
     assert!(r.self_intersections.pairs > 0, "{r}");
     let defects = r.defects();
     assert!(
-        defects.iter().any(|d| d.contains("non-manifold vertices")),
+        defects
+            .iter()
+            .any(|d| d.to_string().contains("non-manifold vertices")),
         "{r}"
     );
     assert!(
-        defects.iter().any(|d| d.contains("self-intersecting")),
+        defects
+            .iter()
+            .any(|d| d.to_string().contains("self-intersecting")),
         "{r}"
     );
+}
+
+/// The input policy of meshing: an open mesh passes only when boundary is allowed;
+/// non-manifold and self-intersecting meshes never pass; a clean mesh always does.
+#[test]
+fn meshing_refuses_the_inputs_whose_inside_is_undefined() {
+    let spot = MeshSurface::new(read_obj("spot.obj")).unwrap();
+    assert_eq!(spot.report().check_meshable(false), Ok(()));
+
+    let bunny = MeshSurface::new(read_obj("stanford-bunny.obj")).unwrap();
+    let r = bunny.report();
+    assert_eq!(r.check_meshable(true), Ok(()));
+    let refusal = r.check_meshable(false).unwrap_err();
+    assert!(!refusal.allow_open);
+    assert!(matches!(
+        refusal.blocking().collect::<Vec<_>>()[..],
+        [InputDefect::Open { .. }]
+    ));
+    assert!(
+        refusal.to_string().starts_with(
+            "the input is not a closed, manifold surface, so its inside is undefined: open: "
+        ),
+        "{refusal}"
+    );
+
+    // Suzanne is open and non-manifold: allowing boundary does not save it, and the
+    // refusal still names the boundary (which no longer blocks).
+    let suzanne = MeshSurface::new(read_obj("suzanne.obj")).unwrap();
+    let refusal = suzanne.report().check_meshable(true).unwrap_err();
+    let blocking: Vec<_> = refusal.blocking().collect();
+    assert!(blocking
+        .iter()
+        .all(|d| !matches!(d, InputDefect::Open { .. })));
+    assert!(blocking
+        .iter()
+        .any(|d| matches!(d, InputDefect::NonManifoldEdges { .. })));
+    assert!(matches!(refusal.defects[0], InputDefect::Open { .. }));
+    assert!(
+        refusal
+            .to_string()
+            .starts_with("the input is not a manifold surface, even allowing boundary: open: "),
+        "{refusal}"
+    );
+
+    let cow = MeshSurface::new(read_obj("cow.obj")).unwrap();
+    let refusal = cow.report().check_meshable(true).unwrap_err();
+    assert!(refusal.blocking().any(|d| matches!(
+        d,
+        InputDefect::SelfIntersections {
+            lower_bound: false,
+            ..
+        }
+    )));
+    assert!(refusal
+        .blocking()
+        .any(|d| matches!(d, InputDefect::NonManifoldVertices { .. })));
 }
 
 #[test]

@@ -1,9 +1,9 @@
 //! Turning the restricted facets into an oriented output mesh and its report.
 
 use glam::DVec3;
-use oracle::{Surface, TriMesh};
+use mesh::{EdgeTable, TriMesh};
+use oracle::Surface;
 
-use crate::geometry::{min_angle_deg, radius_edge_ratio};
 use crate::report::Report;
 use crate::restricted::RestrictedDelaunay;
 
@@ -55,38 +55,16 @@ fn triangle_normal(positions: &[DVec3], t: [u32; 3]) -> DVec3 {
 /// Propagate one orientation over each edge-connected component, then keep
 /// the majority (area-weighted) agreement with the surface normals.
 fn make_orientation_consistent(positions: &[DVec3], triangles: &mut [[u32; 3]], normals: &[DVec3]) {
-    // Each undirected edge with its faces: sort (edge, face) pairs, then an
-    // edge-manifold closed mesh has every edge exactly twice.
-    let mut edges: Vec<((u32, u32), u32)> = Vec::with_capacity(3 * triangles.len());
-    for (fi, t) in triangles.iter().enumerate() {
-        for k in 0..3 {
-            let (a, b) = (t[k], t[(k + 1) % 3]);
-            edges.push(((a.min(b), a.max(b)), fi as u32));
-        }
-    }
-    edges.sort_unstable();
-    let paired = edges.chunks(2).all(|c| c.len() == 2 && c[0].0 == c[1].0)
-        && edges.windows(3).all(|w| w[0].0 != w[2].0);
+    // An edge-manifold closed mesh has every edge exactly twice.
+    let edges = EdgeTable::new(positions.len(), triangles);
+    let paired = (0..edges.len() as u32).all(|e| edges.uses(e).len() == 2)
+        && (0..triangles.len()).all(|f| !edges.face_edges(f).contains(&mesh::edges::NONE));
     if !paired {
         // Not an edge-manifold closed mesh: per-triangle normals are all we have.
         return;
     }
     // The face across each (face, local edge k).
-    let mut across = vec![[u32::MAX; 3]; triangles.len()];
-    for c in edges.chunks(2) {
-        let (f, g) = (c[0].1, c[1].1);
-        let (a, b) = c[0].0;
-        for (x, y) in [(f, g), (g, f)] {
-            let t = triangles[x as usize];
-            let k = (0..3)
-                .find(|&k| {
-                    let (p, q) = (t[k], t[(k + 1) % 3]);
-                    (p.min(q), p.max(q)) == (a, b)
-                })
-                .expect("the edge belongs to the face");
-            across[x as usize][k] = y;
-        }
-    }
+    let mut across = edges.face_neighbors();
     let n = triangles.len();
     let mut component = vec![u32::MAX; n];
     let mut stack = Vec::new();
@@ -139,28 +117,19 @@ fn make_orientation_consistent(positions: &[DVec3], triangles: &mut [[u32; 3]], 
     }
 }
 
-/// Fill the mesh-derived fields of a report (counts, quality, topology).
+/// Fill the mesh-derived fields of a report (counts, quality, topology), computed once
+/// ([`TriMesh::summary`]): the flat fields and [`Report::output`] agree.
 pub fn describe_mesh(mesh: &TriMesh, report: &mut Report) {
-    report.vertices = mesh.positions.len();
-    report.faces = mesh.triangles.len();
-    let mut min_angle = f64::INFINITY;
-    let mut max_ratio: f64 = 0.0;
-    for t in &mesh.triangles {
-        let [a, b, c] = t.map(|i| mesh.positions[i as usize]);
-        min_angle = min_angle.min(min_angle_deg(a, b, c));
-        max_ratio = max_ratio.max(radius_edge_ratio(a, b, c));
-    }
-    report.min_angle_deg = if mesh.triangles.is_empty() {
-        0.0
-    } else {
-        min_angle
-    };
-    report.max_radius_edge = max_ratio;
-    let topo = mesh.topology();
-    report.closed = topo.closed;
-    report.manifold = topo.edge_manifold && topo.vertex_manifold;
-    report.components = topo.components;
-    report.genus = topo.genus;
+    let summary = mesh.summary();
+    report.vertices = summary.vertices;
+    report.faces = summary.faces;
+    report.min_angle_deg = summary.quality.min_angle_deg;
+    report.max_radius_edge = summary.quality.max_radius_edge_ratio;
+    report.closed = summary.topology.closed;
+    report.manifold = summary.manifold();
+    report.components = summary.topology.components;
+    report.genus = summary.topology.genus;
+    report.output = summary;
 }
 
 #[cfg(test)]

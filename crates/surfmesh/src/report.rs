@@ -3,6 +3,8 @@
 
 use std::collections::BTreeMap;
 
+use mesh::MeshSummary;
+
 /// Summary of one meshing run.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Report {
@@ -34,6 +36,9 @@ pub struct Report {
     pub closed: bool,
     /// Edge- and vertex-manifold.
     pub manifold: bool,
+    /// Everything the reports print about the output mesh (topology, quality, box),
+    /// computed once when the run ends; the fields above are read from it.
+    pub output: MeshSummary,
 }
 
 /// Progress of a running refinement, for progress bars.

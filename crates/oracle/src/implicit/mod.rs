@@ -521,7 +521,7 @@ impl Surface for ImplicitSurface {
         if !(r > 0.0) || !r.is_finite() {
             return 0.0;
         }
-        let near = Aabb::new(p - DVec3::splat(2.0 * r), p + DVec3::splat(2.0 * r));
+        let near = Aabb::new(p, p).expanded(2.0 * r);
         // `max` keeps r when the local bound gives NaN.
         r.max((v / self.lipschitz_bound(&near)).min(2.0 * r))
     }

@@ -245,10 +245,7 @@ impl<'a> ImplicitTopology<'a> {
                     continue;
                 }
             }
-            let b = Aabb {
-                min: c - DVec3::splat(h),
-                max: c + DVec3::splat(h),
-            };
+            let b = Aabb::new(c, c).expanded(h);
             if let Cull::Out = self.cull(&b, c, r) {
                 continue;
             }

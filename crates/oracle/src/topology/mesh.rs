@@ -17,15 +17,12 @@
 //! Non-manifold edges use two of their faces; boundary edges have one and are never
 //! silhouette or section-turning edges.
 
-use std::collections::HashMap;
-
 use glam::DVec3;
+use mesh::edges::{EdgeTable, NONE};
 
 use super::{push_unique, ConvexCell, PolygonFrame, SurfacePoint, TopologyQueries};
 use crate::mesh_surface::MeshSurface;
 use crate::surface::{Aabb, Surface, TopologyOracle};
-
-const NONE: u32 = u32::MAX;
 
 impl TopologyOracle for MeshSurface {
     fn topology_queries(&self) -> Box<dyn TopologyQueries + '_> {
@@ -33,56 +30,32 @@ impl TopologyOracle for MeshSurface {
     }
 }
 
-/// The topology queries of a [`MeshSurface`]: edge/face tables (triangles near a query
-/// come from the surface's BVH).
+/// The topology queries of a [`MeshSurface`]: the mesh's edge table and vertex fans
+/// (triangles near a query come from the surface's BVH).
 pub struct MeshTopology<'a> {
     s: &'a MeshSurface,
-    /// Edge endpoints (smaller index first).
-    edges: Vec<[u32; 2]>,
-    /// The (up to) two faces of each edge.
-    edge_faces: Vec<[u32; 2]>,
-    /// Edge ids of each face (edge k joins corners k and k+1).
-    face_edges: Vec<[u32; 3]>,
+    /// Edges with their faces (non-manifold edges: the first two faces by index).
+    edges: EdgeTable,
     /// Faces around each vertex.
     vertex_faces: Vec<Vec<u32>>,
     diag: f64,
 }
 
 impl<'a> MeshTopology<'a> {
-    /// Build the tables for `surface` (linear time in the mesh size).
+    /// Build the tables for `surface` (`O(F log F)` in the number of faces).
     pub fn new(surface: &'a MeshSurface) -> Self {
         let mesh = surface.mesh();
-        let nf = mesh.triangles.len();
-        let mut map: HashMap<(u32, u32), u32> = HashMap::with_capacity(nf * 3 / 2 + 1);
-        let mut edges = Vec::new();
-        let mut edge_faces: Vec<[u32; 2]> = Vec::new();
-        let mut face_edges = vec![[NONE; 3]; nf];
+        let edges = EdgeTable::new(mesh.positions.len(), &mesh.triangles);
         let mut vertex_faces = vec![Vec::new(); mesh.positions.len()];
         for (fi, t) in mesh.triangles.iter().enumerate() {
-            for k in 0..3 {
-                let (a, b) = (t[k], t[(k + 1) % 3]);
-                let key = (a.min(b), a.max(b));
-                let id = *map.entry(key).or_insert_with(|| {
-                    edges.push([key.0, key.1]);
-                    edge_faces.push([NONE; 2]);
-                    (edges.len() - 1) as u32
-                });
-                let ef = &mut edge_faces[id as usize];
-                if ef[0] == NONE {
-                    ef[0] = fi as u32;
-                } else if ef[1] == NONE {
-                    ef[1] = fi as u32;
-                }
-                face_edges[fi][k] = id;
-                vertex_faces[t[k] as usize].push(fi as u32);
+            for &v in t {
+                vertex_faces[v as usize].push(fi as u32);
             }
         }
         let diag = surface.bbox().diagonal().max(f64::MIN_POSITIVE);
         MeshTopology {
             s: surface,
             edges,
-            edge_faces,
-            face_edges,
             vertex_faces,
             diag,
         }
@@ -115,8 +88,8 @@ impl<'a> MeshTopology<'a> {
     fn edges_of(&self, faces: &[u32], b: &Aabb, out: &mut Vec<u32>) {
         out.clear();
         for &f in faces {
-            for &e in &self.face_edges[f as usize] {
-                let [f0, f1] = self.edge_faces[e as usize];
+            for e in self.edges.face_edges(f as usize) {
+                let [f0, f1] = self.edges.two_faces(e);
                 let g = if f0 == f { f1 } else { f0 };
                 if g == NONE || g > f || (g != f && !self.face_in(g, b)) {
                     out.push(e);
@@ -135,7 +108,7 @@ impl<'a> MeshTopology<'a> {
     }
 
     fn is_silhouette_edge(&self, e: u32, d: DVec3) -> bool {
-        let [f0, f1] = self.edge_faces[e as usize];
+        let [f0, f1] = self.edges.two_faces(e);
         f0 != NONE && f1 != NONE && self.face_side(f0, d) != self.face_side(f1, d)
     }
 
@@ -145,7 +118,7 @@ impl<'a> MeshTopology<'a> {
     /// far from both faces, and a sample whose normal is far from the surface's sees its
     /// own faces as silhouette (DelSmSurf2 uses the normal as the site's direction).
     fn silhouette_normal(&self, e: u32) -> DVec3 {
-        let [f0, f1] = self.edge_faces[e as usize];
+        let [f0, f1] = self.edges.two_faces(e);
         let n = self.s.face_normals()[f0 as usize] + self.s.face_normals()[f1 as usize];
         n.try_normalize()
             .unwrap_or(self.s.face_normals()[f0 as usize])
@@ -210,7 +183,7 @@ impl TopologyQueries for MeshTopology<'_> {
         let mut faces = Vec::new();
         self.faces_in(&qb, &mut faces);
         let crossing = |e: u32| -> Option<DVec3> {
-            let [a, b] = self.edges[e as usize];
+            let [a, b] = self.edges.edge(e);
             let (pa, pb) = (self.pos(a), self.pos(b));
             let (sa, sb) = (side(pa, n, c), side(pb, n, c));
             if (sa > 0.0) == (sb > 0.0) {
@@ -221,7 +194,8 @@ impl TopologyQueries for MeshTopology<'_> {
         };
         // The other crossed edge of face f, besides e.
         let other = |f: u32, e: u32| -> Option<DVec3> {
-            self.face_edges[f as usize]
+            self.edges
+                .face_edges(f as usize)
                 .iter()
                 .filter(|&&x| x != e)
                 .find_map(|&x| crossing(x))
@@ -234,7 +208,7 @@ impl TopologyQueries for MeshTopology<'_> {
             if frame.violation(q[0], q[1]) > tol {
                 continue;
             }
-            let [f0, f1] = self.edge_faces[e as usize];
+            let [f0, f1] = self.edges.two_faces(e);
             if f0 == NONE || f1 == NONE {
                 continue;
             }
@@ -276,7 +250,7 @@ impl TopologyQueries for MeshTopology<'_> {
             if !self.is_silhouette_edge(e, d) {
                 continue;
             }
-            let [a, b] = self.edges[e as usize];
+            let [a, b] = self.edges.edge(e);
             let (pa, pb) = (self.pos(a), self.pos(b));
             let (sa, sb) = (side(pa, n, c), side(pb, n, c));
             if (sa > 0.0) == (sb > 0.0) {
@@ -326,8 +300,8 @@ impl TopologyQueries for MeshTopology<'_> {
             let (mut up, mut down) = (0, 0);
             let mut on_silhouette = false;
             for &f in &self.vertex_faces[v as usize] {
-                for &e in &self.face_edges[f as usize] {
-                    let [a, b] = self.edges[e as usize];
+                for e in self.edges.face_edges(f as usize) {
+                    let [a, b] = self.edges.edge(e);
                     if a != v && b != v {
                         continue;
                     }
@@ -362,7 +336,7 @@ impl TopologyQueries for MeshTopology<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::trimesh::TriMesh;
+    use mesh::TriMesh;
 
     /// An axis-aligned cube [-1, 1]³ split into triangles (2 per face).
     fn cube() -> MeshSurface {
