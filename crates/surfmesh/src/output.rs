@@ -198,4 +198,23 @@ mod tests {
         let mesh = TriMesh::new(p, t);
         mesh.validate().expect("consistent and outward");
     }
+
+    #[test]
+    fn the_report_describes_the_mesh_once_and_consistently() {
+        let (mut p, mut t) = octahedron();
+        t = subdivide(&mut p, &t);
+        let mesh = TriMesh::new(p, t);
+        let mut report = Report::default();
+        describe_mesh(&mesh, &mut report);
+        assert_eq!(report.output, mesh.summary());
+        assert_eq!((report.vertices, report.faces), (18, 32));
+        assert!(report.closed && report.manifold);
+        assert_eq!((report.genus, report.components), (Some(0), 1));
+        assert_eq!(report.min_angle_deg, report.output.quality.min_angle_deg);
+        assert_eq!(
+            report.max_radius_edge,
+            report.output.quality.max_radius_edge_ratio
+        );
+        assert!(report.min_angle_deg > 0.0 && report.min_angle_deg <= 60.0);
+    }
 }
