@@ -13,7 +13,7 @@ use std::collections::VecDeque;
 
 use glam::DVec3;
 
-use crate::surface::Aabb;
+use mesh::Aabb;
 
 /// Cells along the longest side of the grid.
 const CELLS_LONGEST_SIDE: f64 = 96.0;

@@ -6,7 +6,7 @@ use mesh::TriMesh;
 use obvhs::bvh2::Bvh2;
 
 use super::MeshSurface;
-use crate::surface::Aabb;
+use mesh::Aabb;
 
 /// A small stack for BVH traversal that lives on the call stack unless it grows deep.
 pub(super) struct TraversalStack {

@@ -57,14 +57,14 @@ use std::fmt;
 use std::sync::OnceLock;
 
 use glam::DVec3;
-use mesh::{EdgeTable, MeshDefect, TriMesh, UnionFind};
+use mesh::{Aabb, EdgeTable, MeshDefect, TriMesh, UnionFind};
 use obvhs::bvh2::Bvh2;
 use rayon::prelude::*;
 use robust::Coord3D;
 use thiserror::Error;
 
 use crate::clearance_grid::ClearanceGrid;
-use crate::surface::{Aabb, Crossing, Surface};
+use crate::surface::{Crossing, Surface};
 use closest_point::Region;
 
 mod bvh;

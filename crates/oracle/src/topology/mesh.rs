@@ -19,10 +19,11 @@
 
 use glam::DVec3;
 use mesh::edges::{EdgeTable, NONE};
+use mesh::Aabb;
 
 use super::{push_unique, ConvexCell, PolygonFrame, SurfacePoint, TopologyQueries};
 use crate::mesh_surface::MeshSurface;
-use crate::surface::{Aabb, Surface, TopologyOracle};
+use crate::surface::{Surface, TopologyOracle};
 
 impl TopologyOracle for MeshSurface {
     fn topology_queries(&self) -> Box<dyn TopologyQueries + '_> {
