@@ -14,7 +14,7 @@ use std::path::PathBuf;
 use glam::DVec3;
 use oracle::implicit::ImplicitSurface;
 use oracle::Aabb;
-use surfmesh::{mesh_surface, MeshingParams};
+use surfmesh::{mesh_surface, DelSmSurf1Params, MeshingParams};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let output = PathBuf::from(std::env::args().nth(1).unwrap_or_else(|| "sdf.obj".into()));
@@ -31,10 +31,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let surface = ImplicitSurface::new(sdf, bbox).with_lipschitz(1.0);
 
     // Ball radius <= 0.06, surface distance <= 0.003, angles >= 30 degrees.
-    let params = MeshingParams::default()
-        .with_uniform_size(0.06)
-        .with_distance(0.003);
-    let (mesh, report) = mesh_surface(&surface, None, &params, &mut |_| {})?;
+    let params = MeshingParams::new(
+        DelSmSurf1Params::default()
+            .with_uniform_size(0.06)
+            .with_distance(0.003),
+    );
+    let (mesh, report) = mesh_surface(&surface, &params, &mut |_| {})?;
 
     meshio::write_mesh(&output, &mesh)?;
     println!(

@@ -15,7 +15,7 @@ use std::sync::Arc;
 use glam::DVec3;
 use oracle::{MeshSurface, Surface};
 use surfmesh::criteria::{FacetCriterion, FacetView};
-use surfmesh::{mesh_surface, MeshingParams, SizeSpec};
+use surfmesh::{mesh_surface, DelSmSurf1Params, MeshingParams, SizeSpec};
 
 /// Refines triangles with an edge longer than `max_edge` inside a region (here a
 /// ball): the built-in criteria bound ball radii, this one bounds edges, only where
@@ -72,16 +72,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let t = ((p.y - ymin) / (ymax - ymin)).clamp(0.0, 1.0);
         diag / 40.0 * (1.0 - 0.75 * t)
     };
-    let params = MeshingParams::default()
-        .with_size(SizeSpec::Field(Arc::new(field)))
-        .with_distance(diag / 1000.0)
-        .with_criterion(Arc::new(MaxEdgeIn {
-            center: DVec3::new(bbox.center().x, bbox.center().y, bbox.max.z),
-            radius: 0.25 * diag,
-            max_edge: diag / 150.0,
-        }));
+    let params = MeshingParams::new(
+        DelSmSurf1Params::default()
+            .with_size(SizeSpec::Field(Arc::new(field)))
+            .with_distance(diag / 1000.0)
+            .with_criterion(Arc::new(MaxEdgeIn {
+                center: DVec3::new(bbox.center().x, bbox.center().y, bbox.max.z),
+                radius: 0.25 * diag,
+                max_edge: diag / 150.0,
+            })),
+    );
 
-    let (out, report) = mesh_surface(&surface, None, &params, &mut |_| {})?;
+    let (out, report) = mesh_surface(&surface, &params, &mut |_| {})?;
     meshio::write_mesh(&output, &out)?;
     println!(
         "{}",

@@ -5,8 +5,8 @@
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use oracle::{FeatureSize, MeshSurface, Surface};
-use surfmesh::{mesh_surface, MeshingParams, SizeSpec};
+use oracle::{MeshSurface, Surface};
+use surfmesh::{mesh_surface, DelSmSurf1Params, MeshingParams};
 
 fn shared_mesh(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -22,27 +22,18 @@ fn load(name: &str) -> MeshSurface {
 fn check_remesh(name: &str, genus: i64, lfs_relative: bool) {
     let surface = load(name);
     let diag = surface.bbox().diagonal();
-    let (params, lfs): (MeshingParams, Option<Arc<dyn FeatureSize>>) = if lfs_relative {
+    let params = if lfs_relative {
         let lfs = oracle::PoleFeatureSize::build(
             &surface,
             &oracle::LfsParams::default().with_min_size(diag / 200.0),
         )
         .expect("lfs estimate builds");
-        (
-            MeshingParams::default()
-                .with_size(SizeSpec::LfsRelative(0.5))
-                .with_distance(diag / 500.0),
-            Some(Arc::new(lfs)),
-        )
+        DelSmSurf1Params::default().with_lfs_size(0.5, Arc::new(lfs))
     } else {
-        (
-            MeshingParams::default()
-                .with_uniform_size(diag / 40.0)
-                .with_distance(diag / 500.0),
-            None,
-        )
+        DelSmSurf1Params::default().with_uniform_size(diag / 40.0)
     };
-    let (mesh, report) = mesh_surface(&surface, lfs, &params, &mut |_| {}).expect("meshing runs");
+    let params = MeshingParams::new(params.with_distance(diag / 500.0));
+    let (mesh, report) = mesh_surface(&surface, &params, &mut |_| {}).expect("meshing runs");
     eprintln!(
         "{name} lfs={lfs_relative}: {} vertices in {:.2} s, min angle {:.2}",
         report.vertices, report.seconds, report.min_angle_deg
@@ -88,11 +79,13 @@ fn open_bunny_gives_a_manifold_with_boundary_when_allowed() {
     let surface = load("stanford-bunny.obj");
     assert!(!surface.is_closed());
     let diag = surface.bbox().diagonal();
-    let params = MeshingParams::default()
-        .with_uniform_size(diag / 40.0)
-        .with_distance(diag / 500.0)
-        .with_allow_boundary(true);
-    let (mesh, report) = mesh_surface(&surface, None, &params, &mut |_| {}).expect("meshing runs");
+    let params = MeshingParams::new(
+        DelSmSurf1Params::default()
+            .with_uniform_size(diag / 40.0)
+            .with_distance(diag / 500.0)
+            .with_allow_boundary(true),
+    );
+    let (mesh, report) = mesh_surface(&surface, &params, &mut |_| {}).expect("meshing runs");
     eprintln!("bunny: {report:?}");
     assert!(report.complete, "{:?}", report.stop_reason);
     assert!(report.manifold);

@@ -16,6 +16,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
+use surfmesh::Length;
 
 use crate::error::CliError;
 
@@ -68,42 +69,10 @@ pub enum AlgoArg {
     Delsmsurf2,
 }
 
-/// A length option: absolute, or relative to the bounding-box diagonal (`2%`).
-#[derive(Copy, Clone, Debug, PartialEq)]
-pub enum Length {
-    /// In model units.
-    Absolute(f64),
-    /// A fraction of the bounding-box diagonal (`2%` is 0.02).
-    Relative(f64),
-}
-
-impl Length {
-    /// The length in model units for a surface with this bounding-box diagonal.
-    pub fn resolve(self, diag: f64) -> f64 {
-        match self {
-            Length::Absolute(x) => x,
-            Length::Relative(f) => f * diag,
-        }
-    }
-}
-
+/// A length flag: a number in model units, or a percentage of the bounding-box
+/// diagonal (`2%`); the library decides which values are allowed.
 fn parse_length(s: &str) -> Result<Length, String> {
-    let t = s.trim();
-    let (num, relative) = match t.strip_suffix('%') {
-        Some(n) => (n.trim(), true),
-        None => (t, false),
-    };
-    let x: f64 = num
-        .parse()
-        .map_err(|_| format!("{s:?} is not a number or a percentage like 2%"))?;
-    if !(x.is_finite() && x > 0.0) {
-        return Err(format!("{s:?} must be positive"));
-    }
-    Ok(if relative {
-        Length::Relative(x / 100.0)
-    } else {
-        Length::Absolute(x)
-    })
+    s.parse::<Length>().map_err(|e| e.to_string())
 }
 
 /// Options shared by `remesh` and `implicit`.
@@ -112,25 +81,27 @@ pub struct MeshOpts {
     /// Refinement algorithm.
     #[arg(long, value_enum, default_value_t = AlgoArg::Delsmsurf1)]
     pub algo: AlgoArg,
-    /// Minimum triangle angle in degrees (up to 30 is guaranteed to terminate; 0 = off).
-    #[arg(long, value_name = "DEG", default_value_t = 30.0)]
-    pub angle: f64,
-    /// Bound on the surface Delaunay ball radius (≈ triangle size): a length, or a
-    /// percentage of the bounding-box diagonal such as `2%`.
+    /// DelSmSurf1: minimum triangle angle in degrees, 0 to 30 (Delaunay refinement is
+    /// guaranteed to terminate up to 30; 0 = off). Default: 30.
+    #[arg(long, value_name = "DEG")]
+    pub angle: Option<f64>,
+    /// DelSmSurf1: bound on the surface Delaunay ball radius (≈ triangle size): a length,
+    /// or a percentage of the bounding-box diagonal such as `2%`.
     /// Default when none of --size/--eps/--distance is given: 2% (diagonal / 50).
     #[arg(long, value_name = "H", value_parser = parse_length)]
     pub size: Option<Length>,
-    /// Size relative to the local feature size: ball radius ≤ E·lfs (0.09 guarantees topology).
+    /// DelSmSurf1: size relative to the local feature size: ball radius ≤ E·lfs (0.09
+    /// guarantees topology).
     /// lfs is estimated from Voronoi poles of surface samples and floored at 0.5% of the
     /// bounding-box diagonal (sharp edges have lfs 0). Combined with --size, the smaller wins.
     #[arg(long, value_name = "E")]
     pub eps: Option<f64>,
-    /// Approximation bound (facet circumcenter to surface distance): a length or a
-    /// percentage of the bounding-box diagonal.
+    /// DelSmSurf1: approximation bound (facet circumcenter to surface distance): a length
+    /// or a percentage of the bounding-box diagonal.
     /// Default when none of --size/--eps/--distance is given: 0.1% (diagonal / 1000).
     #[arg(long, value_name = "D", value_parser = parse_length)]
     pub distance: Option<Length>,
-    /// DelSmSurf2 quality parameter λ (radius–edge ratio ≤ 1+λ).
+    /// DelSmSurf2: quality parameter λ (radius–edge ratio ≤ 1+λ). Default: 0.3.
     #[arg(long, value_name = "L")]
     pub lambda: Option<f64>,
     /// Never refine balls smaller than this (a length or a percentage of the
@@ -164,7 +135,7 @@ pub struct RemeshArgs {
     pub output: PathBuf,
     /// Accept an open (but otherwise manifold, non-self-intersecting) input, such as a
     /// scan with holes, and produce a manifold mesh with boundary. Without it, open
-    /// inputs are refused with an explanation.
+    /// inputs are refused with an explanation. DelSmSurf1 only.
     #[arg(long)]
     pub allow_open: bool,
     #[command(flatten)]

@@ -6,18 +6,16 @@ use std::sync::Arc;
 
 use oracle::{FeatureSize, MeshSurface, Surface};
 use serde_json::{json, Value};
-use surfmesh::{Algorithm, MeshingError, MeshingParams, SizeSpec};
+use surfmesh::{
+    AlgorithmParams, DelSmSurf1Params, DelSmSurf2Params, MeshingError, MeshingParams,
+    ResolvedParams, SizeBound, SizeSpec,
+};
 
 use crate::error::{CliError, EXIT_INCOMPLETE};
 use crate::progress::Bar;
 use crate::report::{input_report_json, run_json, run_summary};
 use crate::surfaces;
 use crate::{AlgoArg, ImplicitArgs, MeshOpts, RemeshArgs};
-
-/// Default size bound: this fraction of the bounding-box diagonal.
-pub const DEFAULT_SIZE_FRACTION: f64 = 1.0 / 50.0;
-/// Default distance bound: this fraction of the bounding-box diagonal.
-pub const DEFAULT_DISTANCE_FRACTION: f64 = 1.0 / 1000.0;
 
 /// Checks the output path before any work: known extension, existing directory,
 /// and not the input file.
@@ -70,15 +68,6 @@ fn canonical_output(output: &Path) -> Option<PathBuf> {
     Some(std::fs::canonicalize(dir).ok()?.join(name))
 }
 
-fn positive(name: &str, v: Option<f64>) -> Result<Option<f64>, CliError> {
-    match v {
-        Some(x) if !(x.is_finite() && x > 0.0) => Err(CliError::input_msg(format!(
-            "{name} must be a positive number, got {x}"
-        ))),
-        _ => Ok(v),
-    }
-}
-
 fn set_threads(opts: &MeshOpts) -> Result<(), CliError> {
     if let Some(n) = opts.threads {
         if n == 0 {
@@ -92,90 +81,124 @@ fn set_threads(opts: &MeshOpts) -> Result<(), CliError> {
     Ok(())
 }
 
-/// What the user asked for, resolved against the surface's scale.
+/// What the user asked for, and what the library resolved it to (for the report).
 struct Resolved {
     params: MeshingParams,
     json: Value,
 }
 
-/// Builds the meshing parameters. `lfs` is called only when `--eps` is given.
+/// Refuses a flag the chosen algorithm would ignore (before any work).
+fn check_flags_apply(opts: &MeshOpts, allow_open: bool) -> Result<(), CliError> {
+    let (algo, flags, hint) = match opts.algo {
+        AlgoArg::Delsmsurf1 => (
+            "delsmsurf1",
+            vec![("--lambda", opts.lambda.is_some())],
+            "--lambda is DelSmSurf2's parameter: add --algo delsmsurf2, or drop it",
+        ),
+        AlgoArg::Delsmsurf2 => (
+            "delsmsurf2",
+            vec![
+                ("--size", opts.size.is_some()),
+                ("--eps", opts.eps.is_some()),
+                ("--distance", opts.distance.is_some()),
+                ("--angle", opts.angle.is_some()),
+                ("--allow-open", allow_open),
+            ],
+            "DelSmSurf2 has no size, distance or angle bound and needs a closed input; \
+             its quality parameter is --lambda. Drop the flag, or use --algo delsmsurf1",
+        ),
+    };
+    match flags.iter().find(|(_, given)| *given) {
+        None => Ok(()),
+        Some((flag, _)) => {
+            Err(CliError::input_msg(format!("{flag} does not apply to --algo {algo}")).hint(hint))
+        }
+    }
+}
+
+/// Builds the meshing parameters; the library fills in the defaults and checks the values.
+/// `lfs` is called only when DelSmSurf1 gets `--eps`, after every other value passed.
 fn resolve(
     opts: &MeshOpts,
     diag: f64,
+    allow_open: bool,
     lfs: impl FnOnce() -> Result<Arc<dyn FeatureSize>, CliError>,
-) -> Result<(Resolved, Option<Arc<dyn FeatureSize>>), CliError> {
-    let size = opts.size.map(|l| l.resolve(diag));
-    let eps = positive("--eps", opts.eps)?;
-    let distance = opts.distance.map(|l| l.resolve(diag));
-    let min_size = opts.min_size.map(|l| l.resolve(diag));
-    let lambda = positive("--lambda", opts.lambda)?;
-    if !(opts.angle.is_finite() && (0.0..=60.0).contains(&opts.angle)) {
-        return Err(CliError::input_msg(format!(
-            "--angle must be between 0 and 60 degrees, got {}",
-            opts.angle
-        ))
-        .hint("30 or less is guaranteed to terminate"));
-    }
-    let defaults = size.is_none() && eps.is_none() && distance.is_none();
-    let (size, distance) = if defaults {
-        (
-            Some(diag * DEFAULT_SIZE_FRACTION),
-            Some(diag * DEFAULT_DISTANCE_FRACTION),
-        )
-    } else {
-        (size, distance)
+) -> Result<Resolved, CliError> {
+    let algorithm: AlgorithmParams = match opts.algo {
+        AlgoArg::Delsmsurf1 => {
+            let mut p = DelSmSurf1Params::default().with_allow_boundary(allow_open);
+            if let Some(a) = opts.angle {
+                p = p.with_angle(a);
+            }
+            if let Some(h) = opts.size {
+                p = p.with_uniform_size(h);
+            }
+            if let Some(d) = opts.distance {
+                p = p.with_distance(d);
+            }
+            p.into()
+        }
+        AlgoArg::Delsmsurf2 => {
+            let mut p = DelSmSurf2Params::default();
+            if let Some(l) = opts.lambda {
+                p = p.with_lambda(l);
+            }
+            p.into()
+        }
     };
-    let mut params = MeshingParams::default()
-        .with_algorithm(match opts.algo {
-            AlgoArg::Delsmsurf1 => Algorithm::DelSmSurf1,
-            AlgoArg::Delsmsurf2 => Algorithm::DelSmSurf2,
-        })
-        .with_angle(opts.angle)
-        .with_seed(opts.seed);
-    let mut feature_size = None;
-    match (size, eps) {
-        (Some(h), None) => params = params.with_uniform_size(h),
-        (None, Some(e)) => {
-            feature_size = Some(lfs()?);
-            params = params.with_size(SizeSpec::LfsRelative(e));
-        }
-        (Some(h), Some(e)) => {
-            // Both: the smaller bound wins everywhere.
-            let f = lfs()?;
-            feature_size = Some(f.clone());
-            params = params.with_size(SizeSpec::Field(Arc::new(move |p| h.min(e * f.lfs(p)))));
-        }
-        (None, None) => {}
-    }
-    if let Some(d) = distance {
-        params = params.with_distance(d);
-    }
-    if let Some(m) = min_size {
+    let mut params = MeshingParams::new(algorithm).with_seed(opts.seed);
+    if let Some(m) = opts.min_size {
         params = params.with_min_size(m);
     }
-    if let Some(l) = lambda {
-        params = params.with_lambda(l);
-    }
     if let Some(n) = opts.max_vertices {
-        if n < 4 {
-            return Err(CliError::input_msg("--max-vertices must be at least 4"));
-        }
         params = params.with_max_vertices(n);
     }
-    let json = json!({
-        "algorithm": format!("{:?}", opts.algo).to_lowercase(),
-        "angle_deg": opts.angle,
+    let mut resolved = params.resolve(diag).map_err(meshing_error)?;
+    if let (Some(e), AlgorithmParams::DelSmSurf1(p)) = (opts.eps, &mut params.algorithm) {
+        // Both --eps and --size: the smaller bound wins everywhere.
+        SizeSpec::check_eps(e).map_err(meshing_error)?;
+        p.size = Some(SizeSpec::LfsRelative {
+            eps: e,
+            lfs: lfs()?,
+            max: opts.size,
+        });
+        resolved = params.resolve(diag).map_err(meshing_error)?;
+    }
+    let json = params_json(&resolved, diag);
+    Ok(Resolved { params, json })
+}
+
+/// The `params` object of the JSON report: what the run used. Options that do not
+/// apply to the algorithm are null.
+fn params_json(resolved: &ResolvedParams, diag: f64) -> Value {
+    let (mut angle, mut size, mut eps, mut distance, mut lambda) = (None, None, None, None, None);
+    let mut defaults_used = false;
+    match resolved {
+        ResolvedParams::DelSmSurf1(p) => {
+            angle = Some(p.angle_deg);
+            (size, eps) = match &p.size {
+                Some(SizeBound::Uniform(h)) => (Some(*h), None),
+                Some(SizeBound::LfsRelative { eps, max, .. }) => (*max, Some(*eps)),
+                Some(SizeBound::Field(_)) | None => (None, None),
+            };
+            distance = p.distance;
+            defaults_used = p.defaults_used;
+        }
+        ResolvedParams::DelSmSurf2(p) => lambda = Some(p.lambda),
+    }
+    json!({
+        "algorithm": resolved.algorithm().name(),
+        "angle_deg": angle,
         "size": size,
         "eps": eps,
         "distance": distance,
-        "lambda": params.lambda,
-        "min_size": min_size,
-        "max_vertices": params.max_vertices,
-        "seed": opts.seed,
-        "defaults_used": defaults,
+        "lambda": lambda,
+        "min_size": resolved.min_size(),
+        "max_vertices": resolved.max_vertices(),
+        "seed": resolved.seed(),
+        "defaults_used": defaults_used,
         "bbox_diagonal": diag,
-    });
-    Ok((Resolved { params, json }, feature_size))
+    })
 }
 
 fn meshing_error(e: MeshingError) -> CliError {
@@ -193,7 +216,6 @@ fn meshing_error(e: MeshingError) -> CliError {
 fn mesh_and_write(
     command: &str,
     surface: &dyn Surface,
-    lfs: Option<Arc<dyn FeatureSize>>,
     resolved: Resolved,
     opts: &MeshOpts,
     output: &Path,
@@ -201,7 +223,7 @@ fn mesh_and_write(
 ) -> Result<u8, CliError> {
     let bar = Bar::new(!opts.quiet);
     bar.message("meshing");
-    let result = surfmesh::mesh_surface(surface, lfs, &resolved.params, &mut |p| bar.update(&p));
+    let result = surfmesh::mesh_surface(surface, &resolved.params, &mut |p| bar.update(&p));
     let (mesh, report) = result.map_err(meshing_error)?;
     bar.message(format!("writing {}", output.display()));
     meshio::write_mesh(output, &mesh).map_err(|e| {
@@ -231,6 +253,7 @@ fn mesh_and_write(
 /// `surfmesh remesh INPUT -o OUTPUT`.
 pub fn remesh(args: &RemeshArgs) -> Result<u8, CliError> {
     let opts = &args.opts;
+    check_flags_apply(opts, args.allow_open)?;
     check_output(&args.output, Some(&args.input))?;
     meshio::Format::from_path(&args.input)?;
     set_threads(opts)?;
@@ -276,13 +299,14 @@ pub fn remesh(args: &RemeshArgs) -> Result<u8, CliError> {
         .hint(hints.join("; ")));
     }
     let diag = surface.bbox().diagonal();
-    let (mut resolved, lfs) = resolve(opts, diag, || surfaces::mesh_feature_size(&surface))?;
-    resolved.params = resolved.params.with_allow_boundary(args.allow_open);
+    let mut resolved = resolve(opts, diag, args.allow_open, || {
+        surfaces::mesh_feature_size(&surface)
+    })?;
     resolved.json["allow_open"] = json!(args.allow_open);
     let mut extra = BTreeMap::new();
     extra.insert("input", json!(args.input.display().to_string()));
     extra.insert("input_report", input_report_json(report));
-    mesh_and_write("remesh", &surface, lfs, resolved, opts, &args.output, extra)
+    mesh_and_write("remesh", &surface, resolved, opts, &args.output, extra)
 }
 
 /// `surfmesh implicit SURFACE -o OUTPUT`.
@@ -294,6 +318,7 @@ pub fn implicit(args: &ImplicitArgs) -> Result<u8, CliError> {
         return Ok(0);
     }
     let opts = &args.opts;
+    check_flags_apply(opts, false)?;
     let spec = args.surface.as_deref().unwrap_or_default();
     let output = args
         .output
@@ -303,7 +328,9 @@ pub fn implicit(args: &ImplicitArgs) -> Result<u8, CliError> {
     set_threads(opts)?;
     let surface = surfaces::implicit(spec, args.bbox.as_deref())?;
     let diag = surface.bbox().diagonal();
-    let (resolved, lfs) = resolve(opts, diag, || surfaces::implicit_feature_size(&surface))?;
+    let resolved = resolve(opts, diag, false, || {
+        surfaces::implicit_feature_size(&surface)
+    })?;
     let mut extra = BTreeMap::new();
     extra.insert("surface", json!(spec));
     let b = surface.bbox();
@@ -311,5 +338,5 @@ pub fn implicit(args: &ImplicitArgs) -> Result<u8, CliError> {
         "bbox",
         json!([b.min.x, b.min.y, b.min.z, b.max.x, b.max.y, b.max.z]),
     );
-    mesh_and_write("implicit", &surface, lfs, resolved, opts, output, extra)
+    mesh_and_write("implicit", &surface, resolved, opts, output, extra)
 }

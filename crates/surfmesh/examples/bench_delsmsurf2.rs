@@ -13,7 +13,7 @@ mod common;
 
 use glam::DVec3;
 use oracle::implicit::{builtin, sdf::Sdf, ImplicitSurface};
-use surfmesh::{mesh_surface, Algorithm, MeshingParams};
+use surfmesh::{mesh_surface, DelSmSurf1Params, DelSmSurf2Params, Length, MeshingParams};
 
 use common::arg;
 
@@ -38,11 +38,9 @@ fn run_mesh(path: &str, lambda: f64, min_size: f64, out_path: &str) {
     let s = oracle::MeshSurface::new(m).expect("mesh surface");
     let want = s.report().topology.clone();
     let diag = oracle::Surface::bbox(&s).diagonal();
-    let p = MeshingParams::default()
-        .with_algorithm(Algorithm::DelSmSurf2)
-        .with_lambda(lambda)
+    let p = MeshingParams::new(DelSmSurf2Params::default().with_lambda(lambda))
         .with_min_size(min_size * diag);
-    let (out, r) = mesh_surface(&s, None, &p, &mut |_| {}).expect("DelSmSurf2 runs");
+    let (out, r) = mesh_surface(&s, &p, &mut |_| {}).expect("DelSmSurf2 runs");
     if !out_path.is_empty() {
         meshio::write_mesh(std::path::Path::new(out_path), &out).expect("output writes");
     }
@@ -95,12 +93,15 @@ fn main() {
             eprintln!("unknown surface {name}");
             continue;
         };
-        let p2 = MeshingParams::default()
-            .with_algorithm(Algorithm::DelSmSurf2)
-            .with_lambda(lambda);
-        let (_, r2) = mesh_surface(&s, None, &p2, &mut |_| {}).expect("DelSmSurf2 runs");
-        let p1 = MeshingParams::default().with_angle(angle);
-        let (_, r1) = mesh_surface(&s, None, &p1, &mut |_| {}).expect("DelSmSurf1 runs");
+        let p2 = MeshingParams::new(DelSmSurf2Params::default().with_lambda(lambda));
+        let (_, r2) = mesh_surface(&s, &p2, &mut |_| {}).expect("DelSmSurf2 runs");
+        // DelSmSurf1 with a size bound only, as coarse as its topology guards allow.
+        let p1 = MeshingParams::new(
+            DelSmSurf1Params::default()
+                .with_angle(angle)
+                .with_uniform_size(Length::Relative(1.0 / 40.0)),
+        );
+        let (_, r1) = mesh_surface(&s, &p1, &mut |_| {}).expect("DelSmSurf1 runs");
         let line = serde_json::json!({
             "surface": name,
             "lambda": lambda,

@@ -13,7 +13,7 @@ mod common;
 use glam::DVec3;
 use oracle::implicit::builtin;
 use oracle::{Surface, TriMesh};
-use surfmesh::{mesh_surface, MeshingParams};
+use surfmesh::{mesh_surface, DelSmSurf1Params, MeshingParams};
 
 use common::arg;
 
@@ -51,15 +51,16 @@ fn main() {
             eprintln!("unknown surface {name}");
             std::process::exit(2);
         };
-        let params = MeshingParams::default()
-            .with_angle(angle)
-            .with_uniform_size(size)
-            .with_distance(distance);
+        let params = MeshingParams::new(
+            DelSmSurf1Params::default()
+                .with_angle(angle)
+                .with_uniform_size(size)
+                .with_distance(distance),
+        );
         let mut times = Vec::new();
         let mut last = None;
         for _ in 0..repeat {
-            let (mesh, report) =
-                mesh_surface(&surface, None, &params, &mut |_| {}).expect("meshing");
+            let (mesh, report) = mesh_surface(&surface, &params, &mut |_| {}).expect("meshing");
             times.push(report.seconds);
             last = Some((mesh, report));
         }

@@ -16,7 +16,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use oracle::{MeshSurface, MeshSurfaceParams};
-use surfmesh::{mesh_surface, MeshingParams};
+use surfmesh::{mesh_surface, DelSmSurf1Params, MeshingParams};
 
 use common::arg;
 
@@ -48,14 +48,16 @@ fn main() {
     let t1 = Instant::now();
     let checked = MeshSurface::new(mesh).map(|s| s.report().self_intersections.pairs);
     let check_seconds = (t1.elapsed().as_secs_f64() - domain_seconds).max(0.0);
-    let params = MeshingParams::default()
-        .with_angle(angle)
-        .with_uniform_size(size)
-        .with_distance(distance);
+    let params = MeshingParams::new(
+        DelSmSurf1Params::default()
+            .with_angle(angle)
+            .with_uniform_size(size)
+            .with_distance(distance),
+    );
     let mut times = Vec::new();
     let mut last = None;
     for _ in 0..repeat {
-        let (_, report) = mesh_surface(&surface, None, &params, &mut |_| {}).expect("meshing");
+        let (_, report) = mesh_surface(&surface, &params, &mut |_| {}).expect("meshing");
         times.push(report.seconds);
         last = Some(report);
     }

@@ -13,6 +13,7 @@ use glam::DVec3;
 use oracle::FeatureSize;
 
 use crate::geometry::{radius_edge_ratio, triangle_circumcenter};
+use crate::params::lfs_bound;
 
 /// A surface Delaunay ball of a restricted facet: centered on the surface at
 /// a crossing of the facet's dual Voronoi edge, through the facet's vertices.
@@ -81,18 +82,20 @@ impl FacetCriterion for UniformSize {
     }
 }
 
-/// Size: ball radius above `eps * lfs(center)`.
+/// Size: ball radius above `eps * lfs(center)`, or above `max` where that is smaller.
 #[derive(Clone)]
 pub struct LfsSize {
     /// The factor ε.
     pub eps: f64,
     /// The feature size estimate.
     pub lfs: Arc<dyn FeatureSize>,
+    /// A uniform cap on the bound.
+    pub max: Option<f64>,
 }
 
 impl fmt::Debug for LfsSize {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "LfsSize({})", self.eps)
+        write!(f, "LfsSize({}, max {:?})", self.eps, self.max)
     }
 }
 
@@ -101,7 +104,8 @@ impl FacetCriterion for LfsSize {
         "size"
     }
     fn badness(&self, f: &FacetView<'_>) -> Option<f64> {
-        exceed(f.ball.radius(), self.eps * self.lfs.lfs(f.ball.center))
+        let bound = lfs_bound(self.eps, self.lfs.as_ref(), self.max, f.ball.center);
+        exceed(f.ball.radius(), bound)
     }
 }
 

@@ -10,16 +10,14 @@ use std::time::Instant;
 
 use del3d::{InsertOutcome, VertexId};
 use glam::DVec3;
-use oracle::{FeatureSize, Surface, TriMesh};
+use oracle::{Surface, TriMesh};
 use rayon::prelude::*;
 
-use crate::criteria::{
-    Distance, FacetCriterion, FacetView, FieldSize, LfsSize, Shape, UniformSize,
-};
+use crate::criteria::{FacetCriterion, FacetView};
 use crate::geometry::triangle_circumcenter;
 use crate::initial::{initial_sample, spanning_points};
 use crate::output::{describe_mesh, extract_mesh};
-use crate::params::{MeshingParams, SizeSpec};
+use crate::params::{ResolvedDelSmSurf1, SizeBound};
 use crate::report::{Progress, Report};
 use crate::restricted::{link_shape, LinkShape, RestrictedDelaunay};
 use crate::MeshingError;
@@ -67,74 +65,20 @@ impl Ord for Candidate {
 pub(crate) struct CriteriaSet {
     pub criteria: Vec<Arc<dyn FacetCriterion>>,
     /// The size bound in force (the parameters', or the default one).
-    pub size: Option<SizeSpec>,
+    pub size: Option<SizeBound>,
     pub min_size: f64,
     /// Refine facets whose dual edge meets the surface more than once.
     pub check_dual_edges: bool,
 }
 
 impl CriteriaSet {
-    pub fn new<S: Surface + ?Sized>(
-        surface: &S,
-        lfs: Option<Arc<dyn FeatureSize>>,
-        params: &MeshingParams,
-    ) -> Result<Self, MeshingError> {
-        let diag = surface.bbox().diagonal();
-        let mut criteria: Vec<Arc<dyn FacetCriterion>> = Vec::new();
-        let size = match (&params.size, params.distance) {
-            (None, None) => Some(SizeSpec::Uniform(diag / 40.0)),
-            (s, _) => s.clone(),
-        };
-        match size.clone() {
-            Some(SizeSpec::Uniform(h)) => {
-                if !(h > 0.0 && h.is_finite()) {
-                    return Err(MeshingError::InvalidParameter(format!(
-                        "size must be a positive number, got {h}"
-                    )));
-                }
-                criteria.push(Arc::new(UniformSize(h)));
-            }
-            Some(SizeSpec::LfsRelative(eps)) => {
-                if !(eps > 0.0 && eps.is_finite()) {
-                    return Err(MeshingError::InvalidParameter(format!(
-                        "eps must be a positive number, got {eps}"
-                    )));
-                }
-                let lfs = lfs.ok_or_else(|| {
-                    MeshingError::InvalidParameter(
-                        "an lfs-relative size needs a feature size estimate (FeatureSize)".into(),
-                    )
-                })?;
-                criteria.push(Arc::new(LfsSize { eps, lfs }));
-            }
-            Some(SizeSpec::Field(h)) => criteria.push(Arc::new(FieldSize(h))),
-            None => {}
-        }
-        if params.angle_deg > 0.0 {
-            if !(params.angle_deg <= 30.0 + 1e-9) {
-                return Err(MeshingError::InvalidParameter(format!(
-                    "angle bound {}° is above 30°, where Delaunay refinement is not guaranteed to terminate",
-                    params.angle_deg
-                )));
-            }
-            criteria.push(Arc::new(Shape::from_min_angle_deg(params.angle_deg)));
-        }
-        if let Some(d) = params.distance {
-            if !(d > 0.0 && d.is_finite()) {
-                return Err(MeshingError::InvalidParameter(format!(
-                    "distance must be a positive number, got {d}"
-                )));
-            }
-            criteria.push(Arc::new(Distance(d)));
-        }
-        criteria.extend(params.extra_criteria.iter().cloned());
-        let min_size = params.min_size.unwrap_or(1e-3 * diag);
-        Ok(CriteriaSet {
-            criteria,
-            size,
-            min_size,
+    pub fn new(params: &ResolvedDelSmSurf1) -> Self {
+        CriteriaSet {
+            criteria: params.criteria(),
+            size: params.size.clone(),
+            min_size: params.min_size,
             check_dual_edges: params.check_dual_edges,
-        })
+        }
     }
 
     /// Reason index of VorEdge insertions (after the criteria's own).
@@ -218,12 +162,11 @@ impl CriteriaSet {
 /// Run DelSmSurf1 on `surface`.
 pub(crate) fn run<S: Surface + ?Sized>(
     surface: &S,
-    lfs: Option<Arc<dyn FeatureSize>>,
-    params: &MeshingParams,
+    params: &ResolvedDelSmSurf1,
     progress: &mut dyn FnMut(Progress),
 ) -> Result<(TriMesh, Report), MeshingError> {
     let start = Instant::now();
-    let criteria = CriteriaSet::new(surface, lfs.clone(), params)?;
+    let criteria = CriteriaSet::new(params);
     // The coverage witnesses are only needed once the criteria hold: sample
     // them in a background task while refinement runs — unless the caller
     // asked for one thread (a rayon pool of one), then at the point of use.
@@ -236,7 +179,7 @@ pub(crate) fn run<S: Surface + ?Sized>(
     let wanted = params.check_coverage && criteria.size.is_some();
     if rayon::current_num_threads() <= 1 {
         let coverage = wanted.then(|| Coverage::lazy(Box::new(sample)));
-        return refine(surface, lfs, params, progress, criteria, coverage, start);
+        return refine(surface, params, progress, criteria, coverage, start);
     }
     // The sampler is a task of rayon's pool, not a thread of its own: it uses
     // the pool itself, and a pool worker blocked on a thread that waits for
@@ -250,15 +193,14 @@ pub(crate) fn run<S: Surface + ?Sized>(
             });
             Coverage::background(&slot)
         });
-        refine(surface, lfs, params, progress, criteria, coverage, start)
+        refine(surface, params, progress, criteria, coverage, start)
     })
 }
 
 /// DelSmSurf1's refinement loop (see [`run`]).
 fn refine<S: Surface + ?Sized>(
     surface: &S,
-    lfs: Option<Arc<dyn FeatureSize>>,
-    params: &MeshingParams,
+    params: &ResolvedDelSmSurf1,
     progress: &mut dyn FnMut(Progress),
     criteria: CriteriaSet,
     mut coverage: Option<Coverage<'_>>,
@@ -268,7 +210,7 @@ fn refine<S: Surface + ?Sized>(
     let names = criteria.reason_names();
 
     let mut rd = RestrictedDelaunay::new(surface);
-    let spacing = initial_spacing(surface, lfs.as_deref(), params);
+    let spacing = initial_spacing(surface, params);
     let initial = initial_sample(surface, &spacing, params.seed);
     if initial.is_empty() {
         return Err(MeshingError::NoSurface);
@@ -345,7 +287,7 @@ fn refine<S: Surface + ?Sized>(
     // Insertions per criterion (by index in `names`), folded into the report
     // at the end rather than looked up by name at every insertion.
     let mut by_reason = vec![0usize; names.len()];
-    let size_at = size_bound(lfs.as_deref(), criteria.size.as_ref());
+    let size_at = size_bound(criteria.size.as_ref());
     'outer: loop {
         // Phase 1: the criteria, worst facet first. Candidates are inserted in
         // batches whose new facets are tested against the surface in parallel;
@@ -593,16 +535,8 @@ fn evaluate_created<S: Surface + ?Sized>(
 }
 
 /// The size bound of the run at a point, when it has one.
-fn size_bound<'a>(
-    lfs: Option<&'a dyn FeatureSize>,
-    size: Option<&'a SizeSpec>,
-) -> impl Fn(DVec3) -> Option<f64> + 'a {
-    move |p: DVec3| match size {
-        Some(SizeSpec::Uniform(h)) => Some(*h),
-        Some(SizeSpec::LfsRelative(eps)) => lfs.map(|l| eps * l.lfs(p)),
-        Some(SizeSpec::Field(h)) => Some(h(p)),
-        None => None,
-    }
+fn size_bound(size: Option<&SizeBound>) -> impl Fn(DVec3) -> Option<f64> + '_ {
+    move |p: DVec3| size.map(|s| s.at(p))
 }
 
 /// Where the background sampler leaves its witnesses (or its panic).
@@ -750,11 +684,10 @@ fn nearest_vertex(
 /// capped at a twentieth of the bounding-box diagonal.
 fn initial_spacing<'a, S: Surface + ?Sized>(
     surface: &S,
-    lfs: Option<&'a dyn FeatureSize>,
-    params: &'a MeshingParams,
+    params: &'a ResolvedDelSmSurf1,
 ) -> impl Fn(DVec3) -> f64 + 'a {
     let cap = surface.bbox().diagonal() / 20.0;
-    let size_at = size_bound(lfs, params.size.as_ref());
+    let size_at = size_bound(params.size.as_ref());
     move |p: DVec3| match size_at(p) {
         Some(h) if h.is_finite() && h > 0.0 => h.min(cap),
         _ => cap,

@@ -31,7 +31,7 @@ use crate::criteria::SurfaceBall;
 use crate::delsmsurf1::vertex_is_manifold;
 use crate::geometry::radius_edge_ratio;
 use crate::output::{describe_mesh, extract_mesh};
-use crate::params::MeshingParams;
+use crate::params::ResolvedDelSmSurf2;
 use crate::report::{Progress, Report};
 use crate::restricted::RestrictedDelaunay;
 use crate::MeshingError;
@@ -958,23 +958,12 @@ fn seed_direction(seed: u64) -> DVec3 {
 /// Run DelSmSurf2 on `surface`.
 pub(crate) fn run(
     surface: &dyn TopologyOracle,
-    params: &MeshingParams,
+    params: &ResolvedDelSmSurf2,
     progress: &mut dyn FnMut(Progress),
 ) -> Result<(TriMesh, Report), MeshingError> {
     let start = Instant::now();
     let lambda = params.lambda;
-    if !(lambda >= 0.0 && lambda.is_finite()) {
-        return Err(MeshingError::InvalidParameter(format!(
-            "lambda must be a non-negative number, got {lambda}"
-        )));
-    }
-    let diag = surface.bbox().diagonal();
-    let min_size = params.min_size.unwrap_or(1e-3 * diag);
-    if !(min_size >= 0.0) {
-        return Err(MeshingError::InvalidParameter(format!(
-            "min_size must be non-negative, got {min_size}"
-        )));
-    }
+    let min_size = params.min_size;
     let mut report = Report::default();
     let mut d = Driver::new(surface, lambda, min_size);
     insert_corners(&mut d)?;

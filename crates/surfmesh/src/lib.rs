@@ -8,11 +8,16 @@
 //!
 //! ```
 //! use oracle::implicit::builtin;
-//! use surfmesh::{mesh_surface, MeshingParams};
+//! use surfmesh::{mesh_surface, DelSmSurf1Params, Length, MeshingParams};
 //!
 //! let sphere = builtin::sphere();
-//! let params = MeshingParams::default().with_uniform_size(0.3).with_distance(0.05);
-//! let (mesh, report) = mesh_surface(&sphere, None, &params, &mut |_| {}).unwrap();
+//! // Lengths in model units, or as a fraction of the bounding-box diagonal.
+//! let params = MeshingParams::new(
+//!     DelSmSurf1Params::default()
+//!         .with_uniform_size(0.3)
+//!         .with_distance("1%".parse::<Length>().unwrap()),
+//! );
+//! let (mesh, report) = mesh_surface(&sphere, &params, &mut |_| {}).unwrap();
 //! assert!(report.complete && report.closed && report.manifold);
 //! assert_eq!(report.genus, Some(0));
 //! assert!(mesh.validate().is_ok());
@@ -28,15 +33,16 @@ pub mod params;
 pub mod report;
 pub mod restricted;
 
-use std::sync::Arc;
-
 pub use criteria::{FacetCriterion, FacetView, SurfaceBall};
 pub use oracle::TriMesh;
-pub use params::{Algorithm, MeshingParams, SizeSpec};
+pub use params::{
+    Algorithm, AlgorithmParams, DelSmSurf1Params, DelSmSurf2Params, Length, MeshingParams,
+    ResolvedParams, SizeBound, SizeSpec,
+};
 pub use report::{Progress, Report};
 pub use restricted::{RestrictedDelaunay, RestrictedFacet};
 
-use oracle::{FeatureSize, Surface};
+use oracle::Surface;
 
 /// Why a meshing run could not start or continue.
 #[derive(Debug, thiserror::Error)]
@@ -59,9 +65,10 @@ pub enum MeshingError {
 
 /// Mesh `surface` with the algorithm and criteria of `params`.
 ///
-/// `lfs` is needed only for [`SizeSpec::LfsRelative`]. `progress` is called
-/// now and then with counts (for progress bars), from a thread of rayon's
-/// global pool (the run happens there), hence `Send`.
+/// The parameters are checked and their defaults filled in by
+/// [`MeshingParams::resolve`] against the surface's bounding-box diagonal.
+/// `progress` is called now and then with counts (for progress bars), from a
+/// thread of rayon's global pool (the run happens there), hence `Send`.
 ///
 /// # Guarantees
 /// On return with `report.complete == true`: the mesh is closed, edge- and
@@ -82,20 +89,20 @@ pub enum MeshingError {
 /// the survey's DelSmSurf1.
 pub fn mesh_surface<S: Surface + ?Sized>(
     surface: &S,
-    lfs: Option<Arc<dyn FeatureSize>>,
     params: &MeshingParams,
     progress: &mut (dyn FnMut(Progress) + Send),
 ) -> Result<(TriMesh, Report), MeshingError> {
+    let resolved = params.resolve(surface.bbox().diagonal())?;
     // Run on a worker of rayon's pool, not on the calling thread: parallel
     // batches forked from outside the pool would leave the caller blocked
     // while the pool's workers (as many as cores) spin up, so the caller's
     // sequential work and the workers' spinning would share the cores.
     // Inside the pool the driver is one of the workers and the others steal
     // halves of its batches.
-    rayon::scope(|_| match params.algorithm {
-        Algorithm::DelSmSurf1 => delsmsurf1::run(surface, lfs, params, progress),
-        Algorithm::DelSmSurf2 => match surface.as_topology_oracle() {
-            Some(oracle) => delsmsurf2::run(oracle, params, progress),
+    rayon::scope(|_| match &resolved {
+        ResolvedParams::DelSmSurf1(p) => delsmsurf1::run(surface, p, progress),
+        ResolvedParams::DelSmSurf2(p) => match surface.as_topology_oracle() {
+            Some(oracle) => delsmsurf2::run(oracle, p, progress),
             None => Err(MeshingError::Unsupported(
                 "DelSmSurf2 needs a surface with a topology oracle (implement \
                  oracle::TopologyOracle and return Some(self) from \

@@ -3,10 +3,10 @@
 use glam::DVec3;
 use oracle::implicit::builtin;
 use oracle::{Surface, TriMesh};
-use surfmesh::{mesh_surface, MeshingParams, Report};
+use surfmesh::{mesh_surface, DelSmSurf1Params, Length, MeshingParams, Report};
 
-fn run(surface: &dyn Surface, params: &MeshingParams) -> (TriMesh, Report) {
-    mesh_surface(surface, None, params, &mut |_| {}).expect("meshing runs")
+fn run(surface: &dyn Surface, params: impl Into<MeshingParams>) -> (TriMesh, Report) {
+    mesh_surface(surface, &params.into(), &mut |_| {}).expect("meshing runs")
 }
 
 /// Largest distance from dense samples of the mesh triangles to the surface.
@@ -28,11 +28,11 @@ fn mesh_to_surface_distance(mesh: &TriMesh, surface: &dyn Surface) -> f64 {
 }
 
 fn assert_good(name: &str, surface: &dyn Surface, genus: i64, size: f64, hausdorff_bound: f64) {
-    let params = MeshingParams::default()
+    let params = DelSmSurf1Params::default()
         .with_angle(30.0)
         .with_uniform_size(size)
         .with_distance(0.005);
-    let (mesh, report) = run(surface, &params);
+    let (mesh, report) = run(surface, params);
     assert!(
         report.complete,
         "{name}: incomplete: {:?}",
@@ -104,10 +104,10 @@ fn three_disjoint_spheres_give_three_closed_components() {
         Aabb::new(DVec3::new(-4.0, -1.0, -1.0), DVec3::new(3.5, 2.0, 1.0)),
     )
     .with_lipschitz(1.0);
-    let params = MeshingParams::default()
+    let params = DelSmSurf1Params::default()
         .with_uniform_size(0.15)
         .with_distance(0.02);
-    let (mesh, report) = run(&s, &params);
+    let (mesh, report) = run(&s, params);
     assert!(report.complete, "{:?}", report.stop_reason);
     assert_eq!(report.components, 3);
     assert_eq!(report.genus, Some(0));
@@ -116,10 +116,9 @@ fn three_disjoint_spheres_give_three_closed_components() {
 
 #[test]
 fn a_vertex_budget_stops_the_run_and_says_so() {
-    let params = MeshingParams::default()
-        .with_uniform_size(0.01)
+    let params = MeshingParams::new(DelSmSurf1Params::default().with_uniform_size(0.01))
         .with_max_vertices(300);
-    let (_, report) = run(&builtin::torus(), &params);
+    let (_, report) = run(&builtin::torus(), params);
     assert!(!report.complete);
     assert!(report
         .stop_reason
@@ -134,13 +133,13 @@ fn finer_sizes_give_more_vertices_and_smaller_error() {
     let s = builtin::sphere();
     let coarse = run(
         &s,
-        &MeshingParams::default()
+        DelSmSurf1Params::default()
             .with_uniform_size(0.2)
             .with_distance(0.02),
     );
     let fine = run(
         &s,
-        &MeshingParams::default()
+        DelSmSurf1Params::default()
             .with_uniform_size(0.05)
             .with_distance(0.005),
     );
@@ -170,11 +169,10 @@ fn an_open_surface_stops_at_the_minimum_size_instead_of_looping() {
     ];
     let s = MeshSurface::new(TriMesh::new(positions, triangles))
         .expect("an open box is a valid mesh surface");
-    let params = MeshingParams::default()
-        .with_uniform_size(0.2)
+    let params = MeshingParams::new(DelSmSurf1Params::default().with_uniform_size(0.2))
         .with_min_size(0.02)
         .with_max_vertices(100_000);
-    let (_, report) = run(&s, &params);
+    let (_, report) = run(&s, params);
     assert!(!report.complete);
     assert!(
         report.vertices < 100_000,
@@ -188,8 +186,8 @@ fn an_open_surface_stops_at_the_minimum_size_instead_of_looping() {
 fn a_thin_torus_keeps_its_handle_at_a_coarse_size_thanks_to_the_topology_checks() {
     use oracle::implicit::ImplicitSurface;
     use oracle::Aabb;
-    // R = 1, r = 0.05: the default size (1/40 of the diagonal, ~0.07) is
-    // larger than the tube radius, so size alone cannot see the handle.
+    // R = 1, r = 0.05: a size of 1/40 of the diagonal (~0.07) is larger
+    // than the tube radius, so size alone cannot see the handle.
     let f = |p: DVec3| {
         let q = (p.x * p.x + p.y * p.y).sqrt() - 1.0;
         (q * q + p.z * p.z).sqrt() - 0.05
@@ -199,16 +197,17 @@ fn a_thin_torus_keeps_its_handle_at_a_coarse_size_thanks_to_the_topology_checks(
         Aabb::new(DVec3::new(-1.1, -1.1, -0.1), DVec3::new(1.1, 1.1, 0.1)),
     )
     .with_lipschitz(1.0);
-    let (mesh, report) = run(&s, &MeshingParams::default());
+    let coarse = DelSmSurf1Params::default().with_uniform_size(Length::Relative(1.0 / 40.0));
+    let (mesh, report) = run(&s, coarse.clone());
     assert!(report.complete, "{:?}", report.stop_reason);
     assert_eq!(report.genus, Some(1), "{report:?}");
     mesh.validate().unwrap();
     // Plain Boissonnat–Oudot at the same size sees only a bubble of the tube:
     // the checks are what helps.
-    let plain_params = MeshingParams::default()
+    let plain_params = coarse
         .with_check_dual_edges(false)
         .with_check_coverage(false);
-    let (_, plain) = run(&s, &plain_params);
+    let (_, plain) = run(&s, plain_params);
     assert_ne!(plain.genus, Some(1), "{plain:?}");
 }
 
@@ -220,13 +219,13 @@ fn tiny_components_give_clean_triangles_or_a_clear_error() {
     // Radius 0.01 in a box of diagonal 3.5: the initial ring is wider than the
     // sphere; its projections must not leave near-duplicate vertices.
     let small = ImplicitSurface::new(|p: DVec3| p.length() - 0.01, bbox).with_lipschitz(1.0);
-    let (mesh, report) = run(&small, &MeshingParams::default());
+    let (mesh, report) = run(&small, MeshingParams::default());
     assert!(report.complete, "{:?}", report.stop_reason);
     assert!(report.min_angle_deg >= 30.0, "{report:?}");
     mesh.validate().unwrap();
     // Radius 0.001, below the default minimum size (1e-3 of the diagonal): an error.
     let tiny = ImplicitSurface::new(|p: DVec3| p.length() - 0.001, bbox).with_lipschitz(1.0);
-    let err = mesh_surface(&tiny, None, &MeshingParams::default(), &mut |_| {}).unwrap_err();
+    let err = mesh_surface(&tiny, &MeshingParams::default(), &mut |_| {}).unwrap_err();
     assert!(err.to_string().contains("minimum size"), "{err}");
 }
 
@@ -243,10 +242,10 @@ fn mirrored_spheres_with_nearly_flat_tets_keep_every_angle_above_30() {
         Aabb::new(DVec3::new(-1.5, -1.5, -1.5), DVec3::new(4.5, 1.5, 1.5)),
     )
     .unwrap();
-    let params = MeshingParams::default()
+    let params = DelSmSurf1Params::default()
         .with_uniform_size(0.1)
         .with_distance(0.01);
-    let (mesh, report) = run(&s, &params);
+    let (mesh, report) = run(&s, params);
     assert!(report.complete, "{:?}", report.stop_reason);
     assert_eq!(report.skipped_below_min_size, 0);
     assert!(report.min_angle_deg >= 30.0, "{report:?}");
@@ -289,10 +288,10 @@ fn complete_means_the_angle_bound_holds_even_on_sharp_inputs() {
         }
     }
     let s = MeshSurface::new(TriMesh::new(positions, triangles)).unwrap();
-    let params = MeshingParams::default()
+    let params = DelSmSurf1Params::default()
         .with_uniform_size(0.085)
         .with_distance(0.0042);
-    let (mesh, report) = run(&s, &params);
+    let (mesh, report) = run(&s, params);
     assert_eq!(report.components, 2);
     if report.complete {
         assert!(report.min_angle_deg >= 30.0 - 1e-9, "{report:?}");
@@ -316,13 +315,15 @@ fn complete_means_the_angle_bound_holds_even_on_sharp_inputs() {
 #[test]
 fn a_coarse_sphere_keeps_every_vertex_on_the_surface() {
     let s = builtin::sphere();
-    let params = MeshingParams::default()
-        .with_angle(30.0)
-        .with_uniform_size(0.190_525_588_832_576_53)
-        .with_distance(0.019_052_558_883_257_655)
-        .with_min_size(0.003_810_511_776_651_530_6)
-        .with_max_vertices(20_000);
-    let (mesh, report) = run(&s, &params);
+    let params = MeshingParams::new(
+        DelSmSurf1Params::default()
+            .with_angle(30.0)
+            .with_uniform_size(0.190_525_588_832_576_53)
+            .with_distance(0.019_052_558_883_257_655),
+    )
+    .with_min_size(0.003_810_511_776_651_530_6)
+    .with_max_vertices(20_000);
+    let (mesh, report) = run(&s, params);
     for p in &mesh.positions {
         assert!((p.length() - 1.0).abs() < 1e-9, "vertex {p} off the sphere");
     }

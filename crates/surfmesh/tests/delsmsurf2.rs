@@ -5,21 +5,19 @@ use glam::DVec3;
 use oracle::implicit::{builtin, sdf::Sdf};
 use oracle::{MeshSurface, Surface, TopologyOracle, TriMesh};
 use surfmesh::delsmsurf2::{run_topology, Subroutine};
-use surfmesh::{mesh_surface, Algorithm, MeshingError, MeshingParams, Report};
+use surfmesh::{mesh_surface, DelSmSurf2Params, MeshingError, MeshingParams, Report};
 
 mod common;
 use common::DefaultsOnly;
 
 fn params(lambda: f64, seed: u64) -> MeshingParams {
-    MeshingParams::default()
-        .with_algorithm(Algorithm::DelSmSurf2)
-        .with_lambda(lambda)
+    MeshingParams::new(DelSmSurf2Params::default().with_lambda(lambda))
         .with_seed(seed)
         .with_max_vertices(20_000)
 }
 
 fn mesh(s: &dyn Surface, p: &MeshingParams) -> (TriMesh, Report) {
-    mesh_surface(s, None, p, &mut |_| {}).expect("DelSmSurf2 runs")
+    mesh_surface(s, p, &mut |_| {}).expect("DelSmSurf2 runs")
 }
 
 /// Closed, manifold, the expected genus and components, every seed.
@@ -254,7 +252,6 @@ fn lambda_sweep_bounds_the_angles_and_grows_the_mesh() {
 fn a_surface_without_a_topology_oracle_is_refused_clearly() {
     let err = mesh_surface(
         &DefaultsOnly(&builtin::sphere()),
-        None,
         &params(0.5, 0),
         &mut |_| {},
     )

@@ -133,8 +133,9 @@ fn clearance_culling_keeps_every_restricted_facet() {
     let torus = oracle::implicit::builtin::torus();
     check_clearance_culling(&torus);
     // The same torus as a triangle mesh (its own remesh): the grid clearance.
-    let params = surfmesh::MeshingParams::default().with_uniform_size(0.05);
-    let (mesh, _) = surfmesh::mesh_surface(&torus, None, &params, &mut |_| {}).expect("meshing");
+    let params =
+        surfmesh::MeshingParams::new(surfmesh::DelSmSurf1Params::default().with_uniform_size(0.05));
+    let (mesh, _) = surfmesh::mesh_surface(&torus, &params, &mut |_| {}).expect("meshing");
     let mesh_torus = oracle::MeshSurface::new(mesh).expect("a clean mesh");
     check_clearance_culling(&mesh_torus);
 }
