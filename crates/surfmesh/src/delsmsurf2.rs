@@ -28,7 +28,6 @@ use oracle::topology::{line_in_polygon, ConvexCell, SurfacePoint, TopologyQuerie
 use oracle::{Crossing, TopologyOracle, TriMesh};
 
 use crate::criteria::SurfaceBall;
-use crate::delsmsurf1::vertex_is_manifold;
 use crate::geometry::radius_edge_ratio;
 use crate::output::{describe_mesh, extract_mesh};
 use crate::params::MeshingParams;
@@ -439,7 +438,7 @@ impl<'a> Driver<'a> {
     }
 
     fn topo_disk(&mut self, v: VertexId) -> Option<Violation> {
-        if !self.is_site(v) || vertex_is_manifold(&self.rd, v) {
+        if !self.is_site(v) || self.rd.vertex_is_manifold(v) {
             return None;
         }
         let mut best: Option<(f64, u32)> = None;
@@ -776,7 +775,7 @@ impl<'a> Driver<'a> {
     fn non_manifold_sites(&self) -> Vec<VertexId> {
         (0..self.info.len() as u32)
             .map(VertexId)
-            .filter(|&v| self.is_site(v) && !vertex_is_manifold(&self.rd, v))
+            .filter(|&v| self.is_site(v) && !self.rd.vertex_is_manifold(v))
             .collect()
     }
 
@@ -826,7 +825,7 @@ impl<'a> Driver<'a> {
             bad.remove(&v);
             for i in 0..self.rd.touched_vertices().len() {
                 let w = self.rd.touched_vertices()[i];
-                if self.is_site(w) && !vertex_is_manifold(&self.rd, w) {
+                if self.is_site(w) && !self.rd.vertex_is_manifold(w) {
                     bad.insert(w);
                 } else {
                     bad.remove(&w);

@@ -22,9 +22,9 @@ pub mod criteria;
 mod delsmsurf1;
 pub mod delsmsurf2;
 pub mod geometry;
-pub mod initial;
 pub mod output;
 pub mod params;
+mod refine;
 pub mod report;
 pub mod restricted;
 
@@ -93,7 +93,7 @@ pub fn mesh_surface<S: Surface + ?Sized>(
     // Inside the pool the driver is one of the workers and the others steal
     // halves of its batches.
     rayon::scope(|_| match params.algorithm {
-        Algorithm::DelSmSurf1 => delsmsurf1::run(surface, lfs, params, progress),
+        Algorithm::DelSmSurf1 => delsmsurf1::run(surface, lfs, params, progress, None),
         Algorithm::DelSmSurf2 => match surface.as_topology_oracle() {
             Some(oracle) => delsmsurf2::run(oracle, params, progress),
             None => Err(MeshingError::Unsupported(

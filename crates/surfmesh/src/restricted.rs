@@ -209,12 +209,19 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
     /// Fails when del3d cannot remove the vertex.
     pub fn remove(&mut self, v: VertexId) -> Result<(), MeshingError> {
         self.begin_batch();
-        let out = self.dt.remove(v, &mut self.changes);
-        if out.is_ok() {
-            self.record_changes();
-        }
+        let out = self.remove_deferred(v);
         self.finish_batch();
-        Ok(out?)
+        out
+    }
+
+    /// Remove a vertex inside a batch.
+    ///
+    /// # Errors
+    /// Fails when del3d cannot remove the vertex.
+    pub fn remove_deferred(&mut self, v: VertexId) -> Result<(), MeshingError> {
+        self.dt.remove(v, &mut self.changes)?;
+        self.record_changes();
+        Ok(())
     }
 
     /// Start a batch of insertions whose new facets are tested against the
@@ -373,6 +380,33 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
         }
         self.hits = hits;
         self.batch_created = created;
+    }
+
+    /// Whether the restricted facets around `v` form one disk (TopoDisk's
+    /// test), also accepting one open fan when `allow_boundary`; true when
+    /// there are none (then `v` is not part of the output).
+    pub fn vertex_link_ok(&self, v: VertexId, allow_boundary: bool) -> bool {
+        let slots = self.vertex_facets(v);
+        if slots.is_empty() {
+            return true;
+        }
+        let mut link: Vec<[VertexId; 2]> = Vec::with_capacity(slots.len());
+        for &s in slots {
+            let f = self.facet(s).expect("vertex lists hold alive facets");
+            let others: Vec<VertexId> = f.vertices.iter().copied().filter(|&w| w != v).collect();
+            link.push([others[0], others[1]]);
+        }
+        match link_shape(&link) {
+            LinkShape::Disk => true,
+            LinkShape::HalfDisk => allow_boundary,
+            LinkShape::NonManifold => false,
+        }
+    }
+
+    /// Whether the restricted facets around `v` form one closed disk, or
+    /// there are none.
+    pub fn vertex_is_manifold(&self, v: VertexId) -> bool {
+        self.vertex_link_ok(v, false)
     }
 
     fn add_facet(&mut self, f: Facet, m: Facet, crossings: &[Crossing]) {

@@ -2,8 +2,75 @@
 //! every connected component, so every component has restricted facets from
 //! the start (the role of the paper's persistent triangles).
 
+use del3d::InsertOutcome;
 use glam::DVec3;
 use oracle::Surface;
+
+use crate::restricted::RestrictedDelaunay;
+use crate::MeshingError;
+
+/// Insert the initial sample (and, if it does not span three dimensions,
+/// the spanning points): the number of vertices inserted.
+///
+/// # Errors
+/// No seed point, samples that stay flat, or a kernel failure.
+pub(super) fn insert_initial_sample<S: Surface + ?Sized>(
+    rd: &mut RestrictedDelaunay<'_, S>,
+    spacing: &dyn Fn(DVec3) -> f64,
+    seed: u64,
+    min_size: f64,
+) -> Result<usize, MeshingError> {
+    let surface = rd.surface();
+    let initial = initial_sample(surface, spacing, seed);
+    if initial.is_empty() {
+        return Err(MeshingError::NoSurface);
+    }
+    let mut spread = Spread {
+        kept: Vec::with_capacity(initial.len()),
+        min_size,
+        inserted: 0,
+    };
+    spread.insert(rd, initial)?;
+    if rd.triangulation().dimension() < 3 {
+        spread.insert(rd, spanning_points(surface))?;
+    }
+    if rd.triangulation().dimension() < 3 {
+        return Err(MeshingError::InvalidParameter(format!(
+            "the surface is smaller than the minimum size {:.3e}: its samples do not span three \
+             dimensions; lower the minimum size (--min-size) or the bounding box",
+            min_size
+        )));
+    }
+    Ok(spread.inserted)
+}
+
+/// Initial points kept at least the minimum size apart: a ring wider than a
+/// small component projects several points onto nearly the same spot, and
+/// near-duplicates would give needle triangles no refinement removes.
+struct Spread {
+    kept: Vec<DVec3>,
+    min_size: f64,
+    inserted: usize,
+}
+
+impl Spread {
+    fn insert<S: Surface + ?Sized>(
+        &mut self,
+        rd: &mut RestrictedDelaunay<'_, S>,
+        points: Vec<DVec3>,
+    ) -> Result<(), MeshingError> {
+        for p in points {
+            let far = self.kept.iter().all(|q| (*q - p).length() >= self.min_size);
+            if far {
+                self.kept.push(p);
+                if let InsertOutcome::Inserted(_) = rd.insert(p, None)? {
+                    self.inserted += 1;
+                }
+            }
+        }
+        Ok(())
+    }
+}
 
 /// Points on the surface to start refinement from.
 ///
@@ -12,7 +79,7 @@ use oracle::Surface;
 /// `spacing(s)`, projected back onto the surface along the normal. A flat
 /// ring around a surface point has Voronoi edges that cross the surface near
 /// `s`, so the component is seen by the restricted triangulation at once.
-pub fn initial_sample<S: Surface + ?Sized>(
+pub(super) fn initial_sample<S: Surface + ?Sized>(
     surface: &S,
     spacing: &dyn Fn(DVec3) -> f64,
     seed: u64,
@@ -54,7 +121,7 @@ pub fn initial_sample<S: Surface + ?Sized>(
 /// when the initial sample does not span three dimensions (e.g. a planar
 /// patch): the crossings of the three axis-parallel lines through the box
 /// center and of the four main diagonals.
-pub fn spanning_points<S: Surface + ?Sized>(surface: &S) -> Vec<DVec3> {
+pub(super) fn spanning_points<S: Surface + ?Sized>(surface: &S) -> Vec<DVec3> {
     let b = surface.bbox();
     let c = b.center();
     let h = 0.5 * (b.max - b.min);

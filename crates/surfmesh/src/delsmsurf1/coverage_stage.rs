@@ -1,0 +1,232 @@
+//! DelSmSurf1's coverage stage: once the criteria and the manifold repair
+//! hold, every part of the surface must be near a sample. A witness (an even
+//! spread of surface points sampled in the background) far from all of them
+//! lies on a piece the restricted triangulation never saw — a thin tube
+//! crossing a big Voronoi facet — and is inserted.
+
+use std::sync::Mutex;
+
+use del3d::VertexId;
+use glam::DVec3;
+use oracle::Surface;
+
+use super::SizeBound;
+use crate::refine::{count_insertions, Insertion, Operation, Stage, StepPlan};
+use crate::report::Report;
+use crate::restricted::RestrictedDelaunay;
+
+/// Where the background sampler leaves its witnesses (or its panic).
+pub(super) type SamplerSlot = Mutex<Option<std::thread::Result<Vec<DVec3>>>>;
+
+/// Witnesses still being sampled: by a task of rayon's pool, or on first use.
+enum Pending<'scope> {
+    Task(&'scope SamplerSlot),
+    Lazy(Box<dyn FnOnce() -> Vec<DVec3> + 'scope>),
+}
+
+/// The witnesses of the sampler task, once it has finished. While waiting,
+/// run other tasks of the pool — the sampler itself when nobody took it.
+fn wait_for_sampler(slot: &SamplerSlot) -> Vec<DVec3> {
+    loop {
+        if let Some(result) = slot.lock().unwrap_or_else(|e| e.into_inner()).take() {
+            // A panic in the sampler is a bug; surface it rather than hide it.
+            return result.unwrap_or_else(|e| std::panic::resume_unwind(e));
+        }
+        match rayon::yield_now() {
+            Some(rayon::Yield::Executed) => {}
+            _ => std::thread::yield_now(),
+        }
+    }
+}
+
+/// Surface points that every correct sample must come near: an even spread
+/// over the whole surface, every component included (oracle's octree sampler).
+pub(super) struct Coverage<'scope> {
+    pending: Option<Pending<'scope>>,
+    witnesses: Vec<DVec3>,
+    hint: Option<del3d::TetId>,
+    scratch: Vec<del3d::TetId>,
+}
+
+impl<'scope> Coverage<'scope> {
+    /// Number of witnesses: enough to see any piece of surface that is not
+    /// tiny against the bounding box, cheap against the refinement itself.
+    pub(super) const WITNESSES: usize = 2000;
+    /// A witness is uncovered when its nearest sample is farther than this
+    /// many size bounds (a restricted Voronoi cell whose balls all meet the
+    /// size bound stays within about one bound of its site).
+    const SLACK: f64 = 2.0;
+
+    pub(super) fn background(slot: &'scope SamplerSlot) -> Self {
+        Self::with(Pending::Task(slot))
+    }
+
+    pub(super) fn lazy(sample: Box<dyn FnOnce() -> Vec<DVec3> + 'scope>) -> Self {
+        Self::with(Pending::Lazy(sample))
+    }
+
+    fn with(pending: Pending<'scope>) -> Self {
+        Coverage {
+            pending: Some(pending),
+            witnesses: Vec::new(),
+            hint: None,
+            scratch: Vec::new(),
+        }
+    }
+
+    /// Witnesses farther than `SLACK` size bounds from every sample, farthest
+    /// first, none of them within the size bound of an earlier one (so one
+    /// missed piece gets one new point per pass, not dozens).
+    fn uncovered<S: Surface + ?Sized>(
+        &mut self,
+        rd: &RestrictedDelaunay<'_, S>,
+        size_at: &dyn Fn(DVec3) -> Option<f64>,
+    ) -> Vec<DVec3> {
+        match self.pending.take() {
+            Some(Pending::Task(slot)) => self.witnesses = wait_for_sampler(slot),
+            Some(Pending::Lazy(f)) => self.witnesses = f(),
+            None => {}
+        }
+        let dt = rd.triangulation();
+        let mut far: Vec<(f64, DVec3, f64)> = Vec::new();
+        for &w in &self.witnesses {
+            let Some(h) = size_at(w) else { continue };
+            // Most witnesses have a vertex of their own tet close enough; only
+            // the others need the walk to their true nearest sample.
+            let t = dt.locate(w, self.hint);
+            self.hint = Some(t);
+            let near_enough = dt
+                .tet_vertices(t)
+                .into_iter()
+                .any(|v| !v.is_infinite() && (dt.point(v) - w).length() <= Self::SLACK * h);
+            if near_enough {
+                continue;
+            }
+            let (_, d) = nearest_vertex(dt, w, Some(t), &mut self.scratch);
+            if d > Self::SLACK * h {
+                far.push((d, w, h));
+            }
+        }
+        far.sort_by(|a, b| b.0.total_cmp(&a.0));
+        let mut chosen: Vec<DVec3> = Vec::new();
+        for (_, w, h) in far {
+            if chosen.iter().all(|c| (*c - w).length() > Self::SLACK * h) {
+                chosen.push(w);
+            }
+        }
+        chosen
+    }
+}
+
+/// The sample vertex nearest to `p` and its distance: locate `p`, then walk
+/// the Delaunay graph greedily (it contains the nearest-neighbour graph, so
+/// the walk ends at the true nearest vertex).
+fn nearest_vertex(
+    dt: &del3d::Triangulation,
+    p: DVec3,
+    hint: Option<del3d::TetId>,
+    scratch: &mut Vec<del3d::TetId>,
+) -> (VertexId, f64) {
+    let t = dt.locate(p, hint);
+    let mut best = dt
+        .tet_vertices(t)
+        .into_iter()
+        .filter(|v| !v.is_infinite())
+        .map(|v| (v, (dt.point(v) - p).length_squared()))
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .expect("a located tet has a finite vertex");
+    loop {
+        dt.incident_tets(best.0, scratch);
+        let mut improved = false;
+        for &t in scratch.iter() {
+            for u in dt.tet_vertices(t) {
+                if u.is_infinite() {
+                    continue;
+                }
+                let d2 = (dt.point(u) - p).length_squared();
+                if d2 < best.1 {
+                    best = (u, d2);
+                    improved = true;
+                }
+            }
+        }
+        if !improved {
+            return (best.0, best.1.sqrt());
+        }
+    }
+}
+
+/// The coverage stage: one pass inserts every uncovered witness, each with
+/// its own change report.
+pub(super) struct CoverageStage<'scope> {
+    coverage: Coverage<'scope>,
+    size: SizeBound,
+    /// The pass's witnesses not yet proposed, farthest first.
+    pending: std::vec::IntoIter<DVec3>,
+    /// Witnesses found by the pass, and how many were proposed.
+    pass_len: usize,
+    proposed: usize,
+    inserted: usize,
+}
+
+impl<'scope> CoverageStage<'scope> {
+    pub fn new(coverage: Coverage<'scope>, size: SizeBound) -> Self {
+        CoverageStage {
+            coverage,
+            size,
+            pending: Vec::new().into_iter(),
+            pass_len: 0,
+            proposed: 0,
+            inserted: 0,
+        }
+    }
+}
+
+impl<S: Surface + ?Sized> Stage<RestrictedDelaunay<'_, S>> for CoverageStage<'_> {
+    fn name(&self) -> &'static str {
+        "coverage"
+    }
+
+    fn plan(&mut self, rd: &RestrictedDelaunay<'_, S>) -> StepPlan {
+        let size = &self.size;
+        let missed = self.coverage.uncovered(rd, &|p| size.at(p));
+        if missed.is_empty() {
+            return StepPlan::Idle;
+        }
+        self.pass_len = missed.len();
+        self.proposed = 0;
+        self.pending = missed.into_iter();
+        StepPlan::Sequence
+    }
+
+    fn next_violation(&mut self, _rd: &RestrictedDelaunay<'_, S>) -> Option<Operation> {
+        let point = self.pending.next()?;
+        self.proposed += 1;
+        Some(Operation::Insert(Insertion {
+            point,
+            normal: DVec3::ZERO,
+            hint: None,
+            slot: None,
+        }))
+    }
+
+    fn applied(&mut self, _op: &Operation) {
+        self.inserted += 1;
+    }
+
+    fn budget_stop(&self, max_vertices: usize, _queued: usize, _op: &Operation) -> Option<String> {
+        // Stop when the budget leaves no room for the pass at all (the pass
+        // would find the same witnesses forever); a pass cut short leaves
+        // the reason to the stage that runs next.
+        (self.proposed == 1).then(|| {
+            format!(
+                "vertex budget of {max_vertices} reached with {} parts of the surface not yet sampled",
+                self.pass_len
+            )
+        })
+    }
+
+    fn report(&self, report: &mut Report) {
+        count_insertions(report, "coverage", self.inserted);
+    }
+}

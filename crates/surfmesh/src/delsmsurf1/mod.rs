@@ -1,0 +1,251 @@
+//! DelSmSurf1 (Boissonnat–Oudot): refine restricted facets whose surface
+//! Delaunay balls are too large, too skinny or too far from the surface,
+//! then refine around non-manifold vertices until the output is a closed
+//! 2-manifold.
+//!
+//! Three stages, in priority order: the criteria ([`criteria_stage`]), the
+//! manifold repair ([`manifold_stage`]) and, once both hold, the coverage
+//! check ([`coverage_stage`]), all run by the [`Driver`] from an initial
+//! sample ([`initial`]).
+
+mod coverage_stage;
+mod criteria_stage;
+mod initial;
+mod manifold_stage;
+
+use std::sync::atomic::AtomicBool;
+use std::sync::{Arc, Mutex};
+use std::time::Instant;
+
+use glam::DVec3;
+use oracle::{FeatureSize, Surface, TriMesh};
+
+use self::coverage_stage::{Coverage, CoverageStage, SamplerSlot};
+use self::criteria_stage::{CriteriaSet, CriteriaStage};
+use self::manifold_stage::ManifoldStage;
+use crate::params::{MeshingParams, SizeSpec};
+use crate::refine::{Driver, RunEnd, Stage};
+use crate::report::{Progress, Report};
+use crate::restricted::RestrictedDelaunay;
+use crate::MeshingError;
+
+/// How often (in insertions) the progress callback is called.
+const PROGRESS_EVERY: usize = 512;
+
+/// What a DelSmSurf1 run reads from its parameters — read here, once, at the
+/// start of the run; nothing after this looks at [`MeshingParams`].
+struct Settings {
+    criteria: CriteriaSet,
+    lfs: Option<Arc<dyn FeatureSize>>,
+    /// The size bound the caller gave (not the default one): it spaces the
+    /// initial ring.
+    given_size: Option<SizeSpec>,
+    angle_deg: f64,
+    max_vertices: usize,
+    seed: u64,
+    allow_boundary: bool,
+    check_coverage: bool,
+}
+
+impl Settings {
+    fn new<S: Surface + ?Sized>(
+        surface: &S,
+        lfs: Option<Arc<dyn FeatureSize>>,
+        params: &MeshingParams,
+    ) -> Result<Self, MeshingError> {
+        Ok(Settings {
+            criteria: CriteriaSet::new(surface, lfs.clone(), params)?,
+            lfs,
+            given_size: params.size.clone(),
+            angle_deg: params.angle_deg,
+            max_vertices: params.max_vertices,
+            seed: params.seed,
+            allow_boundary: params.allow_boundary,
+            check_coverage: params.check_coverage,
+        })
+    }
+}
+
+/// Run DelSmSurf1 on `surface`; `cancel`, when set, stops the run between
+/// two operations.
+pub(crate) fn run<S: Surface + ?Sized>(
+    surface: &S,
+    lfs: Option<Arc<dyn FeatureSize>>,
+    params: &MeshingParams,
+    progress: &mut dyn FnMut(Progress),
+    cancel: Option<&AtomicBool>,
+) -> Result<(TriMesh, Report), MeshingError> {
+    let start = Instant::now();
+    let settings = Settings::new(surface, lfs, params)?;
+    // The coverage witnesses are only needed once the criteria hold: sample
+    // them in a background task while refinement runs — unless the caller
+    // asked for one thread (a rayon pool of one), then at the point of use.
+    let seed = settings.seed;
+    let sample = move || {
+        oracle::lfs::sample_surface(surface, Coverage::WITNESSES, seed)
+            .into_iter()
+            .map(|(p, _)| p)
+            .collect::<Vec<DVec3>>()
+    };
+    let wanted = settings.check_coverage && settings.criteria.size.is_some();
+    if rayon::current_num_threads() <= 1 {
+        let coverage = wanted.then(|| Coverage::lazy(Box::new(sample)));
+        return refine(surface, settings, progress, cancel, coverage, start);
+    }
+    // The sampler is a task of rayon's pool, not a thread of its own: it uses
+    // the pool itself, and a pool worker blocked on a thread that waits for
+    // the pool deadlocks once every worker runs a mesher (concurrent callers).
+    let slot: SamplerSlot = Mutex::new(None);
+    rayon::in_place_scope(|scope| {
+        let coverage = wanted.then(|| {
+            scope.spawn(|_| {
+                let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(sample));
+                *slot.lock().unwrap_or_else(|e| e.into_inner()) = Some(result);
+            });
+            Coverage::background(&slot)
+        });
+        refine(surface, settings, progress, cancel, coverage, start)
+    })
+}
+
+/// DelSmSurf1's refinement (see [`run`]): the initial sample, then the
+/// stages, then the output.
+fn refine<S: Surface + ?Sized>(
+    surface: &S,
+    settings: Settings,
+    progress: &mut dyn FnMut(Progress),
+    cancel: Option<&AtomicBool>,
+    coverage: Option<Coverage<'_>>,
+    start: Instant,
+) -> Result<(TriMesh, Report), MeshingError> {
+    let mut report = Report::default();
+    let mut rd = RestrictedDelaunay::new(surface);
+    let min_size = settings.criteria.min_size;
+    let given = SizeBound {
+        size: settings.given_size.clone(),
+        lfs: settings.lfs.clone(),
+    };
+    let spacing = initial_spacing(surface, &given);
+    let inserted = initial::insert_initial_sample(&mut rd, &spacing, settings.seed, min_size)?;
+    *report.insertions.entry("initial".into()).or_default() += inserted;
+    let mut driver = Driver::new(settings.max_vertices, PROGRESS_EVERY, progress, cancel);
+    driver.progress("initial", &rd, 0);
+
+    let size = SizeBound {
+        size: settings.criteria.size.clone(),
+        lfs: settings.lfs.clone(),
+    };
+    let Settings {
+        criteria,
+        angle_deg,
+        allow_boundary,
+        ..
+    } = settings;
+    let mut criteria = CriteriaStage::new(criteria);
+    let mut manifold = ManifoldStage::new(min_size, allow_boundary);
+    let mut coverage = coverage.map(|c| CoverageStage::new(c, size));
+    let stop = {
+        let mut stages: Vec<&mut dyn Stage<RestrictedDelaunay<'_, S>>> =
+            vec![&mut criteria, &mut manifold];
+        if let Some(c) = coverage.as_mut() {
+            stages.push(c);
+        }
+        Driver::rescan(&rd, &mut stages);
+        let stop = driver.run("refine", &mut rd, &mut stages)?;
+        for s in &stages {
+            s.report(&mut report);
+        }
+        stop
+    };
+    let skipped = Stage::<RestrictedDelaunay<'_, S>>::below_min_size(&criteria);
+    let end = RunEnd {
+        start,
+        stop,
+        below_min_size: skipped,
+    };
+    let unmet = |report: &Report| {
+        if !report.manifold {
+            return Some("output is not a 2-manifold".into());
+        }
+        if !report.closed && !allow_boundary {
+            return Some("output is not closed".into());
+        }
+        // Facets below the minimum size are left as they are; when that
+        // leaves the output under the angle bound, the run did not deliver
+        // what was asked.
+        if skipped > 0 && angle_deg > 0.0 && report.min_angle_deg < angle_deg - 1e-9 {
+            return Some(format!(
+                "{skipped} facets were below the minimum size {:.3e} and left unrefined; the \
+                 smallest angle is {:.2}° (a sharp feature or a detail below the minimum size: \
+                 lower --min-size)",
+                min_size, report.min_angle_deg
+            ));
+        }
+        // A facet whose refinement point already is a vertex stays as it
+        // is: say so if it still violates a criterion.
+        let stuck_bad = rd.facets().filter(|(_, f)| f.stuck).count();
+        (stuck_bad > 0).then(|| {
+            format!(
+                "{stuck_bad} facets violate a criterion but cannot be refined (their refinement \
+                 point is already a vertex; a sharp feature?)"
+            )
+        })
+    };
+    Ok(driver.finish(&rd, &rd, report, end, unmet))
+}
+
+/// The size bound of a run at a point, when it has one.
+struct SizeBound {
+    size: Option<SizeSpec>,
+    lfs: Option<Arc<dyn FeatureSize>>,
+}
+
+impl SizeBound {
+    fn at(&self, p: DVec3) -> Option<f64> {
+        match &self.size {
+            Some(SizeSpec::Uniform(h)) => Some(*h),
+            Some(SizeSpec::LfsRelative(eps)) => self.lfs.as_ref().map(|l| eps * l.lfs(p)),
+            Some(SizeSpec::Field(h)) => Some(h(p)),
+            None => None,
+        }
+    }
+}
+
+/// Spacing of the initial ring around each seed: the size bound there,
+/// capped at a twentieth of the bounding-box diagonal.
+fn initial_spacing<'a, S: Surface + ?Sized>(
+    surface: &S,
+    size: &'a SizeBound,
+) -> impl Fn(DVec3) -> f64 + 'a {
+    let cap = surface.bbox().diagonal() / 20.0;
+    move |p: DVec3| match size.at(p) {
+        Some(h) if h.is_finite() && h > 0.0 => h.min(cap),
+        _ => cap,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::sync::atomic::Ordering;
+
+    use super::*;
+
+    #[test]
+    fn a_cancelled_run_stops_incomplete_with_the_reason_cancelled() {
+        let sphere = oracle::implicit::builtin::sphere();
+        let params = MeshingParams::default().with_uniform_size(0.1);
+        let cancel = AtomicBool::new(false);
+        // Cancel as soon as the initial sample is in.
+        let mut progress = |p: Progress| {
+            if p.phase == "initial" {
+                cancel.store(true, Ordering::Relaxed);
+            }
+        };
+        let (_, r) = run(&sphere, None, &params, &mut progress, Some(&cancel)).expect("runs");
+        assert!(!r.complete);
+        assert_eq!(r.stop_reason.as_deref(), Some(crate::refine::CANCELLED));
+        assert_eq!(r.insertions.keys().collect::<Vec<_>>(), ["initial"]);
+        let (_, full) = run(&sphere, None, &params, &mut |_| {}, None).expect("runs");
+        assert!(full.complete && full.vertices > r.vertices, "{full:?}");
+    }
+}
