@@ -20,7 +20,7 @@
 
 pub mod criteria;
 mod delsmsurf1;
-pub mod delsmsurf2;
+mod delsmsurf2;
 pub mod geometry;
 pub mod output;
 pub mod params;
@@ -95,7 +95,7 @@ pub fn mesh_surface<S: Surface + ?Sized>(
     rayon::scope(|_| match params.algorithm {
         Algorithm::DelSmSurf1 => delsmsurf1::run(surface, lfs, params, progress, None),
         Algorithm::DelSmSurf2 => match surface.as_topology_oracle() {
-            Some(oracle) => delsmsurf2::run(oracle, params, progress),
+            Some(oracle) => delsmsurf2::run(oracle, params, progress, None),
             None => Err(MeshingError::Unsupported(
                 "DelSmSurf2 needs a surface with a topology oracle (implement \
                  oracle::TopologyOracle and return Some(self) from \

@@ -1,10 +1,10 @@
 //! DelSmSurf2 end to end: topology without lfs on surfaces where a size-driven sampler
-//! easily goes wrong, one constructed violation per subroutine, mesh surfaces, λ sweep.
+//! easily goes wrong, mesh surfaces, λ sweep. (One constructed violation per
+//! subroutine: the unit tests of `delsmsurf2`.)
 
 use glam::DVec3;
 use oracle::implicit::{builtin, sdf::Sdf};
-use oracle::{MeshSurface, Surface, TopologyOracle, TriMesh};
-use surfmesh::delsmsurf2::{run_topology, Subroutine};
+use oracle::{MeshSurface, Surface, TriMesh};
 use surfmesh::{mesh_surface, Algorithm, MeshingError, MeshingParams, Report};
 
 mod common;
@@ -86,127 +86,6 @@ fn long_thin_capsule_is_a_sphere() {
     let s =
         Sdf::capsule(DVec3::new(-1.0, 0.0, 0.0), DVec3::new(1.0, 0.0, 0.0), 0.04).into_surface();
     check_topology("capsule", &s, 1.5, 0, 1);
-}
-
-fn oracle_of(s: &dyn Surface) -> &dyn TopologyOracle {
-    s.as_topology_oracle()
-        .expect("implicit surfaces have a topology oracle")
-}
-
-/// After a repair: no subroutine fires, and the restricted triangulation is a closed
-/// manifold of the right genus and components.
-fn assert_repaired(
-    name: &str,
-    s: &dyn Surface,
-    pts: &[DVec3],
-    want: Subroutine,
-    genus: i64,
-    comps: usize,
-) {
-    let run = run_topology(oracle_of(s), pts, 5000).expect("topology runs");
-    assert_eq!(
-        run.first.map(|f| f.0),
-        Some(want),
-        "{name}: first violation {:?}",
-        run.first
-    );
-    let fired = match want {
-        Subroutine::VorEdge => "vor_edge",
-        Subroutine::TopoDisk => "topo_disk",
-        Subroutine::VorFacet => "vor_facet",
-        Subroutine::Silhouette => "silhouette",
-    };
-    assert!(
-        run.insertions.get(fired).copied().unwrap_or(0) >= 1,
-        "{name}: {:?}",
-        run.insertions
-    );
-    assert!(
-        run.repaired,
-        "{name}: still violating after {:?}",
-        run.insertions
-    );
-    let t = run.mesh.topology();
-    assert!(
-        t.closed && t.edge_manifold && t.vertex_manifold,
-        "{name}: {t:?}"
-    );
-    assert_eq!((t.genus, t.components), (Some(genus), comps), "{name}");
-}
-
-#[test]
-fn vor_edge_fires_on_a_voronoi_edge_crossing_twice() {
-    // Three points around the north pole of the unit sphere: the dual Voronoi edge of
-    // their triangle runs along the axis through the whole sphere, crossing it twice.
-    let s = builtin::sphere();
-    let pts: Vec<DVec3> = (0..3)
-        .map(|k| {
-            let a = std::f64::consts::TAU * k as f64 / 3.0;
-            DVec3::new(0.3 * a.cos(), 0.3 * a.sin(), 0.91f64.sqrt())
-        })
-        .collect();
-    assert_repaired("sphere", &s, &pts, Subroutine::VorEdge, 0, 1);
-}
-
-#[test]
-fn silhouette_fires_on_a_voronoi_cell_containing_a_handle() {
-    // One sample on a torus: its Voronoi cell holds the whole torus (a handle), no
-    // Voronoi edge or facet meets it; only Silhouette can see it.
-    let s = builtin::torus();
-    let (p, _) = s.closest_point(DVec3::new(1.4, 0.0, 0.0));
-    assert_repaired("torus", &s, &[p], Subroutine::Silhouette, 1, 1);
-}
-
-#[test]
-fn vor_facet_fires_on_a_voronoi_facet_meeting_the_surface_in_a_closed_curve() {
-    // The poles of a sphere: the Voronoi facet between them is the equatorial plane,
-    // which meets the sphere in a closed curve while no Voronoi edge meets it at all.
-    let s = builtin::sphere();
-    assert_repaired(
-        "sphere",
-        &s,
-        &[DVec3::Z, -DVec3::Z],
-        Subroutine::VorFacet,
-        0,
-        1,
-    );
-}
-
-#[test]
-fn topo_disk_fires_on_a_vertex_whose_triangles_form_two_disks() {
-    // A sample of two nearby spheres that sees both across the gap: the facets between
-    // them make some vertex's restricted triangles two disks (or a non-manifold fan)
-    // while every Voronoi edge crosses once. Found by a small deterministic search.
-    let s = Sdf::sphere(0.5)
-        .translate(DVec3::new(-0.53, 0.0, 0.0))
-        .union(Sdf::sphere(0.5).translate(DVec3::new(0.53, 0.0, 0.0)))
-        .into_surface();
-    let o = oracle_of(&s);
-    let mut found = None;
-    'search: for seed in 0..200u64 {
-        let mut x = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        let mut rnd = || {
-            x = x
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((x >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-        };
-        let mut pts = Vec::new();
-        for _ in 0..24 {
-            let q = DVec3::new(rnd(), rnd(), rnd()).normalize_or_zero();
-            let c = if rnd() > 0.0 { 0.53 } else { -0.53 };
-            pts.push(DVec3::new(c, 0.0, 0.0) + 0.5 * q);
-        }
-        let run = run_topology(o, &pts, 0).expect("runs");
-        if run.first.map(|f| f.0) == Some(Subroutine::TopoDisk) {
-            found = Some(pts);
-            break 'search;
-        }
-    }
-    let pts = found.expect("some sample has a TopoDisk violation first");
-    assert_repaired("two spheres", &s, &pts, Subroutine::TopoDisk, 0, 2);
 }
 
 #[test]

@@ -11,8 +11,7 @@ use glam::DVec3;
 use oracle::Surface;
 
 use super::SizeBound;
-use crate::refine::{count_insertions, Insertion, Operation, Stage, StepPlan};
-use crate::report::Report;
+use crate::refine::{Insertion, Operation, Stage, StepPlan};
 use crate::restricted::RestrictedDelaunay;
 
 /// Where the background sampler leaves its witnesses (or its panic).
@@ -226,7 +225,7 @@ impl<S: Surface + ?Sized> Stage<RestrictedDelaunay<'_, S>> for CoverageStage<'_>
         })
     }
 
-    fn report(&self, report: &mut Report) {
-        count_insertions(report, "coverage", self.inserted);
+    fn changes(&self) -> usize {
+        self.inserted
     }
 }

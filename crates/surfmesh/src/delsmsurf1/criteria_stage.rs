@@ -309,6 +309,11 @@ impl<S: Surface + ?Sized> Stage<RestrictedDelaunay<'_, S>> for CriteriaStage {
         self.skipped
     }
 
+    fn changes(&self) -> usize {
+        self.by_reason.iter().sum()
+    }
+
+    /// By criterion, not under the stage's name.
     fn report(&self, report: &mut Report) {
         for (name, &k) in self.criteria.reason_names().iter().zip(&self.by_reason) {
             if k > 0 {

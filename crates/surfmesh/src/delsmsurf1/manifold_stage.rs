@@ -7,8 +7,7 @@ use del3d::VertexId;
 use glam::DVec3;
 use oracle::Surface;
 
-use crate::refine::{count_insertions, Insertion, Operation, Stage, StepPlan};
-use crate::report::Report;
+use crate::refine::{Insertion, Operation, Stage, StepPlan};
 use crate::restricted::RestrictedDelaunay;
 
 /// The vertices to check (those whose restricted facets changed since their
@@ -135,7 +134,7 @@ impl<S: Surface + ?Sized> Stage<RestrictedDelaunay<'_, S>> for ManifoldStage {
         ))
     }
 
-    fn report(&self, report: &mut Report) {
-        count_insertions(report, "manifold", self.inserted);
+    fn changes(&self) -> usize {
+        self.inserted
     }
 }

@@ -20,7 +20,9 @@ mod stage;
 #[cfg(test)]
 mod tests;
 
-pub(crate) use driver::{Driver, CANCELLED};
+pub(crate) use driver::Driver;
+#[cfg(test)]
+pub(crate) use driver::CANCELLED;
 pub(crate) use finish::RunEnd;
 pub(crate) use queue::DedupQueue;
 pub(crate) use stage::{count_insertions, Insertion, Operation, Refinement, Stage, StepPlan};

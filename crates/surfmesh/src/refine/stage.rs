@@ -121,8 +121,14 @@ pub(crate) trait Stage<M: ?Sized> {
         0
     }
 
-    /// Add the stage's insertion counts to the report.
-    fn report(&self, report: &mut Report);
+    /// Operations of this stage that changed the triangulation.
+    fn changes(&self) -> usize;
+
+    /// Add the stage's insertion counts to the report (by default its
+    /// changes under its name).
+    fn report(&self, report: &mut Report) {
+        count_insertions(report, self.name(), self.changes());
+    }
 }
 
 /// Add `n` insertions for `name`, leaving the report without an entry when

@@ -110,8 +110,8 @@ impl Stage<Toy> for Scripted {
     fn budget_stop(&self, max: usize, queued: usize, _: &Operation) -> Option<String> {
         Some(format!("{} hit {max} with {queued} queued", self.name))
     }
-    fn report(&self, report: &mut Report) {
-        count_insertions(report, self.name, self.applied);
+    fn changes(&self) -> usize {
+        self.applied
     }
 }
 
@@ -258,7 +258,9 @@ fn a_stage_that_cannot_go_on_stops_the_run() {
         fn budget_stop(&self, _: usize, _: usize, _: &Operation) -> Option<String> {
             None
         }
-        fn report(&self, _: &mut Report) {}
+        fn changes(&self) -> usize {
+            0
+        }
     }
     let mut toy = Toy::default();
     let mut a = Scripted::new("a", StepPlan::Single, &[1.0]);
