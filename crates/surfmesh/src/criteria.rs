@@ -70,7 +70,7 @@ fn exceed(value: f64, bound: f64) -> Option<f64> {
 
 /// Size: ball radius above a uniform bound.
 #[derive(Copy, Clone, Debug)]
-pub struct UniformSize(pub f64);
+pub(crate) struct UniformSize(pub f64);
 
 impl FacetCriterion for UniformSize {
     fn name(&self) -> &'static str {
@@ -83,7 +83,7 @@ impl FacetCriterion for UniformSize {
 
 /// Size: ball radius above `eps * lfs(center)`.
 #[derive(Clone)]
-pub struct LfsSize {
+pub(crate) struct LfsSize {
     /// The factor ε.
     pub eps: f64,
     /// The feature size estimate.
@@ -107,7 +107,7 @@ impl FacetCriterion for LfsSize {
 
 /// Size: ball radius above a user sizing field `h(center)`.
 #[derive(Clone)]
-pub struct FieldSize(pub Arc<dyn Fn(DVec3) -> f64 + Send + Sync>);
+pub(crate) struct FieldSize(pub Arc<dyn Fn(DVec3) -> f64 + Send + Sync>);
 
 impl fmt::Debug for FieldSize {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
@@ -128,7 +128,7 @@ impl FacetCriterion for FieldSize {
 /// smallest angle below `angle`. Delaunay refinement terminates for angles up
 /// to 30° (ratio bound 1).
 #[derive(Copy, Clone, Debug)]
-pub struct Shape {
+pub(crate) struct Shape {
     /// Largest allowed circumradius / shortest edge.
     pub max_radius_edge: f64,
 }
@@ -158,7 +158,7 @@ impl FacetCriterion for Shape {
 /// Approximation: distance from the facet's circumcenter to the ball center
 /// above a bound (CGAL's `distance_bound`).
 #[derive(Copy, Clone, Debug)]
-pub struct Distance(pub f64);
+pub(crate) struct Distance(pub f64);
 
 impl FacetCriterion for Distance {
     fn name(&self) -> &'static str {

@@ -3,7 +3,7 @@
 use glam::DVec3;
 
 /// Circumcenter of triangle `abc` (in its plane), computed relative to `a`.
-pub fn triangle_circumcenter(a: DVec3, b: DVec3, c: DVec3) -> DVec3 {
+pub(crate) fn triangle_circumcenter(a: DVec3, b: DVec3, c: DVec3) -> DVec3 {
     let ab = b - a;
     let ac = c - a;
     let n = ab.cross(ac);
@@ -16,7 +16,7 @@ pub fn triangle_circumcenter(a: DVec3, b: DVec3, c: DVec3) -> DVec3 {
 
 /// Circumradius over shortest edge; `1/√3` for an equilateral triangle,
 /// infinite for a degenerate one.
-pub fn radius_edge_ratio(a: DVec3, b: DVec3, c: DVec3) -> f64 {
+pub(crate) fn radius_edge_ratio(a: DVec3, b: DVec3, c: DVec3) -> f64 {
     let l2 = [
         (b - a).length_squared(),
         (c - b).length_squared(),
@@ -32,7 +32,7 @@ pub fn radius_edge_ratio(a: DVec3, b: DVec3, c: DVec3) -> f64 {
 }
 
 /// Smallest interior angle of triangle `abc`, in degrees.
-pub fn min_angle_deg(a: DVec3, b: DVec3, c: DVec3) -> f64 {
+pub(crate) fn min_angle_deg(a: DVec3, b: DVec3, c: DVec3) -> f64 {
     let ang = |p: DVec3, q: DVec3, r: DVec3| (q - p).angle_between(r - p).to_degrees();
     ang(a, b, c).min(ang(b, c, a)).min(ang(c, a, b))
 }

@@ -21,12 +21,12 @@
 pub mod criteria;
 mod delsmsurf1;
 mod delsmsurf2;
-pub mod geometry;
-pub mod output;
+mod geometry;
+mod output;
 pub mod params;
 mod refine;
 pub mod report;
-pub mod restricted;
+mod restricted;
 
 use std::sync::Arc;
 
@@ -34,7 +34,6 @@ pub use criteria::{FacetCriterion, FacetView, SurfaceBall};
 pub use oracle::TriMesh;
 pub use params::{Algorithm, MeshingParams, SizeSpec};
 pub use report::{Progress, Report};
-pub use restricted::{RestrictedDelaunay, RestrictedFacet};
 
 use oracle::{FeatureSize, Surface};
 

@@ -52,7 +52,7 @@ impl TetRecord {
 
 /// One restricted facet and its surface Delaunay balls.
 #[derive(Clone, Debug)]
-pub struct RestrictedFacet {
+pub(crate) struct RestrictedFacet {
     /// The three vertices, in the order del3d gives for `facet`.
     pub vertices: [VertexId; 3],
     /// The Delaunay facet, seen from one of its two tets.
@@ -84,7 +84,7 @@ impl RestrictedFacet {
 ///
 /// Only the facets of tets created by the last insertion or removal are
 /// re-tested against the surface; the facets of removed tets leave.
-pub struct RestrictedDelaunay<'s, S: Surface + ?Sized> {
+pub(crate) struct RestrictedDelaunay<'s, S: Surface + ?Sized> {
     surface: &'s S,
     /// The surface's box, slightly enlarged: dual edges are clipped to it.
     clip_box: Aabb,
@@ -562,7 +562,7 @@ fn dual(dt: &Triangulation, tets: &[TetRecord], clip_box: &Aabb, f: Facet, m: Fa
 
 /// The shape of the restricted facets around one vertex.
 #[derive(Copy, Clone, Debug, PartialEq, Eq)]
-pub enum LinkShape {
+pub(crate) enum LinkShape {
     /// One closed fan: the vertex is interior to a 2-manifold.
     Disk,
     /// One open fan: the vertex is on the boundary of a 2-manifold with boundary.
@@ -573,7 +573,7 @@ pub enum LinkShape {
 
 /// Classify the link of a vertex. `facets` holds the other two vertices of
 /// each restricted facet around it; the link is the graph of those edges.
-pub fn link_shape(facets: &[[VertexId; 2]]) -> LinkShape {
+pub(crate) fn link_shape(facets: &[[VertexId; 2]]) -> LinkShape {
     let n = facets.len();
     if n == 0 {
         return LinkShape::NonManifold;
@@ -626,16 +626,15 @@ pub fn link_shape(facets: &[[VertexId; 2]]) -> LinkShape {
     }
 }
 
-/// Whether the restricted facets around a vertex form one topological disk:
-/// every link vertex is shared by exactly two facets and the link is a single
-/// cycle. `facets` holds the other two vertices of each facet around the vertex.
-pub fn link_is_disk(facets: &[[VertexId; 2]]) -> bool {
-    link_shape(facets) == LinkShape::Disk
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Whether the restricted facets around a vertex form one topological
+    /// disk. `facets` holds the other two vertices of each facet around it.
+    fn link_is_disk(facets: &[[VertexId; 2]]) -> bool {
+        link_shape(facets) == LinkShape::Disk
+    }
 
     fn v(i: u32) -> VertexId {
         VertexId(i)
@@ -668,5 +667,182 @@ mod tests {
             [v(4), v(1)],
         ];
         assert!(!link_is_disk(&fin));
+    }
+
+    // Properties of the restricted Delaunay triangulation itself: every surface
+    // Delaunay ball is centered on the surface, passes through its facet's three
+    // vertices and holds no sample point — also where many tets are near-flat
+    // (all samples on spheres, mirrored so that many are nearly cocircular).
+
+    use glam::DVec3;
+    use oracle::implicit::ImplicitSurface;
+    use oracle::Aabb;
+    use rand::{Rng, SeedableRng};
+    use rand_pcg::Pcg64;
+
+    /// A surface that answers only the required [`Surface`] methods, by delegation, and
+    /// keeps the trait's defaults for the optional ones: no clearance shortcut, no
+    /// topology oracle.
+    struct DefaultsOnly<'a, S: Surface>(pub &'a S);
+
+    impl<S: Surface> Surface for DefaultsOnly<'_, S> {
+        fn bbox(&self) -> Aabb {
+            self.0.bbox()
+        }
+        fn segment_crossings(&self, a: DVec3, b: DVec3, out: &mut Vec<Crossing>) {
+            self.0.segment_crossings(a, b, out)
+        }
+        fn ray_crossings(&self, o: DVec3, d: DVec3, out: &mut Vec<Crossing>) {
+            self.0.ray_crossings(o, d, out)
+        }
+        fn closest_point(&self, p: DVec3) -> (DVec3, DVec3) {
+            self.0.closest_point(p)
+        }
+        fn is_inside(&self, p: DVec3) -> bool {
+            self.0.is_inside(p)
+        }
+        fn seed_points(&self) -> Vec<DVec3> {
+            self.0.seed_points()
+        }
+    }
+
+    fn two_spheres() -> ImplicitSurface {
+        let f = |p: DVec3| (p.length() - 1.0).min((p - DVec3::new(3.0, 0.0, 0.0)).length() - 1.0);
+        ImplicitSurface::new(
+            f,
+            Aabb::new(DVec3::new(-1.5, -1.5, -1.5), DVec3::new(4.5, 1.5, 1.5)),
+        )
+        .with_lipschitz(1.0)
+    }
+
+    #[test]
+    fn surface_delaunay_balls_are_empty_and_circumscribe_their_facet() {
+        let s = two_spheres();
+        let mut rng = Pcg64::seed_from_u64(7);
+        let mut rd = RestrictedDelaunay::new(&s);
+        let mut points = Vec::new();
+        // Latitude rings (many exactly cocircular points: near-flat tets with
+        // ill-conditioned circumcenters) plus random directions.
+        let mut dirs = Vec::new();
+        for i in 1..12 {
+            let theta = std::f64::consts::PI * i as f64 / 12.0;
+            for j in 0..24 {
+                let phi = std::f64::consts::TAU * j as f64 / 24.0;
+                dirs.push(DVec3::new(
+                    theta.sin() * phi.cos(),
+                    theta.sin() * phi.sin(),
+                    theta.cos(),
+                ));
+            }
+        }
+        for _ in 0..200 {
+            dirs.push(
+                DVec3::new(
+                    rng.gen::<f64>() - 0.5,
+                    rng.gen::<f64>() - 0.5,
+                    rng.gen::<f64>() - 0.5,
+                )
+                .normalize(),
+            );
+        }
+        for d in dirs {
+            // The same direction on both spheres: mirrored, nearly cocircular sets.
+            for c in [DVec3::ZERO, DVec3::new(3.0, 0.0, 0.0)] {
+                let p = c + d;
+                rd.insert(p, None).expect("finite point");
+                points.push(p);
+            }
+        }
+        assert!(rd.num_restricted_facets() > 500);
+        rd.triangulation()
+            .validate()
+            .expect("valid Delaunay triangulation");
+        let dt = rd.triangulation();
+        for (_, f) in rd.facets() {
+            let corners = f.vertices.map(|v| dt.point(v));
+            for ball in &f.balls {
+                let r = ball.radius();
+                let (q, _) = s.closest_point(ball.center);
+                assert!(
+                    (q - ball.center).length() < 1e-9,
+                    "ball center off the surface"
+                );
+                for c in corners {
+                    let d = (c - ball.center).length();
+                    assert!(
+                        (d - r).abs() <= 1e-9 * r.max(1.0),
+                        "facet vertex at {d}, radius {r}"
+                    );
+                }
+                for p in &points {
+                    let d = (*p - ball.center).length();
+                    assert!(
+                        d >= r * (1.0 - 1e-6),
+                        "sample {p} inside a surface Delaunay ball: {d} < {r}"
+                    );
+                }
+            }
+        }
+    }
+
+    /// Skipping facets whose dual edge lies in two surface-free balls (one
+    /// clearance query per tet) must give exactly the restricted facets that
+    /// testing every dual edge gives, on a sample that puts many tets near the
+    /// surface: surface points and, one in ten, points off the surface.
+    fn check_clearance_culling<S: Surface>(surface: &S) {
+        // The same surface without the clearance shortcut (the trait's default).
+        let without = DefaultsOnly(surface);
+        let mut rng = Pcg64::seed_from_u64(11);
+        let mut a = RestrictedDelaunay::new(surface);
+        let mut b = RestrictedDelaunay::new(&without);
+        let bb = surface.bbox();
+        let mut clear = 0;
+        for i in 0..3000 {
+            let x = DVec3::new(
+                rng.gen_range(bb.min.x..bb.max.x),
+                rng.gen_range(bb.min.y..bb.max.y),
+                rng.gen_range(bb.min.z..bb.max.z),
+            );
+            let p = if i % 10 == 0 {
+                x
+            } else {
+                surface.closest_point(x).0
+            };
+            a.insert(p, None).expect("finite point");
+            b.insert(p, None).expect("finite point");
+            clear += (surface.clearance(x) > 0.0) as usize;
+        }
+        assert!(
+            clear > 300,
+            "the surface hardly reports clearances: {clear}"
+        );
+        let (ka, kb) = (facet_keys(&a), facet_keys(&b));
+        assert!(ka.len() > 1000, "{}", ka.len());
+        assert_eq!(ka, kb);
+    }
+
+    #[test]
+    fn clearance_culling_keeps_every_restricted_facet() {
+        let torus = oracle::implicit::builtin::torus();
+        check_clearance_culling(&torus);
+        // The same torus as a triangle mesh (its own remesh): the grid clearance.
+        let params = crate::MeshingParams::default().with_uniform_size(0.05);
+        let (mesh, _) = crate::mesh_surface(&torus, None, &params, &mut |_| {}).expect("meshing");
+        let mesh_torus = oracle::MeshSurface::new(mesh).expect("a clean mesh");
+        check_clearance_culling(&mesh_torus);
+    }
+
+    /// The restricted facets as sorted vertex triples with their ball counts.
+    fn facet_keys<S: Surface + ?Sized>(rd: &RestrictedDelaunay<'_, S>) -> Vec<([u32; 3], usize)> {
+        let mut v: Vec<([u32; 3], usize)> = rd
+            .facets()
+            .map(|(_, f)| {
+                let mut k = f.vertices.map(|v| v.0);
+                k.sort_unstable();
+                (k, f.balls.len())
+            })
+            .collect();
+        v.sort_unstable();
+        v
     }
 }

@@ -69,6 +69,8 @@ pub(crate) struct CriteriaSet {
 }
 
 impl CriteriaSet {
+    // The negated comparisons refuse NaN parameters.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
     pub fn new<S: Surface + ?Sized>(
         surface: &S,
         lfs: Option<Arc<dyn FeatureSize>>,

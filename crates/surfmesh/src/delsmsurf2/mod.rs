@@ -70,6 +70,8 @@ struct Settings {
 }
 
 impl Settings {
+    // The negated comparisons refuse NaN parameters.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
     fn new(surface: &dyn TopologyOracle, params: &MeshingParams) -> Result<Self, MeshingError> {
         let lambda = params.lambda;
         if !(lambda >= 0.0 && lambda.is_finite()) {
@@ -111,7 +113,7 @@ impl Topology {
         }
     }
 
-    fn stages<'s, 'a>(&'s mut self) -> Vec<&'s mut dyn Stage<Sample<'a>>> {
+    fn stages<'a>(&mut self) -> Vec<&mut dyn Stage<Sample<'a>>> {
         vec![
             &mut self.vor_edge,
             &mut self.topo_disk,

@@ -31,6 +31,8 @@ impl Quality {
         }
     }
 
+    // A NaN ratio is no violation.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
     fn check(&mut self, m: &Sample<'_>, slot: u32, stamp: u32) -> Option<Operation> {
         let f = m.rd.facet(slot)?;
         if f.stamp != stamp || f.stuck {

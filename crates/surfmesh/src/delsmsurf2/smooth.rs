@@ -38,6 +38,8 @@ impl Smooth {
         }
     }
 
+    // A NaN roughness is no violation.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
     fn check(&mut self, m: &Sample<'_>, a: VertexId, b: VertexId) -> Option<Operation> {
         let rd = &m.rd;
         let slots: Vec<u32> = rd

@@ -273,3 +273,17 @@ fn topo_disk_fires_on_a_vertex_whose_triangles_form_two_disks() {
     let pts = found.expect("some sample has a TopoDisk violation first");
     assert_repaired("two spheres", &s, &pts, Subroutine::TopoDisk, 0, 2);
 }
+
+#[test]
+fn a_failed_removal_is_a_triangulation_error_not_a_skip() {
+    use crate::refine::Refinement;
+    let s = builtin::sphere();
+    let mut m = Sample::new(oracle_of(&s));
+    m.insert_corners().expect("corners");
+    m.begin_batch();
+    let err = m
+        .remove_deferred(del3d::VertexId(1000))
+        .expect_err("no such vertex");
+    m.finish_batch();
+    assert!(matches!(err, MeshingError::Triangulation(_)), "{err}");
+}
