@@ -237,6 +237,11 @@ impl CriteriaStage {
             last_reason: 0,
         }
     }
+
+    /// Candidates dropped below the minimum size.
+    pub fn skipped(&self) -> usize {
+        self.skipped
+    }
 }
 
 impl<S: Surface + ?Sized> Stage<RestrictedDelaunay<'_, S>> for CriteriaStage {

@@ -157,7 +157,7 @@ fn refine<S: Surface + ?Sized>(
         }
         stop
     };
-    let skipped = Stage::<RestrictedDelaunay<'_, S>>::below_min_size(&criteria);
+    let skipped = criteria.skipped();
     let end = RunEnd {
         start,
         stop,
