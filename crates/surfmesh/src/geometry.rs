@@ -3,7 +3,7 @@
 use glam::DVec3;
 
 /// Circumcenter of triangle `abc` (in its plane), computed relative to `a`.
-pub fn triangle_circumcenter(a: DVec3, b: DVec3, c: DVec3) -> DVec3 {
+pub(crate) fn triangle_circumcenter(a: DVec3, b: DVec3, c: DVec3) -> DVec3 {
     let ab = b - a;
     let ac = c - a;
     let n = ab.cross(ac);
@@ -16,7 +16,7 @@ pub fn triangle_circumcenter(a: DVec3, b: DVec3, c: DVec3) -> DVec3 {
 
 /// Circumradius over shortest edge; `1/√3` for an equilateral triangle,
 /// infinite for a degenerate one.
-pub fn radius_edge_ratio(a: DVec3, b: DVec3, c: DVec3) -> f64 {
+pub(crate) fn radius_edge_ratio(a: DVec3, b: DVec3, c: DVec3) -> f64 {
     let l2 = [
         (b - a).length_squared(),
         (c - b).length_squared(),
@@ -29,12 +29,6 @@ pub fn radius_edge_ratio(a: DVec3, b: DVec3, c: DVec3) -> f64 {
     // R = abc / (4 area)
     let r = (l2[0] * l2[1] * l2[2]).sqrt() / (2.0 * twice_area);
     r / l2.iter().cloned().fold(f64::INFINITY, f64::min).sqrt()
-}
-
-/// Smallest interior angle of triangle `abc`, in degrees.
-pub fn min_angle_deg(a: DVec3, b: DVec3, c: DVec3) -> f64 {
-    let ang = |p: DVec3, q: DVec3, r: DVec3| (q - p).angle_between(r - p).to_degrees();
-    ang(a, b, c).min(ang(b, c, a)).min(ang(c, a, b))
 }
 
 #[cfg(test)]
@@ -55,10 +49,9 @@ mod tests {
     }
 
     #[test]
-    fn equilateral_ratio_and_angle() {
+    fn equilateral_ratio() {
         let s3 = 3f64.sqrt();
         let (a, b, c) = (DVec3::ZERO, DVec3::X, DVec3::new(0.5, s3 / 2.0, 0.0));
         assert!((radius_edge_ratio(a, b, c) - 1.0 / s3).abs() < 1e-12);
-        assert!((min_angle_deg(a, b, c) - 60.0).abs() < 1e-9);
     }
 }

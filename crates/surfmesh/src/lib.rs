@@ -25,13 +25,13 @@
 
 pub mod criteria;
 mod delsmsurf1;
-pub mod delsmsurf2;
-pub mod geometry;
-pub mod initial;
-pub mod output;
+mod delsmsurf2;
+mod geometry;
+mod output;
 pub mod params;
+mod refine;
 pub mod report;
-pub mod restricted;
+mod restricted;
 
 pub use criteria::{FacetCriterion, FacetView, SurfaceBall};
 pub use oracle::TriMesh;
@@ -40,7 +40,6 @@ pub use params::{
     ResolvedParams, SizeBound, SizeSpec,
 };
 pub use report::{Progress, Report};
-pub use restricted::{RestrictedDelaunay, RestrictedFacet};
 
 use oracle::Surface;
 
@@ -100,9 +99,9 @@ pub fn mesh_surface<S: Surface + ?Sized>(
     // Inside the pool the driver is one of the workers and the others steal
     // halves of its batches.
     rayon::scope(|_| match &resolved {
-        ResolvedParams::DelSmSurf1(p) => delsmsurf1::run(surface, p, progress),
+        ResolvedParams::DelSmSurf1(p) => delsmsurf1::run(surface, p, progress, None),
         ResolvedParams::DelSmSurf2(p) => match surface.as_topology_oracle() {
-            Some(oracle) => delsmsurf2::run(oracle, p, progress),
+            Some(oracle) => delsmsurf2::run(oracle, p, progress, None),
             None => Err(MeshingError::Unsupported(
                 "DelSmSurf2 needs a surface with a topology oracle (implement \
                  oracle::TopologyOracle and return Some(self) from \
