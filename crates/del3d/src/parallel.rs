@@ -17,12 +17,11 @@ use std::sync::atomic::{AtomicBool, AtomicU32, AtomicU8, AtomicUsize, Ordering};
 
 use glam::DVec3;
 
+use crate::cavity::{Boundary, EdgeHash, IN, OUT};
 use crate::hilbert::XorShift;
 use crate::predicates::{self, orient3d};
-use crate::{EdgeHash, Tet, Triangulation, DEAD, FACET, INF, NONE, OTHER2};
-
-const IN: u8 = 1;
-const OUT: u8 = 2;
+use crate::storage::{Tet, DEAD, FACET, INF, NONE, OTHER2};
+use crate::Triangulation;
 
 /// Raw views of the triangulation's arrays, shared by the workers of one phase.
 struct Shared {
@@ -89,13 +88,6 @@ impl Shared {
     fn valid_vertices(&self, tv: &[u32; 4]) -> bool {
         tv.iter().all(|&v| v == INF || (v as usize) < self.npoints)
     }
-}
-
-#[derive(Copy, Clone)]
-struct Boundary {
-    verts: [u32; 4],
-    outer: u32,
-    f: u8,
 }
 
 /// What a worker hands back when the phase ends.

@@ -3,7 +3,8 @@
 
 use std::collections::HashMap;
 
-use crate::{Changes, Del3dError, TetId, Triangulation, VertexId, FACET, INF, NONE, OTHER2};
+use crate::storage::{point_key, DEAD, FACET, INF, NONE, OTHER2};
+use crate::{Changes, Del3dError, TetId, Triangulation, VertexId};
 
 /// Sorted triple plus the parity of the sort, so that the two sides of a facet differ.
 fn oriented_key(mut t: [u32; 3]) -> ([u32; 3], bool) {
@@ -44,7 +45,7 @@ impl Triangulation {
         if self.dim < 3 {
             self.pending.retain(|&u| u != vi);
             self.pending_index
-                .remove(&crate::point_key(self.points[vi as usize]));
+                .remove(&point_key(self.points[vi as usize]));
             self.kill_vertex(vi);
             self.recompute_basis();
             return Ok(());
@@ -92,7 +93,7 @@ impl Triangulation {
         let mut matched = 0usize;
         for k in 0..nsub as u32 {
             let tv = sub.tets[k as usize].v;
-            if tv[0] == crate::DEAD {
+            if tv[0] == DEAD {
                 continue;
             }
             for j in 0..4 {
@@ -206,7 +207,7 @@ impl Triangulation {
         for u in self.pending.clone() {
             self.vtet[u as usize] = NONE;
             self.pending_index
-                .insert(crate::point_key(self.points[u as usize]), u);
+                .insert(point_key(self.points[u as usize]), u);
         }
         self.recompute_basis();
     }

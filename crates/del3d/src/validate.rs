@@ -1,7 +1,8 @@
 //! Combinatorial and geometric self-check.
 
 use crate::predicates::orient3d;
-use crate::{TetId, Triangulation, VertexId, DEAD, FACET, INF, NONE};
+use crate::storage::{DEAD, FACET, INF, NONE};
+use crate::{TetId, Triangulation, VertexId};
 
 /// A violated invariant found by [`Triangulation::validate`].
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
