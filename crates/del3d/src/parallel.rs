@@ -24,6 +24,10 @@ use crate::storage::{Tet, DEAD, FACET, INF, NONE, OTHER2};
 use crate::Triangulation;
 
 /// Raw views of the triangulation's arrays, shared by the workers of one phase.
+///
+/// Invariants during the phase: `tets` and `flags` have `cap` elements, `points` and `vtet`
+/// have `npoints`; every live tet record reachable from a locked tet names vertices `< npoints`
+/// (or `INF`) and neighbours `4 * t + f` with `t < cap`.
 struct Shared {
     tets: *mut Tet,
     cap: usize,
@@ -40,47 +44,85 @@ struct Shared {
 unsafe impl Sync for Shared {}
 
 impl Shared {
+    /// Word `k` of tet record `t` (0..4: vertices, 4..8: neighbours).
+    ///
+    /// # Safety
+    /// `t < self.cap` and `k < 8`.
     #[inline(always)]
-    fn word(&self, t: u32, k: usize) -> &AtomicU32 {
+    unsafe fn word(&self, t: u32, k: usize) -> &AtomicU32 {
         debug_assert!((t as usize) < self.cap && k < 8);
-        // SAFETY: t < cap (checked by callers), Tet is repr(C) [u32; 8] and 4-byte aligned, and
-        // during the phase all accesses to tets are atomic.
+        // SAFETY: t < cap and k < 8 (the caller's contract); Tet is repr(C) [u32; 8] and 4-byte
+        // aligned, and during the phase all accesses to tets are atomic.
         unsafe { AtomicU32::from_ptr((self.tets.add(t as usize) as *mut u32).add(k)) }
     }
+    /// The vertices of tet `t`.
+    ///
+    /// # Safety
+    /// `t < self.cap`.
     #[inline(always)]
-    fn tv(&self, t: u32) -> [u32; 4] {
-        [0, 1, 2, 3].map(|k| self.word(t, k).load(Ordering::Relaxed))
+    unsafe fn tv(&self, t: u32) -> [u32; 4] {
+        // SAFETY: t < cap (the caller's contract), k < 8.
+        [0, 1, 2, 3].map(|k| unsafe { self.word(t, k) }.load(Ordering::Relaxed))
     }
+    /// The neighbour codes of tet `t`.
+    ///
+    /// # Safety
+    /// `t < self.cap`.
     #[inline(always)]
-    fn tn(&self, t: u32) -> [u32; 4] {
-        [4, 5, 6, 7].map(|k| self.word(t, k).load(Ordering::Relaxed))
+    unsafe fn tn(&self, t: u32) -> [u32; 4] {
+        // SAFETY: t < cap (the caller's contract), k < 8.
+        [4, 5, 6, 7].map(|k| unsafe { self.word(t, k) }.load(Ordering::Relaxed))
     }
+    /// Sets the vertices of tet `t`.
+    ///
+    /// # Safety
+    /// `t < self.cap`.
     #[inline(always)]
-    fn set_v(&self, t: u32, v: [u32; 4]) {
+    unsafe fn set_v(&self, t: u32, v: [u32; 4]) {
         for (k, x) in v.into_iter().enumerate() {
-            self.word(t, k).store(x, Ordering::Relaxed);
+            // SAFETY: t < cap (the caller's contract), k < 4.
+            unsafe { self.word(t, k) }.store(x, Ordering::Relaxed);
         }
     }
+    /// Sets neighbour code `k` (0..4) of tet `t`.
+    ///
+    /// # Safety
+    /// `t < self.cap` and `k < 4`.
     #[inline(always)]
-    fn set_n(&self, t: u32, k: usize, x: u32) {
-        self.word(t, 4 + k).store(x, Ordering::Relaxed);
+    unsafe fn set_n(&self, t: u32, k: usize, x: u32) {
+        // SAFETY: t < cap and 4 + k < 8 (the caller's contract).
+        unsafe { self.word(t, 4 + k) }.store(x, Ordering::Relaxed);
     }
+    /// The lock byte of tet `t`.
+    ///
+    /// # Safety
+    /// `t < self.cap`.
     #[inline(always)]
-    fn flag(&self, t: u32) -> &AtomicU8 {
+    unsafe fn flag(&self, t: u32) -> &AtomicU8 {
         debug_assert!((t as usize) < self.cap);
-        // SAFETY: t < cap; the flags array is only accessed atomically during the phase.
+        // SAFETY: t < cap (the caller's contract); the flags array is only accessed atomically
+        // during the phase.
         unsafe { AtomicU8::from_ptr(self.flags.add(t as usize)) }
     }
+    /// The coordinates of vertex `v`.
+    ///
+    /// # Safety
+    /// `v < self.npoints` (a finite vertex id).
     #[inline(always)]
-    fn point(&self, v: u32) -> DVec3 {
+    unsafe fn point(&self, v: u32) -> DVec3 {
         debug_assert!((v as usize) < self.npoints);
-        // SAFETY: v is a finite vertex id (< npoints) and points are read-only in the phase.
+        // SAFETY: v < npoints (the caller's contract) and points are read-only in the phase.
         unsafe { *self.points.add(v as usize) }
     }
+    /// Records `t` as a tet incident to vertex `v`.
+    ///
+    /// # Safety
+    /// `v < self.npoints` (a finite vertex id).
     #[inline(always)]
-    fn set_vtet(&self, v: u32, t: u32) {
+    unsafe fn set_vtet(&self, v: u32, t: u32) {
         debug_assert!((v as usize) < self.npoints);
-        // SAFETY: v < npoints; vtet is only accessed atomically during the phase.
+        // SAFETY: v < npoints (the caller's contract); vtet is only accessed atomically during
+        // the phase.
         unsafe { AtomicU32::from_ptr(self.vtet.add(v as usize)) }.store(t, Ordering::Relaxed);
     }
     /// A tet record that may be read: index in range and not a free slot.
@@ -107,6 +149,9 @@ enum Outcome {
 }
 
 /// Per-thread state of a phase.
+///
+/// Invariant: `cavity`, `outs`, `new_tets`, `free` and `last` hold tet indices `< sh.cap`, and
+/// the tets in `cavity`, `outs`, `new_tets` and `free` are locked by this worker.
 struct Worker<'a> {
     sh: &'a Shared,
     me: u8,
@@ -127,13 +172,15 @@ struct Worker<'a> {
 impl Worker<'_> {
     fn release(&mut self) {
         for &t in self.cavity.iter().chain(self.outs.iter()) {
-            self.sh.flag(t).store(0, Ordering::Release);
+            // SAFETY: the tets of cavity and outs are < cap (the Worker invariant).
+            unsafe { self.sh.flag(t) }.store(0, Ordering::Release);
         }
         self.cavity.clear();
         self.outs.clear();
     }
 
     /// Walk towards `q`; `None` when the walk meets an inconsistent tet or takes too long.
+    /// A returned tet is `< sh.cap`.
     #[inline(always)]
     fn walk(&mut self, q: DVec3) -> Option<u32> {
         let sh = self.sh;
@@ -143,19 +190,30 @@ impl Worker<'_> {
             if t as usize >= sh.cap {
                 return None;
             }
-            let tv = sh.tv(t);
+            // SAFETY: t < cap (checked above).
+            let tv = unsafe { sh.tv(t) };
             if tv[0] == DEAD || !sh.valid_vertices(&tv) {
                 return None;
             }
-            let tn = sh.tn(t);
+            // SAFETY: t < cap (checked above).
+            let tn = unsafe { sh.tn(t) };
             if let Some(i) = tv.iter().position(|&v| v == INF) {
                 let fa = FACET[i];
-                let o = orient3d(
-                    sh.point(tv[fa[0]]),
-                    sh.point(tv[fa[1]]),
-                    sh.point(tv[fa[2]]),
-                    q,
-                );
+                // The record is read without its lock: a concurrent rewrite can show a mix of
+                // two records, with a second `INF` among the facet's vertices.
+                if tv[fa[0]] == INF || tv[fa[1]] == INF || tv[fa[2]] == INF {
+                    return None;
+                }
+                // SAFETY: the three facet vertices are not INF (checked above) and pass
+                // `valid_vertices`, so they are < npoints.
+                let o = unsafe {
+                    orient3d(
+                        sh.point(tv[fa[0]]),
+                        sh.point(tv[fa[1]]),
+                        sh.point(tv[fa[2]]),
+                        q,
+                    )
+                };
                 if o > 0.0 {
                     return Some(t);
                 }
@@ -172,12 +230,16 @@ impl Worker<'_> {
                     continue;
                 }
                 let fa = FACET[f];
-                let o = orient3d(
-                    sh.point(tv[fa[0]]),
-                    sh.point(tv[fa[1]]),
-                    sh.point(tv[fa[2]]),
-                    q,
-                );
+                // SAFETY: no vertex of tv is INF (none was found above) and all pass
+                // `valid_vertices`, so they are < npoints.
+                let o = unsafe {
+                    orient3d(
+                        sh.point(tv[fa[0]]),
+                        sh.point(tv[fa[1]]),
+                        sh.point(tv[fa[2]]),
+                        q,
+                    )
+                };
                 if o < 0.0 {
                     prev = t;
                     t = n;
@@ -193,10 +255,13 @@ impl Worker<'_> {
     }
 
     /// Tries to lock `t` for this thread (state unknown). False when another thread owns it.
+    ///
+    /// # Safety
+    /// `t < self.sh.cap`.
     #[inline(always)]
-    fn try_lock(&self, t: u32, state: u8) -> bool {
-        self.sh
-            .flag(t)
+    unsafe fn try_lock(&self, t: u32, state: u8) -> bool {
+        // SAFETY: t < cap (the caller's contract).
+        unsafe { self.sh.flag(t) }
             .compare_exchange(
                 0,
                 (self.me << 2) | state,
@@ -207,42 +272,57 @@ impl Worker<'_> {
     }
 
     /// Perturbed conflict test for a locked tet; `None` when it would need unlocked data.
+    ///
+    /// # Safety
+    /// `tv` is the record of a live tet locked by this worker: at most one vertex is `INF`, the
+    /// others are `< sh.npoints`.
     #[inline(always)]
-    fn in_conflict(&self, tv: [u32; 4], q: DVec3, qi: u32) -> Option<bool> {
+    unsafe fn in_conflict(&self, tv: [u32; 4], q: DVec3, qi: u32) -> Option<bool> {
         let sh = self.sh;
         if let Some(i) = tv.iter().position(|&v| v == INF) {
             let fa = FACET[i];
-            let o = orient3d(
-                sh.point(tv[fa[0]]),
-                sh.point(tv[fa[1]]),
-                sh.point(tv[fa[2]]),
-                q,
-            );
+            // SAFETY: the facet opposite the only INF has finite vertices < npoints (the
+            // caller's contract).
+            let o = unsafe {
+                orient3d(
+                    sh.point(tv[fa[0]]),
+                    sh.point(tv[fa[1]]),
+                    sh.point(tv[fa[2]]),
+                    q,
+                )
+            };
             if o == 0.0 {
                 return None;
             }
             return Some(o > 0.0);
         }
         // Points straight from memory (no temporary array on the hot path).
-        let (det, eb) = predicates::insphere_filter(
-            sh.point(tv[0]),
-            sh.point(tv[1]),
-            sh.point(tv[2]),
-            sh.point(tv[3]),
-            q,
-        );
+        // SAFETY: no vertex is INF, so all are < npoints (the caller's contract).
+        let (det, eb) = unsafe {
+            predicates::insphere_filter(
+                sh.point(tv[0]),
+                sh.point(tv[1]),
+                sh.point(tv[2]),
+                sh.point(tv[3]),
+                q,
+            )
+        };
         if det > eb {
             return Some(true);
         }
         if -det > eb {
             return Some(false);
         }
-        self.in_conflict_slow(tv, q, qi)
+        // SAFETY: as above, the four vertices are < npoints.
+        unsafe { self.in_conflict_slow(tv, q, qi) }
     }
 
+    /// # Safety
+    /// The four vertices of `tv` are `< sh.npoints`.
     #[inline(never)]
-    fn in_conflict_slow(&self, tv: [u32; 4], q: DVec3, qi: u32) -> Option<bool> {
-        let p = tv.map(|v| self.sh.point(v));
+    unsafe fn in_conflict_slow(&self, tv: [u32; 4], q: DVec3, qi: u32) -> Option<bool> {
+        // SAFETY: the four vertices are < npoints (the caller's contract).
+        let p = tv.map(|v| unsafe { self.sh.point(v) });
         let s = predicates::insphere_exact(p[0], p[1], p[2], p[3], q);
         if s != 0.0 {
             return Some(s > 0.0);
@@ -250,73 +330,98 @@ impl Worker<'_> {
         Some(predicates::insphere_sos(p, tv, q, qi))
     }
 
-    fn insert_dispatch(&mut self, v: u32) -> Outcome {
+    /// [`Worker::insert`], compiled for AVX2 when the CPU has it.
+    ///
+    /// # Safety
+    /// As [`Worker::insert`].
+    unsafe fn insert_dispatch(&mut self, v: u32) -> Outcome {
         #[cfg(target_arch = "x86_64")]
         {
             if std::arch::is_x86_feature_detected!("avx2")
                 && std::arch::is_x86_feature_detected!("fma")
             {
-                // SAFETY: the CPU supports AVX2 and FMA (checked at run time).
+                // SAFETY: the CPU supports AVX2 and FMA (checked at run time); v < npoints (the
+                // caller's contract).
                 return unsafe { self.insert_avx2(v) };
             }
         }
-        self.insert(v)
+        // SAFETY: v < npoints (the caller's contract).
+        unsafe { self.insert(v) }
     }
 
     /// The same code compiled for AVX2 (no FMA contraction: the arithmetic is unchanged).
+    ///
+    /// # Safety
+    /// The CPU supports AVX2 and FMA, and the contract of [`Worker::insert`] holds.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
     unsafe fn insert_avx2(&mut self, v: u32) -> Outcome {
-        self.insert(v)
+        // SAFETY: v < npoints (the caller's contract).
+        unsafe { self.insert(v) }
     }
 
+    /// Inserts vertex `v` under locks, or gives up ([`Outcome::Retry`]).
+    ///
+    /// # Safety
+    /// `v < sh.npoints`.
     #[inline(always)]
-    fn insert(&mut self, v: u32) -> Outcome {
+    unsafe fn insert(&mut self, v: u32) -> Outcome {
         let sh = self.sh;
-        let q = sh.point(v);
+        // SAFETY: v < npoints (the caller's contract).
+        let q = unsafe { sh.point(v) };
         let Some(t0) = self.walk(q) else {
             return Outcome::Retry;
         };
         self.cavity.clear();
         self.outs.clear();
         self.bnd.clear();
-        if !self.try_lock(t0, IN) {
+        // SAFETY: the walk returns tets < cap.
+        if !unsafe { self.try_lock(t0, IN) } {
             return Outcome::Retry;
         }
         self.cavity.push(t0);
         // Verify the location now that t0 cannot change.
-        let tv = sh.tv(t0);
+        // SAFETY: t0 < cap.
+        let tv = unsafe { sh.tv(t0) };
         if tv[0] == DEAD || !sh.valid_vertices(&tv) {
             self.release();
             return Outcome::Retry;
         }
         if let Some(i) = tv.iter().position(|&u| u == INF) {
             let fa = FACET[i];
-            let o = orient3d(
-                sh.point(tv[fa[0]]),
-                sh.point(tv[fa[1]]),
-                sh.point(tv[fa[2]]),
-                q,
-            );
+            // SAFETY: t0 is locked, so its record is consistent: one INF, the other vertices
+            // pass `valid_vertices` and are < npoints.
+            let o = unsafe {
+                orient3d(
+                    sh.point(tv[fa[0]]),
+                    sh.point(tv[fa[1]]),
+                    sh.point(tv[fa[2]]),
+                    q,
+                )
+            };
             if o <= 0.0 {
                 self.release();
                 return Outcome::Retry;
             }
         } else {
             for fa in FACET {
-                let o = orient3d(
-                    sh.point(tv[fa[0]]),
-                    sh.point(tv[fa[1]]),
-                    sh.point(tv[fa[2]]),
-                    q,
-                );
+                // SAFETY: no vertex of tv is INF and all pass `valid_vertices`: < npoints.
+                let o = unsafe {
+                    orient3d(
+                        sh.point(tv[fa[0]]),
+                        sh.point(tv[fa[1]]),
+                        sh.point(tv[fa[2]]),
+                        q,
+                    )
+                };
                 if o < 0.0 {
                     self.release();
                     return Outcome::Retry;
                 }
             }
             for &u in &tv {
-                if sh.point(u) == q {
+                // SAFETY: as above, u < npoints.
+                if unsafe { sh.point(u) } == q {
                     self.release();
                     return Outcome::Duplicate(u);
                 }
@@ -327,34 +432,42 @@ impl Worker<'_> {
         while head < self.cavity.len() {
             let t = self.cavity[head];
             head += 1;
-            let tvt = sh.tv(t);
-            let tnt = sh.tn(t);
+            // SAFETY: cavity tets are < cap (the Worker invariant).
+            let (tvt, tnt) = unsafe { (sh.tv(t), sh.tn(t)) };
             for f in 0..4 {
                 let nc = tnt[f];
                 let n = nc >> 2;
-                let fl = sh.flag(n).load(Ordering::Relaxed);
+                // SAFETY: t is a live tet locked by this worker, so its neighbours are < cap
+                // (the Shared invariant).
+                let fl = unsafe { sh.flag(n) }.load(Ordering::Relaxed);
                 if fl >> 2 == self.me {
                     if fl & 3 == IN {
                         continue;
                     }
                 } else {
-                    if fl != 0 || !self.try_lock(n, 0) {
+                    // SAFETY: n < cap, as above.
+                    if fl != 0 || !unsafe { self.try_lock(n, 0) } {
                         self.release();
                         return Outcome::Retry;
                     }
-                    match self.in_conflict(sh.tv(n), q, v) {
+                    // SAFETY: n < cap and is now locked by this worker, so its record is that
+                    // of a live tet (the Shared invariant).
+                    match unsafe { self.in_conflict(sh.tv(n), q, v) } {
                         None => {
-                            sh.flag(n).store(0, Ordering::Release);
+                            // SAFETY: n < cap.
+                            unsafe { sh.flag(n) }.store(0, Ordering::Release);
                             self.release();
                             return Outcome::Retry;
                         }
                         Some(true) => {
-                            sh.flag(n).store((self.me << 2) | IN, Ordering::Relaxed);
+                            // SAFETY: n < cap.
+                            unsafe { sh.flag(n) }.store((self.me << 2) | IN, Ordering::Relaxed);
                             self.cavity.push(n);
                             continue;
                         }
                         Some(false) => {
-                            sh.flag(n).store((self.me << 2) | OUT, Ordering::Relaxed);
+                            // SAFETY: n < cap.
+                            unsafe { sh.flag(n) }.store((self.me << 2) | OUT, Ordering::Relaxed);
                             self.outs.push(n);
                         }
                     }
@@ -374,8 +487,8 @@ impl Worker<'_> {
             let end = (start + k).min(sh.cap);
             for t in start..end {
                 // Fresh slots were never linked, so nobody else can reach them.
-                sh.flag(t as u32)
-                    .store((self.me << 2) | IN, Ordering::Relaxed);
+                // SAFETY: t < end <= cap.
+                unsafe { sh.flag(t as u32) }.store((self.me << 2) | IN, Ordering::Relaxed);
                 self.free.push(t as u32);
             }
             if need > self.free.len() {
@@ -384,19 +497,26 @@ impl Worker<'_> {
                 return Outcome::Retry;
             }
         }
-        self.fill(v);
+        // SAFETY: v < npoints, the cavity search succeeded and `free` holds enough slots.
+        unsafe { self.fill(v) };
         Outcome::Inserted
     }
 
     /// Creates and links the new tets (all locked by this thread), then unlocks.
-    fn fill(&mut self, apex: u32) {
+    ///
+    /// # Safety
+    /// Called by [`Worker::insert`] after a successful cavity search: `apex < sh.npoints`,
+    /// `bnd` lists the cavity's boundary (records of locked live tets), and `free` holds at
+    /// least `bnd.len() - cavity.len()` slots.
+    unsafe fn fill(&mut self, apex: u32) {
         let sh = self.sh;
         let nb = self.bnd.len();
         self.new_tets.clear();
         self.hash.begin(nb);
         let ncav = self.cavity.len();
         for &t in &self.cavity {
-            if !sh.tv(t).contains(&INF) {
+            // SAFETY: cavity tets are < cap (the Worker invariant).
+            if !unsafe { sh.tv(t) }.contains(&INF) {
                 self.finite_delta -= 1;
             }
         }
@@ -411,16 +531,21 @@ impl Worker<'_> {
             let f = b.f as usize;
             let mut verts = b.verts;
             verts[f] = apex;
-            sh.set_v(t, verts);
-            sh.set_n(t, f, b.outer);
-            sh.set_n(b.outer >> 2, (b.outer & 3) as usize, 4 * t + f as u32);
+            // SAFETY: t comes from the cavity or the free list (enough slots: the caller's
+            // contract), so t < cap; b.outer names a neighbour of a live tet, < 4 * cap.
+            unsafe {
+                sh.set_v(t, verts);
+                sh.set_n(t, f, b.outer);
+                sh.set_n(b.outer >> 2, (b.outer & 3) as usize, 4 * t + f as u32);
+            }
             let mut finite = true;
             for (k, &u) in verts.iter().enumerate() {
                 if u == INF {
                     finite = false;
                     self.inf_tet = t;
                 } else if k != f {
-                    sh.set_vtet(u, t);
+                    // SAFETY: u is a finite vertex of a live tet record, < npoints.
+                    unsafe { sh.set_vtet(u, t) };
                 }
             }
             if finite {
@@ -434,23 +559,30 @@ impl Worker<'_> {
                 let (a, c) = (verts[e0], verts[e1]);
                 let val = 4 * t + j as u32;
                 if let Some(o) = self.hash.pair(a, c, val) {
-                    sh.set_n(t, j, o);
-                    sh.set_n(o >> 2, (o & 3) as usize, val);
+                    // SAFETY: t < cap, j < 4; o is the code of a new tet of this star, < 4 * cap.
+                    unsafe {
+                        sh.set_n(t, j, o);
+                        sh.set_n(o >> 2, (o & 3) as usize, val);
+                    }
                 }
             }
         }
-        sh.set_vtet(apex, self.new_tets[0]);
+        // SAFETY: apex < npoints (the caller's contract).
+        unsafe { sh.set_vtet(apex, self.new_tets[0]) };
         // Unused cavity slots become free (and stay locked by this thread).
         for k in nb..ncav {
             let t = self.cavity[k];
-            sh.set_v(t, [DEAD; 4]);
+            // SAFETY: cavity tets are < cap.
+            unsafe { sh.set_v(t, [DEAD; 4]) };
             self.free.push(t);
         }
         for k in 0..nb {
-            sh.flag(self.new_tets[k]).store(0, Ordering::Release);
+            // SAFETY: new tets are < cap.
+            unsafe { sh.flag(self.new_tets[k]) }.store(0, Ordering::Release);
         }
         for &t in &self.outs {
-            sh.flag(t).store(0, Ordering::Release);
+            // SAFETY: outer tets are < cap (the Worker invariant).
+            unsafe { sh.flag(t) }.store(0, Ordering::Release);
         }
         self.cavity.clear();
         self.outs.clear();
@@ -464,6 +596,8 @@ impl Triangulation {
     /// dropped. Requires `dimension() == 3`.
     pub(crate) fn insert_parallel(&mut self, ids: &[u32], threads: usize) -> Vec<(u32, u32)> {
         debug_assert_eq!(self.dim, 3);
+        // The workers read the points of `ids` without bounds checks.
+        assert!(ids.iter().all(|&v| (v as usize) < self.points.len()));
         // Tets per vertex so far (the round's vertices are already counted in n_vertices).
         let before = self.n_vertices.saturating_sub(ids.len()).max(1);
         let per_vertex = self.tets.len() as f64 / before as f64;
@@ -505,7 +639,8 @@ impl Triangulation {
             stop: AtomicBool::new(false),
         };
         for &t in &seq_free {
-            sh.flag(t).store(1 << 2 | IN, Ordering::Relaxed);
+            // SAFETY: free slots of the sequential part are < old_len <= cap.
+            unsafe { sh.flag(t) }.store(1 << 2 | IN, Ordering::Relaxed);
         }
         let results: Vec<WorkerResult> = std::thread::scope(|s| {
             let handles: Vec<_> = (0..threads)
@@ -536,7 +671,8 @@ impl Triangulation {
                                 w.failed.push(v);
                                 continue;
                             }
-                            match w.insert_dispatch(v) {
+                            // SAFETY: v is one of `ids`, all < npoints (asserted above).
+                            match unsafe { w.insert_dispatch(v) } {
                                 Outcome::Inserted => {}
                                 Outcome::Duplicate(u) => w.dups.push((v, u)),
                                 Outcome::Retry => w.failed.push(v),
