@@ -3,25 +3,7 @@
 
 use glam::DVec3;
 
-/// Small, fast xorshift generator (deterministic; no external dependency in the library).
-#[derive(Clone, Debug)]
-pub(crate) struct XorShift(pub u64);
-
-impl XorShift {
-    #[inline(always)]
-    pub fn next_u64(&mut self) -> u64 {
-        let mut x = self.0;
-        x ^= x << 13;
-        x ^= x >> 7;
-        x ^= x << 17;
-        self.0 = x;
-        x
-    }
-    #[inline(always)]
-    pub fn below(&mut self, n: usize) -> usize {
-        (((self.next_u64() >> 32) * n as u64) >> 32) as usize
-    }
-}
+use crate::rng::XorShift;
 
 const BITS: u32 = 21;
 
@@ -171,7 +153,7 @@ mod tests {
 
     #[test]
     fn branch_free_key_matches_reference() {
-        let mut rng = XorShift(3);
+        let mut rng = crate::rng::SplitMix64::new(3);
         for _ in 0..10000 {
             let x = [0, 1, 2].map(|_| rng.below(1 << BITS) as u32);
             assert_eq!(hilbert_key(x), hilbert_key_reference(x));
@@ -202,7 +184,7 @@ mod tests {
 
     #[test]
     fn order_is_a_permutation() {
-        let mut rng = XorShift(7);
+        let mut rng = crate::rng::SplitMix64::new(7);
         let pts: Vec<DVec3> = (0..5000)
             .map(|_| {
                 DVec3::new(

@@ -2,7 +2,7 @@
 
 use glam::DVec3;
 
-use crate::hilbert::XorShift;
+use crate::rng::XorShift;
 use crate::storage::NONE;
 use crate::{Del3dError, TetId, Triangulation, VertexId};
 

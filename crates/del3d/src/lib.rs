@@ -81,6 +81,7 @@ mod parallel;
 pub mod predicates;
 mod queries;
 mod remove;
+pub mod rng;
 mod storage;
 mod validate;
 mod walk;

@@ -4,9 +4,9 @@
 use glam::DVec3;
 
 use crate::hilbert;
-use crate::hilbert::XorShift;
 use crate::insert::{Changes, InsertOutcome};
 use crate::predicates::{self, orient3d};
+use crate::rng::XorShift;
 use crate::storage::{point_key, FACET, INF};
 use crate::{Triangulation, VertexId};
 

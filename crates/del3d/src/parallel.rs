@@ -18,8 +18,8 @@ use std::sync::atomic::{AtomicBool, AtomicU32, AtomicU8, AtomicUsize, Ordering};
 use glam::DVec3;
 
 use crate::cavity::{Boundary, EdgeHash, IN, OUT};
-use crate::hilbert::XorShift;
 use crate::predicates::{self, orient3d};
+use crate::rng::XorShift;
 use crate::storage::{Tet, DEAD, FACET, INF, NONE, OTHER2};
 use crate::Triangulation;
 

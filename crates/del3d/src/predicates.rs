@@ -30,10 +30,17 @@ fn c3(p: DVec3) -> Coord3D<f64> {
     }
 }
 
-/// Exact orientation of `d` relative to the plane `a, b, c` (see the module docs for the sign).
+/// Exact orientation of `d` relative to the plane `a, b, c`: the workspace's one `orient3d`.
 ///
+/// The value is `det[a − d; b − d; c − d] = (a − d) · ((b − a) × (c − a))`: **positive** when `d`
+/// lies on the side of the plane that the normal `(b − a) × (c − a)` points away from (so
+/// `a, b, c` appear clockwise seen from `d`), negative on the other side, zero when the four
+/// points are coplanar. Swapping any two arguments flips the sign. This is Shewchuk's
+/// convention ("positive when `d` is below the plane of a counter-clockwise `a, b, c`").
+///
+/// The sign is exact. The returned value is bit for bit `robust::orient3d(a, b, c, d)`:
 /// Shewchuk's stage-A filter inline (the same formula and bound as `robust::orient3d`), then
-/// `robust::orient3d` when the filter cannot decide.
+/// `robust::orient3d` itself when the filter cannot decide.
 #[inline(always)]
 pub fn orient3d(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> f64 {
     const EPSILON: f64 = f64::EPSILON * 0.5;

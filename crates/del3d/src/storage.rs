@@ -100,6 +100,7 @@ pub struct Triangulation {
     /// Exact coordinates → pending vertex (duplicate detection without a scan).
     pub(crate) pending_index: std::collections::HashMap<[u64; 3], u32>,
     pub(crate) basis: Vec<u32>,
+    /// Randomises the walks of `insert`.
     pub(crate) rng: u64,
     // Scratch (reused; never shrinks).
     pub(crate) cavity: Vec<u32>,

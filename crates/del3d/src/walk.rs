@@ -4,8 +4,8 @@ use glam::DVec3;
 
 #[cfg(target_arch = "x86_64")]
 use crate::cpu::has_avx2;
-use crate::hilbert::XorShift;
 use crate::predicates::orient3d;
+use crate::rng::XorShift;
 use crate::storage::{DEAD, FACET, INF, NONE};
 use crate::{TetId, Triangulation};
 

@@ -66,12 +66,14 @@
 
 use std::collections::HashMap;
 
+use del3d::predicates::orient3d;
+use del3d::rng::SplitMix64;
 use del3d::{Del3dError, TetId, Triangulation, VertexId};
 use glam::DVec3;
 use rayon::prelude::*;
 use thiserror::Error;
 
-use crate::mesh_surface::{MeshSurface, SplitMix64};
+use crate::mesh_surface::MeshSurface;
 use crate::surface::{Aabb, FeatureSize, Surface};
 
 /// Why a [`PoleFeatureSize`] could not be built.
@@ -633,14 +635,10 @@ impl PoleFeatureSize {
 /// centroid, and the result is verified: if the four radii disagree by more than 1e-6
 /// (relative) the centre is rejected (NaN) rather than producing a spurious pole.
 fn accurate_circumcenter(p: [DVec3; 4]) -> DVec3 {
-    let c3 = |q: DVec3| robust::Coord3D {
-        x: q.x,
-        y: q.y,
-        z: q.z,
-    };
     let (a, b, c, d) = (p[0], p[1], p[2], p[3]);
-    // det[b − a, c − a, d − a] = orient3d(b, c, d, a) in the robust crate's convention.
-    let det = robust::orient3d(c3(b), c3(c), c3(d), c3(a));
+    // orient3d(p, q, r, s) = det[p − s, q − s, r − s], so this is det[b − a, c − a, d − a]; the
+    // value (not only its sign) is robust's, bit for bit.
+    let det = orient3d(b, c, d, a);
     if det == 0.0 {
         return DVec3::NAN;
     }
