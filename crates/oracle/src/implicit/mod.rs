@@ -557,7 +557,7 @@ impl Surface for ImplicitSurface {
         let mut best: Option<DVec3> = None;
         let consider = |best: &mut Option<DVec3>, c: Option<DVec3>| {
             if let Some(c) = c {
-                if best.map_or(true, |b| c.distance_squared(p) < b.distance_squared(p)) {
+                if best.is_none_or(|b| c.distance_squared(p) < b.distance_squared(p)) {
                     *best = Some(c);
                 }
             }

@@ -448,11 +448,11 @@ fn dedup(v: &mut Found, tol: f64) {
         if let Some(last) = out.last_mut() {
             if c.t - last.t <= tol {
                 match (last.kind, c.kind) {
-                    (CrossingKind::Transversal, CrossingKind::Transversal) => {
-                        if last.entering != c.entering {
-                            last.kind = CrossingKind::Tangential;
-                            last.t = 0.5 * (last.t + c.t);
-                        }
+                    (CrossingKind::Transversal, CrossingKind::Transversal)
+                        if last.entering != c.entering =>
+                    {
+                        last.kind = CrossingKind::Tangential;
+                        last.t = 0.5 * (last.t + c.t);
                     }
                     (CrossingKind::Tangential, CrossingKind::Transversal) => *last = c,
                     _ => {}

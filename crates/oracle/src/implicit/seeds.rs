@@ -58,9 +58,9 @@ fn subdivide(
     }
     let half = 0.5 * size;
     let mut grid = [0.0f64; 27];
-    for c in 0..27 {
+    for (c, g) in grid.iter_mut().enumerate() {
         let (a, b, e) = (c % 3, (c / 3) % 3, c / 9);
-        grid[c] = if a != 1 && b != 1 && e != 1 {
+        *g = if a != 1 && b != 1 && e != 1 {
             v[(a / 2) | ((b / 2) << 1) | ((e / 2) << 2)]
         } else {
             s.value(lo + DVec3::new(a as f64, b as f64, e as f64) * half)

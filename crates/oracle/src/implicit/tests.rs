@@ -164,7 +164,9 @@ fn thin_shell_crossings_are_all_found() {
 /// sphere and the torus), and is not trivially small.
 #[test]
 fn clearance_is_a_surface_free_radius() {
-    let cases: [(ImplicitSurface, fn(DVec3) -> f64); 2] = [
+    // Each surface with its exact distance function.
+    type Case = (ImplicitSurface, fn(DVec3) -> f64);
+    let cases: [Case; 2] = [
         (builtin::sphere(), |p: DVec3| (p.length() - 1.0).abs()),
         (builtin::torus(), |p: DVec3| {
             let rho = (p.x * p.x + p.y * p.y).sqrt();

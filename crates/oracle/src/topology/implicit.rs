@@ -27,6 +27,14 @@ use super::{push_unique, solve2, solve3, ConvexCell, PolygonFrame, SurfacePoint,
 use crate::implicit::ImplicitSurface;
 use crate::surface::{Aabb, Surface, TopologyOracle};
 
+/// Where [`ImplicitTopology::volume_roots`] searches: a box, clipped to a Voronoi cell when
+/// one is given.
+#[derive(Clone, Copy)]
+struct Region<'a> {
+    root: Aabb,
+    cell: Option<&'a ConvexCell>,
+}
+
 const SQRT2: f64 = std::f64::consts::SQRT_2;
 const SQRT3: f64 = 1.732_050_807_568_877_2;
 
@@ -208,11 +216,10 @@ impl<'a> ImplicitTopology<'a> {
         None
     }
 
-    /// Roots of `f = 0, g2 = 0, g3 = 0` in `root` (∩ `cell`), leaves of size `leaf`.
+    /// Roots of `f = 0, g2 = 0, g3 = 0` in `region`, leaves of size `leaf`.
     fn volume_roots(
         &self,
-        root: Aabb,
-        cell: Option<&ConvexCell>,
+        region: Region<'_>,
         leaf: f64,
         w2: DVec3,
         g3: &dyn Fn(DVec3) -> f64,
@@ -221,6 +228,7 @@ impl<'a> ImplicitTopology<'a> {
     ) {
         let s = self.s;
         let g2 = &move |p: DVec3| s.gradient(p).dot(w2);
+        let Region { root, cell } = region;
         let c0 = root.center();
         let h0 = 0.5 * (root.max - root.min).max_element();
         if !(h0.is_finite() && c0.is_finite()) {
@@ -348,7 +356,17 @@ impl TopologyQueries for ImplicitTopology<'_> {
         let leaf = self.diag / 192.0;
         let s = self.s;
         let g3 = move |p: DVec3| s.gradient(p).dot(b);
-        self.volume_roots(s.bbox(), None, leaf, a, &g3, 1e-3 * leaf, out);
+        self.volume_roots(
+            Region {
+                root: s.bbox(),
+                cell: None,
+            },
+            leaf,
+            a,
+            &g3,
+            1e-3 * leaf,
+            out,
+        );
     }
 
     fn section_critical_points(&self, polygon: &[DVec3], d: DVec3, out: &mut Vec<SurfacePoint>) {
@@ -403,7 +421,17 @@ impl TopologyQueries for ImplicitTopology<'_> {
             let hd = (s.gradient(p + eps * d) - s.gradient(p - eps * d)) / (2.0 * eps);
             d2.dot(s.gradient(p).cross(hd))
         };
-        self.volume_roots(root, Some(cell), leaf, d, &g3, 5e-2 * leaf, out);
+        self.volume_roots(
+            Region {
+                root,
+                cell: Some(cell),
+            },
+            leaf,
+            d,
+            &g3,
+            5e-2 * leaf,
+            out,
+        );
     }
 }
 

@@ -251,7 +251,8 @@ pub fn polygon_normal(polygon: &[DVec3]) -> Option<DVec3> {
 pub(crate) fn solve2(m: [[f64; 2]; 2], r: [f64; 2]) -> Option<[f64; 2]> {
     let det = m[0][0] * m[1][1] - m[0][1] * m[1][0];
     let scale = m.iter().flatten().map(|x| x.abs()).fold(0.0, f64::max);
-    if !(det.abs() > 1e-14 * scale * scale) {
+    // Not `<=`: a NaN determinant or scale is singular too.
+    if det.abs().partial_cmp(&(1e-14 * scale * scale)) != Some(std::cmp::Ordering::Greater) {
         return None;
     }
     Some([
@@ -264,7 +265,9 @@ pub(crate) fn solve2(m: [[f64; 2]; 2], r: [f64; 2]) -> Option<[f64; 2]> {
 pub(crate) fn solve3(rows: [DVec3; 3], r: [f64; 3]) -> Option<DVec3> {
     let det = rows[0].dot(rows[1].cross(rows[2]));
     let scale = rows.iter().map(|x| x.length()).fold(0.0, f64::max);
-    if !(det.abs() > 1e-14 * scale * scale * scale) {
+    // Not `<=`: a NaN determinant or scale is singular too.
+    if det.abs().partial_cmp(&(1e-14 * scale * scale * scale)) != Some(std::cmp::Ordering::Greater)
+    {
         return None;
     }
     // Cramer via the adjugate: x = (r0 (r1×r2) + r1 (r2×r0) + r2 (r0×r1)) / det.

@@ -215,7 +215,7 @@ impl Parser {
                 }
             }
         }
-        let ok = args.len() >= min_args && max_args.map_or(true, |m| args.len() <= m);
+        let ok = args.len() >= min_args && max_args.is_none_or(|m| args.len() <= m);
         if !ok {
             return Err(ExprError::WrongArity {
                 pos,
