@@ -7,7 +7,7 @@ use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
 
 mod common;
-use common::integer_sphere;
+use common::{integer_sphere, tet_set};
 
 fn random_points(n: usize, seed: u64) -> Vec<DVec3> {
     let mut rng = Pcg64::seed_from_u64(seed);
@@ -82,6 +82,7 @@ fn random_points_from_points_and_incremental() {
     dt2.validate().unwrap();
     // Generic points: the Delaunay triangulation is unique.
     assert_eq!(dt.num_finite_tets(), dt2.num_finite_tets());
+    assert!(tet_set(&dt) == tet_set(&dt2));
 }
 
 #[test]
@@ -452,7 +453,9 @@ fn remove_random_subsets_and_reinsert() {
     }
     dt.validate().unwrap();
     let (fresh, _) = Triangulation::from_points(&pts).unwrap();
+    // Generic points: removing and re-inserting gives back the unique triangulation.
     assert_eq!(fresh.num_finite_tets(), dt.num_finite_tets());
+    assert!(tet_set(&fresh) == tet_set(&dt));
 }
 
 #[test]
@@ -522,6 +525,9 @@ fn parallel_build_matches_sequential() {
             par.validate().unwrap();
             assert_eq!(par.num_vertices(), seq.num_vertices());
             assert_eq!(par.num_finite_tets(), seq.num_finite_tets());
+            // The vertices keep their relative order, so even the degenerate sets get the
+            // same perturbed triangulation.
+            assert!(tet_set(&par) == tet_set(&seq), "{threads} threads");
             for (i, (a, b)) in ids_s.iter().zip(&ids_p).enumerate() {
                 assert_eq!(seq.point(*a), pts[i]);
                 assert_eq!(par.point(*b), pts[i]);

@@ -5,7 +5,8 @@ use glam::DVec3;
 use proptest::prelude::*;
 
 mod common;
-use common::integer_sphere;
+use common::{integer_sphere, tet_set};
+use del3d::rng::SplitMix64;
 
 fn cfg() -> ProptestConfig {
     ProptestConfig {
@@ -43,7 +44,9 @@ proptest! {
 
     #[test]
     fn random_points(pts in prop::collection::vec(vec3(-1.0..1.0), 0..300)) {
-        build_both(&pts);
+        // Generic points: one Delaunay triangulation, whatever the insertion order.
+        let (a, b) = build_both(&pts);
+        prop_assert!(tet_set(&a) == tet_set(&b));
     }
 
     #[test]
@@ -60,10 +63,9 @@ proptest! {
             pts.push(DVec3::new(x as f64, y as f64, z as f64));
         }}}
         // Deterministic shuffle for the incremental build.
-        let mut s = shuffle | 1;
+        let mut rng = SplitMix64::new(shuffle);
         for i in (1..pts.len()).rev() {
-            s ^= s << 13; s ^= s >> 7; s ^= s << 17;
-            pts.swap(i, (s % (i as u64 + 1)) as usize);
+            pts.swap(i, rng.below(i + 1));
         }
         let (a, _) = Triangulation::from_points(&pts).unwrap();
         a.validate().unwrap();

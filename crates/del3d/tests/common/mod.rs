@@ -24,3 +24,27 @@ pub fn integer_sphere(r: i64) -> Vec<DVec3> {
     }
     v
 }
+
+/// One tetrahedron by the exact coordinates of its vertices (`None` for the infinite
+/// vertex), sorted: independent of vertex ids, tet ids and the order within a tet.
+pub type TetKey = [Option<[u64; 3]>; 4];
+
+/// The tetrahedra of `dt`, infinite ones included, as a sorted list of [`TetKey`]s: two
+/// triangulations of the same points are the same triangulation exactly when these agree.
+pub fn tet_set(dt: &del3d::Triangulation) -> Vec<TetKey> {
+    let mut v: Vec<TetKey> = dt
+        .tets()
+        .map(|t| {
+            let mut k = dt.tet_vertices(t).map(|u| {
+                (!u.is_infinite()).then(|| {
+                    let p = dt.point(u);
+                    [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()]
+                })
+            });
+            k.sort_unstable();
+            k
+        })
+        .collect();
+    v.sort_unstable();
+    v
+}
