@@ -10,7 +10,7 @@ pub enum Del3dError {
     /// A point with NaN or infinite coordinates.
     #[error("point {index:?} has non-finite coordinates ({}, {}, {})", point.x, point.y, point.z)]
     NonFinitePoint {
-        /// Index in the input slice (`None` for a single [`Triangulation::insert`]).
+        /// Index in the input slice (`None` for a single [`Triangulation::insert`](crate::Triangulation::insert)).
         index: Option<usize>,
         /// The offending coordinates.
         point: DVec3,

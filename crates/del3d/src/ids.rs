@@ -26,7 +26,7 @@ impl VertexId {
 }
 
 impl TetId {
-    /// "No tetrahedron" (returned by [`Triangulation::locate`] while `dimension() < 3`).
+    /// "No tetrahedron" (returned by [`Triangulation::locate`](crate::Triangulation::locate) while `dimension() < 3`).
     pub const NONE: TetId = TetId(u32::MAX);
     /// The index as `usize`.
     #[inline]

@@ -68,6 +68,12 @@
 // Index loops over the 4 local vertices / faces mirror the math; iterator forms obscure it.
 #![allow(clippy::needless_range_loop)]
 
+// Where things live: `storage` (tet records, the `Triangulation` struct, slot allocation),
+// `construct` (`from_points`: BRIO rounds), `parallel` (multi-threaded rounds), `insert` (one
+// point), `lower_dim` (fewer than four independent points), `walk` (point location), `cavity`
+// (Bowyer–Watson conflict region and its star), `remove` (vertex removal), `queries`
+// (read-only navigation and duals), `validate`, `predicates` and `exact` (exact arithmetic),
+// `hilbert` (spatial sort), `rng` (generators), `cpu` (feature detection, prefetch).
 mod cavity;
 mod construct;
 mod cpu;
