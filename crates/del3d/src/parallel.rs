@@ -590,6 +590,57 @@ impl Worker<'_> {
     }
 }
 
+/// The body of worker thread `k` (lock owner id `k + 1`): inserts `part`, starting its walks at
+/// `start`, with the free slots `free`.
+///
+/// # Safety
+/// Every vertex of `part` is `< sh.npoints`, `start` is a live tet `< sh.cap`, and the slots in
+/// `free` are `< sh.cap` and locked for owner `k + 1`.
+unsafe fn run_worker(
+    sh: &Shared,
+    k: usize,
+    part: &[u32],
+    start: u32,
+    free: Vec<u32>,
+) -> WorkerResult {
+    let mut w = Worker {
+        sh,
+        me: k as u8 + 1,
+        cavity: Vec::with_capacity(64),
+        outs: Vec::with_capacity(64),
+        bnd: Vec::with_capacity(128),
+        new_tets: Vec::with_capacity(128),
+        hash: EdgeHash::default(),
+        free,
+        last: start,
+        rng: XorShift(0x2545_F491_4F6C_DD1D ^ ((k as u64 + 1) * 0x9E37)),
+        finite_delta: 0,
+        inf_tet: NONE,
+        failed: Vec::new(),
+        dups: Vec::new(),
+    };
+    for &v in part {
+        if sh.stop.load(Ordering::Relaxed) {
+            w.failed.push(v);
+            continue;
+        }
+        // SAFETY: v < npoints (the caller's contract).
+        match unsafe { w.insert_dispatch(v) } {
+            Outcome::Inserted => {}
+            Outcome::Duplicate(u) => w.dups.push((v, u)),
+            Outcome::Retry => w.failed.push(v),
+        }
+    }
+    WorkerResult {
+        free: w.free,
+        failed: w.failed,
+        dups: w.dups,
+        finite_delta: w.finite_delta,
+        inf_tet: w.inf_tet,
+        last: w.last,
+    }
+}
+
 impl Triangulation {
     /// Inserts the already-pushed vertices `ids` (in spatial order) with `threads` threads.
     /// Returns the (vertex, existing vertex) pairs of exact duplicates, whose vertex was
@@ -649,44 +700,10 @@ impl Triangulation {
                     let part = &ids[(k * chunk).min(ids.len())..((k + 1) * chunk).min(ids.len())];
                     let start = start_tets[k];
                     let free = if k == 0 { seq_free.clone() } else { Vec::new() };
-                    s.spawn(move || {
-                        let mut w = Worker {
-                            sh,
-                            me: k as u8 + 1,
-                            cavity: Vec::with_capacity(64),
-                            outs: Vec::with_capacity(64),
-                            bnd: Vec::with_capacity(128),
-                            new_tets: Vec::with_capacity(128),
-                            hash: EdgeHash::default(),
-                            free,
-                            last: start,
-                            rng: XorShift(0x2545_F491_4F6C_DD1D ^ ((k as u64 + 1) * 0x9E37)),
-                            finite_delta: 0,
-                            inf_tet: NONE,
-                            failed: Vec::new(),
-                            dups: Vec::new(),
-                        };
-                        for &v in part {
-                            if sh.stop.load(Ordering::Relaxed) {
-                                w.failed.push(v);
-                                continue;
-                            }
-                            // SAFETY: v is one of `ids`, all < npoints (asserted above).
-                            match unsafe { w.insert_dispatch(v) } {
-                                Outcome::Inserted => {}
-                                Outcome::Duplicate(u) => w.dups.push((v, u)),
-                                Outcome::Retry => w.failed.push(v),
-                            }
-                        }
-                        WorkerResult {
-                            free: w.free,
-                            failed: w.failed,
-                            dups: w.dups,
-                            finite_delta: w.finite_delta,
-                            inf_tet: w.inf_tet,
-                            last: w.last,
-                        }
-                    })
+                    // SAFETY: `part` is a stretch of `ids`, all < npoints (asserted above);
+                    // `start` is a live tet < cap; the sequential free slots are < cap and were
+                    // locked for worker 1 (k = 0) above.
+                    s.spawn(move || unsafe { run_worker(sh, k, part, start, free) })
                 })
                 .collect();
             handles
@@ -741,7 +758,18 @@ impl Triangulation {
                 dups.len()
             );
         }
-        // Retry the failed points one by one (in order, so the walks stay short).
+        self.insert_retried(failed, &mut dups);
+        for &(v, _) in &dups {
+            self.alive_v[v as usize] = false;
+            self.vtet[v as usize] = NONE;
+            self.n_vertices -= 1;
+        }
+        dups
+    }
+
+    /// Inserts the points the workers gave up on, one by one (in order, so the walks stay
+    /// short); exact duplicates go to `dups` as (vertex, existing vertex).
+    fn insert_retried(&mut self, mut failed: Vec<u32>, dups: &mut Vec<(u32, u32)>) {
         failed.sort_unstable();
         for v in failed {
             let p = self.points[v as usize];
@@ -761,11 +789,5 @@ impl Triangulation {
                 None => self.insert_vertex_at(v, t),
             }
         }
-        for &(v, _) in &dups {
-            self.alive_v[v as usize] = false;
-            self.vtet[v as usize] = NONE;
-            self.n_vertices -= 1;
-        }
-        dups
     }
 }
