@@ -64,11 +64,72 @@ pub(crate) fn find_crossings(
     }
     let diag = s.bbox.diagonal();
     let g = |t: f64| s.value(a + t * d);
-    let min_len = s.params.min_interval * diag;
     let tol_t = (s.root_tol() / len).max(f64::EPSILON * t_hi.abs().max(1.0));
     let tan_tol = s.params.tangent_tolerance * diag;
 
-    // Subdivision, depth first and left first, so leaves come out sorted by t.
+    let leaves = subdivide(s, a, d, t_lo, t_hi);
+
+    let mut i = 0;
+    while i < leaves.len() {
+        match leaves[i] {
+            Leaf::Bracket { t0, f0, t1, f1 } => {
+                let t = refine_root(&g, t0, f0, t1, f1, tol_t);
+                found.push(RawCrossing {
+                    t,
+                    kind: CrossingKind::Transversal,
+                    entering: !inside(f0),
+                });
+                i += 1;
+            }
+            Leaf::Suspect { t0, f0, .. } => {
+                // Gather the run of adjacent suspects into nodes (t, f).
+                let mut nodes: SmallVec<[(f64, f64); 16]> = SmallVec::new();
+                nodes.push((t0, f0));
+                let mut j = i;
+                while j < leaves.len() {
+                    match leaves[j] {
+                        Leaf::Suspect { t0, t1, f1, .. } if t0 == nodes[nodes.len() - 1].0 => {
+                            nodes.push((t1, f1));
+                            j += 1;
+                        }
+                        _ => break,
+                    }
+                }
+                let bracket_left =
+                    i > 0 && matches!(leaves[i - 1], Leaf::Bracket { t1, .. } if t1 == nodes[0].0);
+                let bracket_right = j < leaves.len()
+                    && matches!(leaves[j], Leaf::Bracket { t0, .. } if t0 == nodes[nodes.len() - 1].0);
+                examine_run(
+                    s,
+                    &g,
+                    a,
+                    d,
+                    &nodes,
+                    (bracket_left, bracket_right),
+                    (t_lo, t_hi),
+                    tol_t,
+                    tan_tol,
+                    &mut found,
+                );
+                i = j;
+            }
+        }
+    }
+
+    found.sort_by(|x, y| x.t.total_cmp(&y.t));
+    dedup(&mut found, 4.0 * tol_t);
+    found
+}
+
+/// Subdivides `[t_lo, t_hi]` along `a + t d` until every piece is culled by the Lipschitz
+/// bound, brackets a sign change, or is too small to decide (a suspect); returns the leaves
+/// sorted by t. `d` is non-zero and `t_lo <= t_hi` (checked by [`find_crossings`]).
+#[inline]
+fn subdivide(s: &ImplicitSurface, a: DVec3, d: DVec3, t_lo: f64, t_hi: f64) -> SmallVec<[Leaf; 8]> {
+    let len = d.length();
+    let g = |t: f64| s.value(a + t * d);
+    let min_len = s.params.min_interval * s.bbox.diagonal();
+    // Depth first and left first, so leaves come out sorted by t.
     let mut leaves: SmallVec<[Leaf; 8]> = SmallVec::new();
     let mut stack: SmallVec<[Interval; 64]> = SmallVec::new();
     stack.push(Interval {
@@ -168,57 +229,7 @@ pub(crate) fn find_crossings(
             ..iv
         });
     }
-
-    let mut i = 0;
-    while i < leaves.len() {
-        match leaves[i] {
-            Leaf::Bracket { t0, f0, t1, f1 } => {
-                let t = refine_root(&g, t0, f0, t1, f1, tol_t);
-                found.push(RawCrossing {
-                    t,
-                    kind: CrossingKind::Transversal,
-                    entering: !inside(f0),
-                });
-                i += 1;
-            }
-            Leaf::Suspect { t0, f0, .. } => {
-                // Gather the run of adjacent suspects into nodes (t, f).
-                let mut nodes: SmallVec<[(f64, f64); 16]> = SmallVec::new();
-                nodes.push((t0, f0));
-                let mut j = i;
-                while j < leaves.len() {
-                    match leaves[j] {
-                        Leaf::Suspect { t0, t1, f1, .. } if t0 == nodes[nodes.len() - 1].0 => {
-                            nodes.push((t1, f1));
-                            j += 1;
-                        }
-                        _ => break,
-                    }
-                }
-                let bracket_left =
-                    i > 0 && matches!(leaves[i - 1], Leaf::Bracket { t1, .. } if t1 == nodes[0].0);
-                let bracket_right = j < leaves.len()
-                    && matches!(leaves[j], Leaf::Bracket { t0, .. } if t0 == nodes[nodes.len() - 1].0);
-                examine_run(
-                    s,
-                    &g,
-                    a,
-                    d,
-                    &nodes,
-                    (bracket_left, bracket_right),
-                    (t_lo, t_hi),
-                    tol_t,
-                    tan_tol,
-                    &mut found,
-                );
-                i = j;
-            }
-        }
-    }
-
-    found.sort_by(|x, y| x.t.total_cmp(&y.t));
-    dedup(&mut found, 4.0 * tol_t);
-    found
+    leaves
 }
 
 /// Looks for a same-sign minimum of |f| in a run of undecided intervals.
