@@ -28,7 +28,7 @@
 //! safeguarded Illinois (regula falsi) iteration to [`ImplicitParams::root_tolerance`]
 //! × bbox diagonal, and runs of undecided same-sign intervals are searched for a minimum
 //! of |f|: a minimum of the other sign gives two crossings, a minimum within the
-//! tangency tolerance gives one [`CrossingKind::Tangential`] crossing. Two crossings
+//! tangency tolerance gives one [`CrossingKind::Tangential`](crate::surface::CrossingKind::Tangential) crossing. Two crossings
 //! closer than the minimum interval may merge into one (or into a tangential contact).
 //!
 //! When no Lipschitz bound is given it is *estimated*: |∇f| is sampled at the nodes and
