@@ -28,7 +28,7 @@
 //! safeguarded Illinois (regula falsi) iteration to [`ImplicitParams::root_tolerance`]
 //! × bbox diagonal, and runs of undecided same-sign intervals are searched for a minimum
 //! of |f|: a minimum of the other sign gives two crossings, a minimum within the
-//! tangency tolerance gives one [`CrossingKind::Tangential`] crossing. Two crossings
+//! tangency tolerance gives one [`CrossingKind::Tangential`](crate::surface::CrossingKind::Tangential) crossing. Two crossings
 //! closer than the minimum interval may merge into one (or into a tangential contact).
 //!
 //! When no Lipschitz bound is given it is *estimated*: |∇f| is sampled at the nodes and
@@ -557,7 +557,7 @@ impl Surface for ImplicitSurface {
         let mut best: Option<DVec3> = None;
         let consider = |best: &mut Option<DVec3>, c: Option<DVec3>| {
             if let Some(c) = c {
-                if best.map_or(true, |b| c.distance_squared(p) < b.distance_squared(p)) {
+                if best.is_none_or(|b| c.distance_squared(p) < b.distance_squared(p)) {
                     *best = Some(c);
                 }
             }
