@@ -50,14 +50,11 @@ fn read_obj(path: &std::path::Path) -> TriMesh {
 }
 
 /// SplitMix64, for reproducible inputs without extra dependencies.
-struct Rng(u64);
+/// The workspace's one generator, with the two draws the benchmark needs.
+struct Rng(del3d::rng::SplitMix64);
 impl Rng {
     fn f(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+        self.0.next_f64()
     }
     fn dir(&mut self) -> DVec3 {
         loop {
@@ -82,7 +79,7 @@ fn bench(
 ) -> serde_json::Value {
     let bb = surface.bbox();
     let diag = bb.diagonal();
-    let mut rng = Rng(42);
+    let mut rng = Rng(del3d::rng::SplitMix64::new(42));
     // Points near the surface: project random box points.
     let n_points = 2000;
     let near: Vec<DVec3> = (0..n_points)

@@ -26,7 +26,7 @@
 //!
 //! * BVH boxes are f32 (obvhs) rounded outward from the f64 triangle boxes, so box
 //!   culling never drops a triangle; every triangle test is redone in f64 with exact
-//!   `orient3d` signs (`robust`).
+//!   `orient3d` signs (`del3d::predicates::orient3d`, exact).
 //! * A segment through a shared edge or vertex yields ONE crossing. Whether it is
 //!   [`CrossingKind::Transversal`](crate::CrossingKind::Transversal) or
 //!   [`CrossingKind::Tangential`](crate::CrossingKind::Tangential) is decided by
@@ -60,8 +60,10 @@ use glam::DVec3;
 use mesh::{Aabb, EdgeTable, MeshDefect, TriMesh, UnionFind};
 use obvhs::bvh2::Bvh2;
 use rayon::prelude::*;
-use robust::Coord3D;
 use thiserror::Error;
+
+use del3d::predicates::orient3d as orient;
+use del3d::rng::SplitMix64;
 
 use crate::clearance_grid::ClearanceGrid;
 use crate::surface::{Crossing, Surface};
@@ -170,44 +172,6 @@ impl fmt::Debug for MeshSurface {
             .field("bbox", &self.bbox)
             .field("report", &self.report)
             .finish()
-    }
-}
-
-#[inline]
-fn c3(p: DVec3) -> Coord3D<f64> {
-    Coord3D {
-        x: p.x,
-        y: p.y,
-        z: p.z,
-    }
-}
-
-/// Exact sign of orient3d (robust crate convention: det[a−d, b−d, c−d]).
-#[inline]
-fn orient(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> f64 {
-    robust::orient3d(c3(a), c3(b), c3(c), c3(d))
-}
-
-/// A tiny deterministic generator (SplitMix64) for sampling; no dependency needed.
-#[derive(Clone, Debug)]
-pub(crate) struct SplitMix64(u64);
-
-impl SplitMix64 {
-    pub(crate) fn new(seed: u64) -> Self {
-        SplitMix64(seed ^ 0x5851_f42d_4c95_7f2d)
-    }
-
-    pub(crate) fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in `[0, 1)`.
-    pub(crate) fn next_f64(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
     }
 }
 
