@@ -13,6 +13,7 @@ pub mod mesh_surface;
 pub mod surface;
 pub mod topology;
 pub mod trimesh;
+pub mod winding;
 
 pub use implicit::{ImplicitParams, ImplicitSurface};
 pub use lfs::{
