@@ -5,7 +5,7 @@
 //!
 //! | extension | read | write |
 //! |---|---|---|
-//! | `.obj` | positions and faces (tobj); polygons are fan-triangulated; several objects are concatenated | `v`, `vn`, `f` |
+//! | `.obj` | positions and faces (tobj); polygons, convex or not, are ear-clipped; several objects are concatenated; a missing material library is ignored | `v`, `vn`, `f` |
 //! | `.gltf` / `.glb` | every triangle primitive of every node of the default scene (or of all scenes), node transforms applied (gltf) | one mesh with positions, normals and indices; `.gltf` embeds its buffer as base64 |
 //! | `.ply` | ASCII and binary little/big endian (ply-rs-bw) | binary little endian, `double` coordinates |
 //! | `.off` | ASCII OFF (and COFF/NOFF/STOFF variants) | ASCII OFF |
@@ -45,7 +45,11 @@ mod gltf_io;
 mod obj;
 mod off;
 mod ply;
+mod polygon;
 mod stl;
+mod weld;
+
+pub use weld::DEFAULT_WELD_TOLERANCE;
 
 /// The mesh file formats meshio knows.
 #[derive(Copy, Clone, Debug, PartialEq, Eq, Hash)]
@@ -328,15 +332,17 @@ impl Ctx<'_> {
         }
     }
 
-    /// Fan-triangulates one polygon of the file, checking its indices.
+    /// Triangulates one polygon of the file (ear clipping, see [`polygon`]),
+    /// checking its indices against `positions`.
     pub(crate) fn push_polygon(
         &self,
         triangles: &mut Vec<[u32; 3]>,
         face: usize,
         indices: &[i64],
-        num_vertices: usize,
+        positions: &[DVec3],
         location: impl Fn() -> Option<String>,
     ) -> Result<(), MeshIoError> {
+        let num_vertices = positions.len();
         if indices.len() < 3 {
             return Err(self.malformed(format!(
                 "face {face}{} has {} vertices; a face needs at least 3",
@@ -349,9 +355,8 @@ impl Ctx<'_> {
                 return Err(self.bad_index(face, i, num_vertices, location()));
             }
         }
-        for k in 1..indices.len() - 1 {
-            triangles.push([indices[0] as u32, indices[k] as u32, indices[k + 1] as u32]);
-        }
+        let corners: Vec<u32> = indices.iter().map(|&i| i as u32).collect();
+        polygon::triangulate(positions, &corners, triangles);
         Ok(())
     }
 }
@@ -382,8 +387,16 @@ pub(crate) fn read_bytes(path: &Path) -> Result<Vec<u8>, MeshIoError> {
             source: io::Error::other("is a directory"),
         });
     }
-    std::fs::read(path).map_err(|e| open_error(path, e))
+    let mut bytes = std::fs::read(path).map_err(|e| open_error(path, e))?;
+    if bytes.starts_with(UTF8_BOM) {
+        // Windows tools write a byte-order mark before text formats; it carries no data.
+        bytes.drain(..UTF8_BOM.len());
+    }
+    Ok(bytes)
 }
+
+/// The UTF-8 byte-order mark some editors put at the start of text files.
+pub(crate) const UTF8_BOM: &[u8] = b"\xEF\xBB\xBF";
 
 /// Reads a triangle mesh; the format is chosen by the extension (case-insensitive).
 ///
@@ -397,7 +410,69 @@ pub(crate) fn read_bytes(path: &Path) -> Result<Vec<u8>, MeshIoError> {
 /// malformed or truncated content (with line or byte offset where known), faces
 /// indexing missing vertices, NaN/inf coordinates, or no triangle at all.
 pub fn read_mesh(path: &Path) -> Result<TriMesh, MeshIoError> {
+    read_mesh_with(path, &ReadOptions::default()).map(|(mesh, _)| mesh)
+}
+
+/// How [`read_mesh_with`] cleans what it reads.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ReadOptions {
+    /// Vertices closer than this fraction of the bounding-box diagonal (of the
+    /// used vertices) are welded into one; 0 welds only identical positions.
+    /// Default [`DEFAULT_WELD_TOLERANCE`].
+    pub weld_tolerance: f64,
+}
+
+impl Default for ReadOptions {
+    fn default() -> Self {
+        ReadOptions {
+            weld_tolerance: DEFAULT_WELD_TOLERANCE,
+        }
+    }
+}
+
+impl ReadOptions {
+    /// Weld within this fraction of the bounding-box diagonal.
+    pub fn with_weld_tolerance(mut self, fraction: f64) -> Self {
+        self.weld_tolerance = fraction;
+        self
+    }
+}
+
+/// What reading did to the file's vertices.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ReadReport {
+    /// Vertices in the file (after triangulation, before any weld).
+    pub file_vertices: usize,
+    /// Vertices merged into another at exactly the same position.
+    pub merged_identical: usize,
+    /// Vertices merged into another within the weld tolerance (but not identical).
+    pub merged_within_tolerance: usize,
+    /// Vertices no face uses, dropped.
+    pub unreferenced: usize,
+    /// The weld tolerance in the mesh's units.
+    pub weld_distance: f64,
+}
+
+/// [`read_mesh`] with explicit options, also reporting what the weld did.
+///
+/// # Errors
+/// As [`read_mesh`]; a negative or non-finite tolerance is refused as an
+/// [`MeshIoError::Unsupported`] option.
+pub fn read_mesh_with(
+    path: &Path,
+    options: &ReadOptions,
+) -> Result<(TriMesh, ReadReport), MeshIoError> {
     let format = Format::from_path(path)?;
+    if !(options.weld_tolerance >= 0.0 && options.weld_tolerance.is_finite()) {
+        return Err(MeshIoError::Unsupported {
+            path: path.to_path_buf(),
+            format,
+            detail: format!(
+                "weld tolerance {} must be a non-negative fraction of the diagonal",
+                options.weld_tolerance
+            ),
+        });
+    }
     let ctx = Ctx { path, format };
     let raw = match format {
         Format::Obj => obj::read(&ctx)?,
@@ -406,11 +481,15 @@ pub fn read_mesh(path: &Path) -> Result<TriMesh, MeshIoError> {
         Format::Off => off::read(&ctx, &read_bytes(path)?)?,
         Format::Stl => stl::read(&ctx, &read_bytes(path)?)?,
     };
-    finish(path, raw)
+    finish(path, raw, options)
 }
 
 /// Validates coordinates, then welds and compacts.
-fn finish(path: &Path, raw: RawMesh) -> Result<TriMesh, MeshIoError> {
+fn finish(
+    path: &Path,
+    mut raw: RawMesh,
+    options: &ReadOptions,
+) -> Result<(TriMesh, ReadReport), MeshIoError> {
     for (i, p) in raw.positions.iter().enumerate() {
         if !p.is_finite() {
             return Err(MeshIoError::NonFinite {
@@ -427,9 +506,50 @@ fn finish(path: &Path, raw: RawMesh) -> Result<TriMesh, MeshIoError> {
             vertices: raw.positions.len(),
         });
     }
+    let mut report = ReadReport {
+        file_vertices: raw.positions.len(),
+        ..ReadReport::default()
+    };
+    let used = used_vertices(&raw.positions, &raw.triangles);
+    report.unreferenced = used.iter().filter(|&&u| !u).count();
+    let diagonal = bbox_diagonal(&raw.positions, &used);
+    report.weld_distance = options.weld_tolerance * diagonal;
+    report.merged_within_tolerance =
+        weld::snap_near_duplicates(&mut raw.positions, &used, report.weld_distance);
     // Welding (TriMesh::merge_duplicate_positions) keeps first-occurrence order,
-    // treats -0.0 == 0.0 and drops unreferenced vertices.
-    Ok(TriMesh::new(raw.positions, raw.triangles).merge_duplicate_positions())
+    // treats -0.0 == 0.0 and drops unreferenced vertices; snapped copies now
+    // share their representative's position exactly.
+    let mesh = TriMesh::new(raw.positions, raw.triangles).merge_duplicate_positions();
+    report.merged_identical = report.file_vertices
+        - report.unreferenced
+        - report.merged_within_tolerance
+        - mesh.positions.len();
+    Ok((mesh, report))
+}
+
+fn used_vertices(positions: &[DVec3], triangles: &[[u32; 3]]) -> Vec<bool> {
+    let mut used = vec![false; positions.len()];
+    for t in triangles {
+        for &i in t {
+            if let Some(u) = used.get_mut(i as usize) {
+                *u = true;
+            }
+        }
+    }
+    used
+}
+
+fn bbox_diagonal(positions: &[DVec3], used: &[bool]) -> f64 {
+    let (mut lo, mut hi) = (DVec3::INFINITY, DVec3::NEG_INFINITY);
+    for (p, _) in positions.iter().zip(used).filter(|(_, &u)| u) {
+        lo = lo.min(*p);
+        hi = hi.max(*p);
+    }
+    if lo.x <= hi.x {
+        (hi - lo).length()
+    } else {
+        0.0
+    }
 }
 
 /// Checks a mesh before writing it.

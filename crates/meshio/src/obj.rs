@@ -61,15 +61,26 @@ pub(crate) fn read(ctx: &Ctx) -> Result<RawMesh, MeshIoError> {
         return Err(ctx.read_error(io::Error::other("is a directory")));
     }
     let file = File::open(path).map_err(|e| open_error(path, e))?;
+    let mut inner = BufReader::new(file);
+    if inner
+        .fill_buf()
+        .map_err(|e| ctx.read_error(e))?
+        .starts_with(crate::UTF8_BOM)
+    {
+        // tobj would read the mark as part of the first keyword and drop that line.
+        inner.consume(crate::UTF8_BOM.len());
+    }
     let mut reader = LineCounter {
-        inner: BufReader::new(file),
+        inner,
         newlines: 0,
         last_was_newline: true,
     };
     let options = tobj::LoadOptions {
         // Positions keep their own index: a vertex is never split at a UV/normal seam.
         single_index: false,
-        triangulate: true,
+        // Polygons come as they are (`face_arities`): tobj's fan is wrong for
+        // non-convex ones; crate::polygon ear-clips them.
+        triangulate: false,
         ignore_points: true,
         ignore_lines: true,
     };
@@ -86,7 +97,9 @@ pub(crate) fn read(ctx: &Ctx) -> Result<RawMesh, MeshIoError> {
     for model in &models {
         let mesh = &model.mesh;
         let base = positions.len();
-        if mesh.positions.len() % 3 != 0 || mesh.indices.len() % 3 != 0 {
+        if mesh.positions.len() % 3 != 0
+            || (mesh.face_arities.is_empty() && mesh.indices.len() % 3 != 0)
+        {
             return Err(ctx.malformed(format!(
                 "object {:?}: inconsistent vertex or face data",
                 model.name
@@ -98,14 +111,34 @@ pub(crate) fn read(ctx: &Ctx) -> Result<RawMesh, MeshIoError> {
                 .map(|c| DVec3::new(c[0], c[1], c[2])),
         );
         let n = positions.len();
-        for t in mesh.indices.chunks_exact(3) {
-            let tri = [t[0], t[1], t[2]].map(|i| (base + i as usize) as u64);
-            if tri.iter().any(|&i| i >= n as u64) {
+        let mut corners: Vec<u32> = Vec::new();
+        let mut start = 0usize;
+        // Without polygons tobj leaves `face_arities` empty: all faces are triangles.
+        let arities = mesh.face_arities.iter().copied();
+        let arities: Box<dyn Iterator<Item = u32>> = if mesh.face_arities.is_empty() {
+            Box::new(std::iter::repeat_n(3, mesh.indices.len() / 3))
+        } else {
+            Box::new(arities)
+        };
+        for arity in arities {
+            let end = start + arity as usize;
+            let Some(face) = mesh.indices.get(start..end) else {
                 return Err(
-                    ctx.malformed(format!("object {:?}: face index out of range", model.name))
+                    ctx.malformed(format!("object {:?}: inconsistent face data", model.name))
                 );
+            };
+            start = end;
+            corners.clear();
+            for &i in face {
+                let i = (base + i as usize) as u64;
+                if i >= n as u64 {
+                    return Err(
+                        ctx.malformed(format!("object {:?}: face index out of range", model.name))
+                    );
+                }
+                corners.push(i as u32);
             }
-            triangles.push(tri.map(|i| i as u32));
+            crate::polygon::triangulate(&positions, &corners, &mut triangles);
         }
     }
     if triangles.is_empty() {

@@ -115,7 +115,9 @@ pub(crate) fn read(ctx: &Ctx, bytes: &[u8]) -> Result<RawMesh, MeshIoError> {
                 idx.len()
             )));
         }
-        ctx.push_polygon(&mut triangles, f, &idx, nv, || Some(format!("line {ln}")))?;
+        ctx.push_polygon(&mut triangles, f, &idx, &positions, || {
+            Some(format!("line {ln}"))
+        })?;
     }
     let mut raw = RawMesh::new(positions, triangles);
     raw.vertex_locations = Some(Box::new(move |i| {

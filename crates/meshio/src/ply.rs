@@ -158,11 +158,10 @@ pub(crate) fn read(ctx: &Ctx, bytes: &[u8]) -> Result<RawMesh, MeshIoError> {
             DVec3::new(x, y, z)
         })
         .collect();
-    let n = positions.len();
     let mut triangles = Vec::with_capacity(faces.len());
     for (f, face) in faces.iter().enumerate() {
         let indices = face.indices.as_deref().unwrap_or(&[]);
-        ctx.push_polygon(&mut triangles, f, indices, n, || None)?;
+        ctx.push_polygon(&mut triangles, f, indices, &positions, || None)?;
     }
     Ok(RawMesh::new(positions, triangles))
 }

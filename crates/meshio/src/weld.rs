@@ -1,0 +1,126 @@
+//! Welding vertices that should be one but differ by rounding.
+//!
+//! CAD exporters write a vertex once per face that uses it, each copy computed
+//! and rounded on its own, so copies differ in the last digits (about 1e-12 of
+//! the part's size for doubles, one f32 step for binary STL). An exact weld
+//! leaves those copies apart and the mesh reads as hundreds of open edges.
+
+use std::collections::HashMap;
+
+use glam::DVec3;
+
+/// Default weld tolerance, as a fraction of the bounding-box diagonal.
+///
+/// One f32 step is 1.2e-7 of a coordinate, so copies of a vertex rounded to f32
+/// apart are within about 1e-7 of the diagonal for parts that lie within a few
+/// diagonals of the origin; 1e-6 welds those. It stays far below real detail: the
+/// closest distinct vertices of the seven test meshes (a 35k-vertex scan among
+/// them) are 2.5e-5 of the diagonal apart, and the mesher's default minimum size
+/// is 1e-3.
+pub const DEFAULT_WELD_TOLERANCE: f64 = 1e-6;
+
+/// Moves every used vertex that lies within `tolerance` (absolute) of an earlier
+/// used vertex onto that vertex's position, so that the exact weld merges them.
+/// Returns how many vertices moved.
+///
+/// The representative of a vertex is the first earlier representative within
+/// the tolerance (in file order), so welds do not chain: no vertex moves farther
+/// than `tolerance`, and the result does not depend on hash order.
+/// Only vertices marked in `used` take part (an unused vertex is dropped later
+/// and must not attract used ones).
+pub(crate) fn snap_near_duplicates(
+    positions: &mut [DVec3],
+    used: &[bool],
+    tolerance: f64,
+) -> usize {
+    if !(tolerance > 0.0 && tolerance.is_finite()) {
+        return 0;
+    }
+    let n = positions.len();
+    let cell_of = |p: DVec3| {
+        let c = (p / tolerance).floor();
+        [c.x as i64, c.y as i64, c.z as i64]
+    };
+    let mut cells: HashMap<[i64; 3], Vec<u32>> = HashMap::new();
+    let mut moved = 0;
+    for i in 0..n {
+        if !used[i] {
+            continue;
+        }
+        let p = positions[i];
+        let c = cell_of(p);
+        let mut rep = None;
+        'search: for dx in -1..=1 {
+            for dy in -1..=1 {
+                for dz in -1..=1 {
+                    let key = [c[0] + dx, c[1] + dy, c[2] + dz];
+                    for &j in cells.get(&key).map(Vec::as_slice).unwrap_or(&[]) {
+                        if (positions[j as usize] - p).length() <= tolerance {
+                            rep = Some(j);
+                            break 'search;
+                        }
+                    }
+                }
+            }
+        }
+        match rep {
+            Some(j) => {
+                if positions[j as usize] != p {
+                    positions[i] = positions[j as usize];
+                    moved += 1;
+                }
+            }
+            None => cells.entry(c).or_default().push(i as u32),
+        }
+    }
+    moved
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn used(n: usize, t: &[[u32; 3]]) -> Vec<bool> {
+        let mut u = vec![false; n];
+        t.iter().flatten().for_each(|&i| u[i as usize] = true);
+        u
+    }
+
+    #[test]
+    fn near_copies_snap_to_the_first_and_far_ones_stay() {
+        let mut p = vec![
+            DVec3::ZERO,
+            DVec3::new(1e-9, 0.0, 0.0),
+            DVec3::X,
+            DVec3::new(1.0, 3e-9, 0.0),
+            DVec3::new(0.0, 2e-6, 0.0),
+            DVec3::Y,
+        ];
+        let t = [[0, 2, 5], [1, 3, 4]];
+        let moved = snap_near_duplicates(&mut p, &used(6, &t), 1e-6);
+        assert_eq!(moved, 2);
+        assert_eq!(p[1], DVec3::ZERO);
+        assert_eq!(p[3], DVec3::X);
+        assert_eq!(p[4], DVec3::new(0.0, 2e-6, 0.0), "beyond the tolerance");
+    }
+
+    #[test]
+    fn welds_do_not_chain() {
+        // 0.6 tolerance apart each: 1 snaps to 0, 2 is 1.2 from 0 and stays.
+        let mut p = vec![
+            DVec3::ZERO,
+            DVec3::new(0.6, 0.0, 0.0),
+            DVec3::new(1.2, 0.0, 0.0),
+        ];
+        let moved = snap_near_duplicates(&mut p, &[true; 3], 1.0);
+        assert_eq!(moved, 1);
+        assert_eq!(p[2].x, 1.2);
+    }
+
+    #[test]
+    fn unreferenced_vertices_are_not_representatives() {
+        let mut p = vec![DVec3::new(5e-7, 0.0, 0.0), DVec3::ZERO, DVec3::X, DVec3::Y];
+        snap_near_duplicates(&mut p, &[false, true, true, true], 1e-6);
+        assert_eq!(p[1], DVec3::ZERO);
+    }
+}
