@@ -7,8 +7,8 @@ use std::path::Path;
 use glam::DVec3;
 use meshio::{read_mesh, read_mesh_with, ReadOptions};
 
-/// The mesh's boundary edges and whether every edge has two faces.
-fn closed(mesh: &oracle::TriMesh) -> bool {
+/// Closed, and every edge has exactly two faces.
+fn closed(mesh: &mesh::TriMesh) -> bool {
     let t = mesh.topology();
     t.closed && t.edge_manifold
 }

@@ -53,13 +53,8 @@ fn main() {
     let build_s = start.elapsed().as_secs_f64();
 
     // Deterministic queries: half within 0.1 of the unit sphere, half in a box of side 6.
-    let mut s = 0x9E37_79B9_7F4A_7C15u64;
-    let mut next = || {
-        s ^= s << 13;
-        s ^= s >> 7;
-        s ^= s << 17;
-        (s >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut rng = del3d::rng::SplitMix64::new(7);
+    let mut next = || rng.next_f64();
     let mut queries = Vec::new();
     for k in 0..20_000 {
         let d = DVec3::new(next() - 0.5, next() - 0.5, next() - 0.5);

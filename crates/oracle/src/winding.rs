@@ -398,17 +398,10 @@ mod tests {
         (p, t)
     }
 
-    /// Deterministic points in a box (a small LCG keeps the test free of dependencies).
+    /// Deterministic points in a box.
     fn points(n: usize, lo: f64, hi: f64, seed: u64) -> Vec<DVec3> {
-        let mut s = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        let mut next = || {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            lo + (hi - lo) * ((s >> 11) as f64 / (1u64 << 53) as f64)
-        };
+        let mut rng = del3d::rng::SplitMix64::new(seed);
+        let mut next = || lo + (hi - lo) * rng.next_f64();
         (0..n).map(|_| DVec3::new(next(), next(), next())).collect()
     }
 
