@@ -535,6 +535,16 @@ fn dual(dt: &Triangulation, tets: &[TetRecord], clip_box: &Aabb, f: Facet, m: Fa
     let (fin, other, other_inf) = if f_inf { (m, f, f_inf) } else { (f, m, m_inf) };
     let [p, q, r] = dt.facet_vertices(fin).map(|v| dt.point(v));
     let n = (q - p).cross(r - p).normalize_or_zero();
+    if n == DVec3::ZERO {
+        // Three collinear vertices (allowed by the symbolic perturbation): the
+        // facet has no plane, hence no axis. The axis used to come out as NaN,
+        // which found no crossing after sending every triangle of a mesh
+        // surface through the exact predicates (a 5× slower run); an empty
+        // dual gives the same answer at once. Such a facet has no area, so it
+        // cannot belong to a valid output anyway; its vertices' other facets
+        // decide the manifold test.
+        return Dual::Segment(p, p);
+    }
     let center = triangle_circumcenter(p, q, r);
     let t_in = (tets[fin.tet.index()].circumcenter - center).dot(n);
     let t_out = if other_inf {

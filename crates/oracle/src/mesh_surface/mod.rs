@@ -398,7 +398,9 @@ impl Surface for MeshSurface {
     /// grazing). A degenerate segment (`a == b`) reports nothing.
     fn segment_crossings(&self, a: DVec3, b: DVec3, out: &mut Vec<Crossing>) {
         out.clear();
-        if a == b {
+        // A segment with a NaN or infinite end meets no triangle at a definite
+        // point, and would pass every box test: refuse it before the BVH.
+        if a == b || !(a.is_finite() && b.is_finite()) {
             return;
         }
         self.collect_crossings(a, b, out);
