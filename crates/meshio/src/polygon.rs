@@ -67,7 +67,8 @@ fn project(pts: &[DVec3]) -> Option<Vec<DVec2>> {
         n += p.cross(q);
     }
     let a = n.abs();
-    if !(a.max_element() > 0.0) {
+    // Zero area, or a NaN coordinate: no plane to project onto.
+    if a.is_nan() || a.max_element() <= 0.0 {
         return None;
     }
     // Keep the two other axes, in the order that makes the polygon counter-clockwise.

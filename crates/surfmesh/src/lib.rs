@@ -23,6 +23,8 @@
 //! assert!(mesh.validate().is_ok());
 //! ```
 
+#![warn(missing_docs)]
+
 pub mod criteria;
 mod delsmsurf1;
 mod delsmsurf2;

@@ -188,7 +188,9 @@ impl<S: Surface + ?Sized> Stage<RestrictedDelaunay<'_, S>> for CoverageStage<'_>
 
     fn plan(&mut self, rd: &RestrictedDelaunay<'_, S>) -> StepPlan {
         let size = &self.size;
-        let missed = self.coverage.uncovered(rd, &|p| size.as_ref().map(|s| s.at(p)));
+        let missed = self
+            .coverage
+            .uncovered(rd, &|p| size.as_ref().map(|s| s.at(p)));
         if missed.is_empty() {
             return StepPlan::Idle;
         }

@@ -198,9 +198,11 @@ mod tests {
     #[test]
     fn a_cancelled_run_stops_incomplete_with_the_reason_cancelled() {
         let sphere = oracle::implicit::builtin::sphere();
-        let params = match crate::MeshingParams::new(crate::DelSmSurf1Params::default().with_uniform_size(0.1)).resolve(
-            sphere.bbox().diagonal(),
-        ) {
+        let params = match crate::MeshingParams::new(
+            crate::DelSmSurf1Params::default().with_uniform_size(0.1),
+        )
+        .resolve(sphere.bbox().diagonal())
+        {
             Ok(crate::ResolvedParams::DelSmSurf1(p)) => p,
             other => panic!("{other:?}"),
         };
