@@ -138,6 +138,12 @@ pub struct RemeshArgs {
     /// inputs are refused with an explanation. DelSmSurf1 only.
     #[arg(long)]
     pub allow_open: bool,
+    /// Weld vertices closer than this to one another: a length or a percentage of the
+    /// bounding-box diagonal (CAD exports repeat a vertex per face with rounding
+    /// differences). Default: 1e-4% (1e-6 of the diagonal); 0 welds identical
+    /// positions only.
+    #[arg(long, value_name = "D", value_parser = parse_length)]
+    pub weld_tolerance: Option<surfmesh::Length>,
     #[command(flatten)]
     pub opts: MeshOpts,
 }

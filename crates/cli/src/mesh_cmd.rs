@@ -257,7 +257,7 @@ pub fn remesh(args: &RemeshArgs) -> Result<u8, CliError> {
     check_output(&args.output, Some(&args.input))?;
     meshio::Format::from_path(&args.input)?;
     set_threads(opts)?;
-    let mesh = meshio::read_mesh(&args.input)?;
+    let (mesh, read) = read_for_remesh(args)?;
     let surface = MeshSurface::new(mesh)
         .map_err(|e| CliError::input_msg(format!("{}: {e}", args.input.display())))?;
     let report = surface.report();
@@ -274,8 +274,45 @@ pub fn remesh(args: &RemeshArgs) -> Result<u8, CliError> {
     resolved.json["allow_open"] = json!(args.allow_open);
     let mut extra = BTreeMap::new();
     extra.insert("input", json!(args.input.display().to_string()));
-    extra.insert("input_report", input_report_json(report));
+    let mut input_report = input_report_json(report);
+    input_report["read"] = json!({
+        "file_vertices": read.file_vertices,
+        "merged_identical": read.merged_identical,
+        "merged_within_tolerance": read.merged_within_tolerance,
+        "weld_distance": read.weld_distance,
+    });
+    extra.insert("input_report", input_report);
+    if !opts.quiet && !opts.json && read.merged_within_tolerance > 0 {
+        eprintln!(
+            "note: {} vertices welded to a neighbour within {:.3e} (--weld-tolerance)",
+            read.merged_within_tolerance, read.weld_distance
+        );
+    }
     mesh_and_write("remesh", &surface, resolved, opts, &args.output, extra)
+}
+
+/// Reads the input with the weld tolerance of the command line. A relative
+/// tolerance is what meshio takes; an absolute one is converted with the
+/// diagonal of a first, exactly welded read.
+fn read_for_remesh(args: &RemeshArgs) -> Result<(mesh::TriMesh, meshio::ReadReport), CliError> {
+    let fraction = match args.weld_tolerance {
+        None => meshio::DEFAULT_WELD_TOLERANCE,
+        Some(surfmesh::Length::Relative(f)) => f,
+        Some(surfmesh::Length::Absolute(d)) => {
+            let exact = meshio::read_mesh_with(
+                &args.input,
+                &meshio::ReadOptions::default().with_weld_tolerance(0.0),
+            )?;
+            let diag = exact.0.bbox().diagonal();
+            if diag > 0.0 {
+                d / diag
+            } else {
+                0.0
+            }
+        }
+    };
+    let options = meshio::ReadOptions::default().with_weld_tolerance(fraction);
+    Ok(meshio::read_mesh_with(&args.input, &options)?)
 }
 
 /// `surfmesh implicit SURFACE -o OUTPUT`.

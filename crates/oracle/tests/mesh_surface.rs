@@ -627,3 +627,40 @@ fn sample_points_lie_on_the_surface() {
         assert!((p - q).length() < 1e-12);
     }
 }
+
+#[test]
+fn inconsistent_faces_and_zero_area_caps_are_repaired_not_refused() {
+    // An icosphere with a third of its faces reversed: repaired, outward.
+    let mut m = icosphere(2);
+    for t in m.triangles.iter_mut().step_by(3) {
+        t.swap(1, 2);
+    }
+    let reversed = m.triangles.len().div_ceil(3);
+    let s = MeshSurface::new(m).unwrap();
+    let r = s.report();
+    assert_eq!(r.check_meshable(false), Ok(()), "{r}");
+    assert_eq!(r.faces_reoriented, reversed, "{r}");
+    assert!(
+        r.topology.closed && r.topology.misoriented_edges == 0,
+        "{r}"
+    );
+    assert_eq!(r.topology.genus, Some(0));
+    let (_, n) = s.closest_point(DVec3::new(0.0, 0.0, 3.0));
+    assert!(n.z > 0.9, "outward normal at the top: {n}");
+
+    // A cube whose edge 0–2 is split at its midpoint on one side only, closed
+    // by the zero-area cap a CAD tessellator leaves there (exactly collinear:
+    // the midpoint of 0 and 1 coordinates). Deleting the cap opens the mesh;
+    // flipping it away keeps it closed.
+    let mut m = cube();
+    let mid = m.positions.len() as u32;
+    m.positions.push(0.5 * (m.positions[0] + m.positions[2]));
+    let k = m.triangles.iter().position(|t| *t == [0, 2, 3]).unwrap();
+    m.triangles[k] = [0, mid, 3];
+    m.triangles.extend([[mid, 2, 3], [0, 2, mid]]);
+    let s = MeshSurface::new(m).unwrap();
+    let r = s.report();
+    assert_eq!((r.caps_flipped, r.degenerate_faces), (1, 0), "{r}");
+    assert_eq!(r.check_meshable(false), Ok(()), "{r}");
+    assert!(r.topology.closed && r.topology.genus == Some(0), "{r}");
+}

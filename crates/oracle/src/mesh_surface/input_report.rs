@@ -23,8 +23,16 @@ pub struct MeshInputReport {
     pub degenerate_faces: usize,
     /// Duplicate faces dropped (same vertex set as an earlier face).
     pub duplicate_faces: usize,
-    /// Whether every triangle was flipped because the signed volume was negative.
+    /// Whether a closed shell was turned inside out (its signed volume was
+    /// negative, or positive for a cavity).
     pub flipped: bool,
+    /// Zero-area faces removed by flipping their longest edge (instead of
+    /// deleting them, which would open the mesh).
+    pub caps_flipped: usize,
+    /// Faces reversed to agree with the rest of their shell.
+    pub faces_reoriented: usize,
+    /// Shells that cannot be oriented consistently (left as they were).
+    pub non_orientable_shells: usize,
     /// Topology of the cleaned (welded, de-duplicated, outward) mesh.
     pub topology: TopologyReport,
     /// Self-intersecting face pairs of the cleaned mesh.
@@ -240,7 +248,7 @@ impl fmt::Display for MeshInputReport {
         let t = &self.topology;
         write!(
             f,
-            "{} vertices, {} faces (input {} / {}; {} vertices welded, {} unused dropped, {} degenerate and {} duplicate faces dropped{})",
+            "{} vertices, {} faces (input {} / {}; {} vertices welded, {} unused dropped, {} degenerate and {} duplicate faces dropped{}{}{})",
             t.vertices,
             t.faces,
             self.input_vertices,
@@ -249,6 +257,8 @@ impl fmt::Display for MeshInputReport {
             self.unused_vertices,
             self.degenerate_faces,
             self.duplicate_faces,
+            if self.caps_flipped > 0 { format!(", {} zero-area faces flipped away", self.caps_flipped) } else { String::new() },
+            if self.faces_reoriented > 0 { format!(", {} faces reoriented", self.faces_reoriented) } else { String::new() },
             if self.flipped { ", orientation flipped" } else { "" }
         )?;
         write!(

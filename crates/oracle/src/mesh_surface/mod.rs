@@ -38,9 +38,11 @@
 //!   f64 (exact signs would only matter for lines nearly parallel to the edge they meet).
 //! * Coplanar grazing: a face whose plane contains the whole query segment is skipped
 //!   (it reports nothing); contacts with the faces around it are reported as usual.
-//! * Orientation: the input is assumed consistently oriented. If its signed volume is
-//!   negative every triangle is flipped, so normals point outward
-//!   ([`MeshInputReport::flipped`] says so).
+//! * Orientation: each shell's faces are made consistent with the majority of
+//!   its faces, then a closed shell whose signed volume is negative is turned
+//!   inside out so normals point outward (inward for a cavity, a shell inside an
+//!   odd number of others); [`mesh::repair::orient_shells`] does it and
+//!   [`MeshInputReport`] counts what changed.
 //!
 //! # Layout
 //!
@@ -204,6 +206,9 @@ impl MeshSurface {
         let (mut clean, map) = mesh.merge_duplicate_positions_with_map();
         drop(mesh);
         let used = map.iter().filter(|m| m.is_some()).count();
+        // Zero-area caps go by an edge flip where deleting them would open the
+        // mesh; what no flip removes is dropped with the other degenerate faces.
+        let (caps_flipped, _) = mesh::repair::flip_zero_area_faces(&mut clean);
         let (degenerate, duplicate) = clean.remove_degenerate_and_duplicate_faces();
         if clean.triangles.is_empty() {
             return Err(MeshSurfaceError::NoTriangles {
@@ -216,12 +221,9 @@ impl MeshSurface {
         clean = clean.merge_duplicate_positions();
         let unused_after_cleanup = before - clean.positions.len();
 
-        let flipped = clean.signed_volume() < 0.0;
-        if flipped {
-            for t in &mut clean.triangles {
-                t.swap(1, 2);
-            }
-        }
+        // Each shell consistently oriented, closed ones outward (cavities inward).
+        let orientation = mesh::repair::orient_shells(&mut clean);
+        let flipped = orientation.shells_inverted > 0;
         let topology = clean.topology();
         let face_normals = clean.face_normals();
         let vertex_normals = clean.vertex_normals();
@@ -250,6 +252,9 @@ impl MeshSurface {
                 degenerate_faces: degenerate,
                 duplicate_faces: duplicate,
                 flipped,
+                caps_flipped,
+                faces_reoriented: orientation.faces_reoriented,
+                non_orientable_shells: orientation.non_orientable_shells,
                 topology,
                 self_intersections: SelfIntersectionReport::default(),
             },

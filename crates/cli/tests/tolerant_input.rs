@@ -1,0 +1,95 @@
+//! Inputs as other tools write them: remeshed after a tolerant weld and the
+//! repairs, with the report saying what was done.
+
+mod common;
+
+use std::fmt::Write as _;
+
+use common::{assert_error, json_ok, surfmesh};
+
+/// A UV sphere written as a soup: every face has its own three vertex copies,
+/// each moved by up to `jitter` of the bounding-box diagonal (as CAD exports
+/// round each copy on its own), and every third face reversed.
+fn jittered_soup(jitter: f64) -> String {
+    let (nu, nv) = (16u32, 8u32);
+    let mut p = vec![[0.0, 0.0, 1.0], [0.0, 0.0, -1.0]];
+    for i in 1..nv {
+        let th = std::f64::consts::PI * i as f64 / nv as f64;
+        for j in 0..nu {
+            let ph = std::f64::consts::TAU * j as f64 / nu as f64;
+            p.push([th.sin() * ph.cos(), th.sin() * ph.sin(), th.cos()]);
+        }
+    }
+    let ring = |i: u32, j: u32| (2 + (i - 1) * nu + (j % nu)) as usize;
+    let mut t = Vec::new();
+    for j in 0..nu {
+        t.push([0, ring(1, j), ring(1, j + 1)]);
+        t.push([1, ring(nv - 1, j + 1), ring(nv - 1, j)]);
+    }
+    for i in 1..nv - 1 {
+        for j in 0..nu {
+            t.push([ring(i, j), ring(i + 1, j), ring(i + 1, j + 1)]);
+            t.push([ring(i, j), ring(i + 1, j + 1), ring(i, j + 1)]);
+        }
+    }
+    let diag = 2.0 * 3f64.sqrt();
+    let mut s = format!("OFF\n{} {} 0\n", 3 * t.len(), t.len());
+    let mut k = 0u64;
+    for f in &t {
+        for &i in f {
+            k += 1;
+            // A deterministic offset in [-1, 1] per coordinate.
+            let off = |c: u64| ((k * 7919 + c * 104729) % 2001) as f64 / 1000.0 - 1.0;
+            let q: Vec<f64> = (0..3)
+                .map(|c| p[i][c] + jitter * diag * off(c as u64))
+                .collect();
+            writeln!(s, "{:.17e} {:.17e} {:.17e}", q[0], q[1], q[2]).unwrap();
+        }
+    }
+    for (f, _) in t.iter().enumerate() {
+        let (a, b, c) = (3 * f, 3 * f + 1, 3 * f + 2);
+        if f % 3 == 0 {
+            writeln!(s, "3 {a} {c} {b}").unwrap();
+        } else {
+            writeln!(s, "3 {a} {b} {c}").unwrap();
+        }
+    }
+    s
+}
+
+#[test]
+fn a_jittered_inconsistent_soup_is_welded_repaired_and_remeshed() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("soup.off");
+    std::fs::write(&input, jittered_soup(1e-13)).unwrap();
+    let out = dir.path().join("out.obj");
+    let o = surfmesh([
+        "remesh".as_ref(),
+        input.as_os_str(),
+        "-o".as_ref(),
+        out.as_os_str(),
+        "--json".as_ref(),
+    ]);
+    let v = json_ok(&o, "remesh of the soup");
+    assert_eq!(v["complete"], true, "{v}");
+    assert_eq!(v["closed"], true, "{v}");
+    assert_eq!(v["genus"], 0, "{v}");
+    let r = &v["input_report"];
+    assert!(
+        r["read"]["merged_within_tolerance"].as_u64().unwrap() > 0,
+        "{r}"
+    );
+    assert!(r["faces_reoriented"].as_u64().unwrap() > 0, "{r}");
+
+    // An exact weld leaves the copies apart: refused as open, with a hint.
+    let o = surfmesh([
+        "remesh".as_ref(),
+        input.as_os_str(),
+        "-o".as_ref(),
+        out.as_os_str(),
+        "--weld-tolerance".as_ref(),
+        "0".as_ref(),
+    ]);
+    let err = assert_error(&o, 2, "exact weld");
+    assert!(err.contains("open") && err.contains("hint"), "{err}");
+}
