@@ -38,6 +38,7 @@ pub mod summary;
 pub mod topology;
 pub mod trimesh;
 pub mod union_find;
+pub mod winding;
 
 pub use aabb::Aabb;
 pub use defect::MeshDefect;

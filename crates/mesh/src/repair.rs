@@ -239,14 +239,10 @@ fn shell_winding(positions: &[DVec3], triangles: &[[u32; 3]], members: &[u32], q
     members
         .iter()
         .map(|&f| {
-            let [a, b, c] = positions_of(positions, triangles[f as usize]).map(|p| p - q);
-            let (la, lb, lc) = (a.length(), b.length(), c.length());
-            let det = a.dot(b.cross(c));
-            let div = la * lb * lc + a.dot(b) * lc + a.dot(c) * lb + b.dot(c) * la;
-            2.0 * det.atan2(div)
+            let [a, b, c] = positions_of(positions, triangles[f as usize]);
+            crate::winding::triangle_winding(q, a, b, c)
         })
-        .sum::<f64>()
-        / (4.0 * std::f64::consts::PI)
+        .sum()
 }
 
 /// Largest number of closed shells for which nesting is computed (each pair

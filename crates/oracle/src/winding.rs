@@ -82,18 +82,7 @@ pub struct FastWinding {
     beta: f64,
 }
 
-/// The signed solid angle of triangle `abc` seen from `q`, divided by 4π
-/// (Van Oosterom & Strackee 1983): positive when `q` sees the triangle
-/// counter-clockwise, i.e. from the side its normal points away from.
-#[inline]
-pub fn triangle_winding(q: DVec3, a: DVec3, b: DVec3, c: DVec3) -> f64 {
-    let (a, b, c) = (a - q, b - q, c - q);
-    let (la, lb, lc) = (a.length(), b.length(), c.length());
-    let det = a.dot(b.cross(c));
-    let div = la * lb * lc + a.dot(b) * lc + a.dot(c) * lb + b.dot(c) * la;
-    // atan2 keeps the sign and the full (−π, π] range of the half angle.
-    2.0 * det.atan2(div) / (4.0 * PI)
-}
+pub use mesh::winding::triangle_winding;
 
 /// The exact generalized winding number of the soup at `q`: the sum over all
 /// triangles, O(n) per query. Reference for [`FastWinding`].
@@ -204,9 +193,10 @@ impl Moments {
 
 impl FastWinding {
     /// Builds the hierarchy over `triangles` (indices into `positions`) on a
-    /// BVH of its own.
+    /// BVH of its own (built as a mesh surface builds its own).
     pub fn new(positions: &[DVec3], triangles: &[[u32; 3]], params: WindingParams) -> Self {
-        let bvh = build_bvh(positions, triangles);
+        let mesh = mesh::TriMesh::new(positions.to_vec(), triangles.to_vec());
+        let bvh = crate::mesh_surface::bvh::build_bvh(&mesh);
         Self::with_bvh(positions, triangles, bvh, params)
     }
 
@@ -346,27 +336,6 @@ fn weighted_center(items: impl Iterator<Item = (DVec3, f64)>) -> Option<DVec3> {
 
 fn node_center(node: &obvhs::bvh2::Bvh2Node) -> DVec3 {
     0.5 * (node.aabb.min.as_dvec3() + node.aabb.max.as_dvec3())
-}
-
-/// An obvhs PLOC BVH over the triangles' f32 boxes (the boxes only steer the
-/// build here; the moments and radii are computed in f64).
-fn build_bvh(positions: &[DVec3], triangles: &[[u32; 3]]) -> Bvh2 {
-    let aabbs: Vec<obvhs::aabb::Aabb> = triangles
-        .iter()
-        .map(|t| {
-            let [a, b, c] = t.map(|i| positions[i as usize]);
-            obvhs::aabb::Aabb::new(a.min(b).min(c).as_vec3a(), a.max(b).max(c).as_vec3a())
-        })
-        .collect();
-    let indices: Vec<u32> = (0..aabbs.len() as u32).collect();
-    let mut bvh = obvhs::ploc::PlocSearchDistance::Medium.build(
-        &aabbs,
-        indices,
-        obvhs::ploc::SortPrecision::U64,
-        3,
-    );
-    obvhs::bvh2::leaf_collapser::collapse(&mut bvh, 4, 3.0);
-    bvh
 }
 
 #[cfg(test)]

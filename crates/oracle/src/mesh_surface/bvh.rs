@@ -105,8 +105,9 @@ pub(super) fn node_box(node: &obvhs::bvh2::Bvh2Node) -> Aabb {
     }
 }
 
-/// obvhs PLOC BVH over outward-rounded f32 triangle boxes.
-pub(super) fn build_bvh(mesh: &TriMesh) -> Bvh2 {
+/// obvhs PLOC BVH over outward-rounded f32 triangle boxes (also the
+/// hierarchy of [`crate::winding::FastWinding`]).
+pub(crate) fn build_bvh(mesh: &TriMesh) -> Bvh2 {
     let aabbs: Vec<obvhs::aabb::Aabb> = mesh
         .triangles
         .iter()

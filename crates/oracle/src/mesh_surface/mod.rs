@@ -71,7 +71,7 @@ use crate::clearance_grid::ClearanceGrid;
 use crate::surface::{Crossing, Surface};
 use closest_point::Region;
 
-mod bvh;
+pub(crate) mod bvh;
 mod closest_point;
 mod crossings;
 pub mod input_report;

@@ -3,10 +3,9 @@
 
 use std::collections::VecDeque;
 
-use super::sample::{ball_violation, budget_message, Sample};
-use super::vor_edge::{queue_all, queue_created};
+use super::sample::{ball_violation, Sample};
 use crate::geometry::radius_edge_ratio;
-use crate::refine::{Operation, Stage, StepPlan};
+use crate::refine::Operation;
 
 /// Quality's name in reports.
 pub(super) const QUALITY: &str = "quality";
@@ -53,40 +52,4 @@ impl Quality {
     }
 }
 
-impl<'a> Stage<Sample<'a>> for Quality {
-    fn name(&self) -> &'static str {
-        QUALITY
-    }
-    fn rescan(&mut self, m: &Sample<'a>) {
-        queue_all(m, &mut self.queue);
-    }
-    fn plan(&mut self, _m: &Sample<'a>) -> StepPlan {
-        StepPlan::Single
-    }
-    fn next_violation(&mut self, m: &Sample<'a>) -> Option<Operation> {
-        while let Some((s, st)) = self.queue.pop_front() {
-            if let Some(x) = self.check(m, s, st) {
-                return Some(x);
-            }
-        }
-        None
-    }
-    fn applied(&mut self, _op: &Operation) {
-        self.inserted += 1;
-    }
-    fn react(&mut self, m: &Sample<'a>) {
-        queue_created(m, &mut self.queue);
-    }
-    fn queued(&self) -> usize {
-        self.queue.len()
-    }
-    fn budget_stop(&self, max: usize, queued: usize, _op: &Operation) -> Option<String> {
-        Some(budget_message(max, queued, QUALITY))
-    }
-    fn below_min_size(&self) -> usize {
-        self.skipped
-    }
-    fn changes(&self) -> usize {
-        self.inserted
-    }
-}
+super::vor_edge::facet_queue_stage!(Quality, QUALITY);

@@ -4,8 +4,8 @@
 
 use std::collections::VecDeque;
 
-use super::sample::{ball_violation, budget_message, Sample};
-use crate::refine::{Operation, Stage, StepPlan};
+use super::sample::{ball_violation, Sample};
+use crate::refine::Operation;
 
 /// VorEdge's name in reports.
 pub(super) const VOR_EDGE: &str = "vor_edge";
@@ -62,40 +62,57 @@ pub(super) fn queue_all(m: &Sample<'_>, queue: &mut VecDeque<(u32, u32)>) {
     queue_created(m, queue);
 }
 
-impl<'a> Stage<Sample<'a>> for VorEdge {
-    fn name(&self) -> &'static str {
-        VOR_EDGE
-    }
-    fn rescan(&mut self, m: &Sample<'a>) {
-        queue_all(m, &mut self.queue);
-    }
-    fn plan(&mut self, _m: &Sample<'a>) -> StepPlan {
-        StepPlan::Single
-    }
-    fn next_violation(&mut self, m: &Sample<'a>) -> Option<Operation> {
-        while let Some((s, st)) = self.queue.pop_front() {
-            if let Some(x) = self.check(m, s, st) {
-                return Some(x);
+/// The `Stage` impl of a stage that checks queued restricted facets one at a
+/// time, in queue order (VorEdge, Quality): the type has the fields
+/// `queue` (slot and stamp), `inserted` and `skipped` and a method `check`.
+macro_rules! facet_queue_stage {
+    ($ty:ident, $name:expr) => {
+        impl<'a> $crate::refine::Stage<Sample<'a>> for $ty {
+            fn name(&self) -> &'static str {
+                $name
+            }
+            fn rescan(&mut self, m: &Sample<'a>) {
+                $crate::delsmsurf2::vor_edge::queue_all(m, &mut self.queue);
+            }
+            fn plan(&mut self, _m: &Sample<'a>) -> $crate::refine::StepPlan {
+                $crate::refine::StepPlan::Single
+            }
+            fn next_violation(&mut self, m: &Sample<'a>) -> Option<$crate::refine::Operation> {
+                while let Some((s, st)) = self.queue.pop_front() {
+                    if let Some(x) = self.check(m, s, st) {
+                        return Some(x);
+                    }
+                }
+                None
+            }
+            fn applied(&mut self, _op: &$crate::refine::Operation) {
+                self.inserted += 1;
+            }
+            fn react(&mut self, m: &Sample<'a>) {
+                $crate::delsmsurf2::vor_edge::queue_created(m, &mut self.queue);
+            }
+            fn queued(&self) -> usize {
+                self.queue.len()
+            }
+            fn budget_stop(
+                &self,
+                max: usize,
+                queued: usize,
+                _op: &$crate::refine::Operation,
+            ) -> Option<String> {
+                Some($crate::delsmsurf2::sample::budget_message(
+                    max, queued, $name,
+                ))
+            }
+            fn below_min_size(&self) -> usize {
+                self.skipped
+            }
+            fn changes(&self) -> usize {
+                self.inserted
             }
         }
-        None
-    }
-    fn applied(&mut self, _op: &Operation) {
-        self.inserted += 1;
-    }
-    fn react(&mut self, m: &Sample<'a>) {
-        queue_created(m, &mut self.queue);
-    }
-    fn queued(&self) -> usize {
-        self.queue.len()
-    }
-    fn budget_stop(&self, max: usize, queued: usize, _op: &Operation) -> Option<String> {
-        Some(budget_message(max, queued, VOR_EDGE))
-    }
-    fn below_min_size(&self) -> usize {
-        self.skipped
-    }
-    fn changes(&self) -> usize {
-        self.inserted
-    }
+    };
 }
+pub(super) use facet_queue_stage;
+
+facet_queue_stage!(VorEdge, VOR_EDGE);
