@@ -10,13 +10,17 @@
 
 use glam::{DVec2, DVec3};
 
+/// Polygons with more corners than this are fanned instead of ear-clipped.
+const MAX_EAR_CLIPPED: usize = 1024;
+
 /// Appends the triangles of the polygon `corners` (indices into `positions`, in
 /// the file's order, which fixes the orientation) to `out`.
 ///
 /// Simple polygons (convex or not) are ear-clipped in the plane of their Newell
 /// normal. A polygon with no area, or one that crosses itself so that no ear is
 /// left, has the rest of its corners fanned: its surface is undefined anyway and
-/// the fan keeps every edge of the file.
+/// the fan keeps every edge of the file. So has a polygon of more than
+/// `MAX_EAR_CLIPPED` corners, which would take quadratic time or worse.
 pub(crate) fn triangulate(positions: &[DVec3], corners: &[u32], out: &mut Vec<[u32; 3]>) {
     match corners.len() {
         0..=2 => return,
@@ -25,6 +29,12 @@ pub(crate) fn triangulate(positions: &[DVec3], corners: &[u32], out: &mut Vec<[u
             return;
         }
         _ => {}
+    }
+    if corners.len() > MAX_EAR_CLIPPED {
+        // Ear clipping is quadratic (cubic at worst) in the corners; a polygon this large (a
+        // slicer's contour) is fanned so that reading stays fast.
+        fan(corners, out);
+        return;
     }
     let pts: Vec<DVec3> = corners.iter().map(|&i| positions[i as usize]).collect();
     let Some(flat) = project(&pts) else {

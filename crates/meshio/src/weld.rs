@@ -37,6 +37,16 @@ pub(crate) fn snap_near_duplicates(
         return 0;
     }
     let n = positions.len();
+    // Below the f64 spacing of the coordinates a tolerance welds nothing the
+    // exact weld does not, and the cell indices below would overflow into one
+    // cell (a quadratic search): leave it to the exact weld.
+    let max_abs = (0..n)
+        .filter(|&i| used[i])
+        .map(|i| positions[i].abs().max_element())
+        .fold(0.0f64, f64::max);
+    if tolerance < max_abs * f64::EPSILON * 4.0 {
+        return 0;
+    }
     let cell_of = |p: DVec3| {
         let c = (p / tolerance).floor();
         [c.x as i64, c.y as i64, c.z as i64]
@@ -102,6 +112,16 @@ mod tests {
         assert_eq!(p[1], DVec3::ZERO);
         assert_eq!(p[3], DVec3::X);
         assert_eq!(p[4], DVec3::new(0.0, 2e-6, 0.0), "beyond the tolerance");
+    }
+
+    #[test]
+    fn a_tolerance_below_the_float_spacing_welds_nothing() {
+        let mut p = vec![
+            DVec3::splat(1e6),
+            DVec3::splat(1e6) + DVec3::X * 1e-9,
+            DVec3::ZERO,
+        ];
+        assert_eq!(snap_near_duplicates(&mut p, &[true; 3], 1e-20), 0);
     }
 
     #[test]
