@@ -60,6 +60,17 @@ enum Command {
     Check(CheckArgs),
 }
 
+/// What `remesh` meshes (see `--input`).
+#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
+pub enum InputMode {
+    /// The input surface where it is clean, its winding-number solid otherwise.
+    Auto,
+    /// The input surface; dirty inputs are refused.
+    Exact,
+    /// The boundary of the input's winding-number solid.
+    Solid,
+}
+
 /// Which refinement algorithm to run.
 #[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
 pub enum AlgoArg {
@@ -144,6 +155,15 @@ pub struct RemeshArgs {
     /// positions only.
     #[arg(long, value_name = "D", value_parser = parse_length)]
     pub weld_tolerance: Option<surfmesh::Length>,
+    /// What to mesh. `exact`: the input surface itself (refused, with its defects
+    /// listed, unless it is closed, manifold and free of self-intersections, or open
+    /// with --allow-open). `solid`: the boundary of the input's winding-number solid
+    /// { w >= 1/2 }, closed whatever the input (overlapping shells, holes, flipped or
+    /// duplicate faces). `auto`: exact where the input allows it, the solid otherwise.
+    /// The default stays `exact` until sharp creases are protected: where shells
+    /// meet, the solid has creases that can leave a run incomplete.
+    #[arg(long = "input", value_enum, default_value_t = InputMode::Exact)]
+    pub input_mode: InputMode,
     #[command(flatten)]
     pub opts: MeshOpts,
 }

@@ -4,7 +4,8 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use oracle::{FeatureSize, MeshSurface, Surface};
+use oracle::winding::WindingParams;
+use oracle::{FeatureSize, MeshSurface, Surface, WindingSolid};
 use serde_json::{json, Value};
 use surfmesh::{
     AlgorithmParams, DelSmSurf1Params, DelSmSurf2Params, MeshingError, MeshingParams,
@@ -15,7 +16,7 @@ use crate::error::{CliError, EXIT_INCOMPLETE};
 use crate::progress::Bar;
 use crate::report::{input_report_json, refusal_hints, run_json, run_summary};
 use crate::surfaces;
-use crate::{AlgoArg, ImplicitArgs, MeshOpts, RemeshArgs};
+use crate::{AlgoArg, ImplicitArgs, InputMode, MeshOpts, RemeshArgs};
 
 /// Checks the output path before any work: known extension, existing directory,
 /// and not the input file.
@@ -261,12 +262,18 @@ pub fn remesh(args: &RemeshArgs) -> Result<u8, CliError> {
     let surface = MeshSurface::new(mesh)
         .map_err(|e| CliError::input_msg(format!("{}: {e}", args.input.display())))?;
     let report = surface.report();
-    if let Err(refusal) = report.check_meshable(args.allow_open) {
-        return Err(
-            CliError::input_msg(format!("{}: {refusal}", args.input.display()))
-                .hint(refusal_hints(&refusal)),
-        );
-    }
+    let refusal = report.check_meshable(args.allow_open).err();
+    let solid_because = match (args.input_mode, &refusal) {
+        (InputMode::Exact, Some(refusal)) => {
+            return Err(
+                CliError::input_msg(format!("{}: {refusal}", args.input.display()))
+                    .hint(refusal_hints(refusal)),
+            );
+        }
+        (InputMode::Exact, None) | (InputMode::Auto, None) => None,
+        (InputMode::Auto, Some(refusal)) => Some(refusal.to_string()),
+        (InputMode::Solid, _) => Some("--input solid".to_string()),
+    };
     let diag = surface.bbox().diagonal();
     let mut resolved = resolve(opts, diag, args.allow_open, || {
         surfaces::mesh_feature_size(&surface)
@@ -275,6 +282,12 @@ pub fn remesh(args: &RemeshArgs) -> Result<u8, CliError> {
     let mut extra = BTreeMap::new();
     extra.insert("input", json!(args.input.display().to_string()));
     let mut input_report = input_report_json(report);
+    input_report["meshed_as"] = json!(if solid_because.is_some() {
+        "winding_number_solid"
+    } else {
+        "surface"
+    });
+    input_report["solid_because"] = json!(solid_because);
     input_report["read"] = json!({
         "file_vertices": read.file_vertices,
         "merged_identical": read.merged_identical,
@@ -288,7 +301,22 @@ pub fn remesh(args: &RemeshArgs) -> Result<u8, CliError> {
             read.merged_within_tolerance, read.weld_distance
         );
     }
-    mesh_and_write("remesh", &surface, resolved, opts, &args.output, extra)
+    let Some(why) = solid_because else {
+        return mesh_and_write("remesh", &surface, resolved, opts, &args.output, extra);
+    };
+    let solid = WindingSolid::from_mesh_surface(surface, WindingParams::default());
+    if solid.is_empty() {
+        return Err(CliError::input_msg(format!(
+            "{}: the input encloses no volume: its winding-number solid {{ w >= 1/2 }} is empty \
+             (a single open sheet?)",
+            args.input.display()
+        ))
+        .hint("pass --allow-open --input exact to remesh it as a surface with boundary"));
+    }
+    if !opts.quiet && !opts.json {
+        eprintln!("note: meshing the boundary of the input's winding-number solid ({why})");
+    }
+    mesh_and_write("remesh", &solid, resolved, opts, &args.output, extra)
 }
 
 /// Reads the input with the weld tolerance of the command line. A relative

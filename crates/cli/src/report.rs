@@ -113,6 +113,10 @@ pub fn refusal_hints(refusal: &InputRefusal) -> String {
     if has(|d| matches!(d, InputDefect::MisorientedEdges { .. })) {
         hints.push("make face orientations consistent (MeshLab: Re-Orient all faces coherently)");
     }
+    hints.push(
+        "or pass --input solid to mesh the boundary of the input's winding-number solid (closed \
+         whatever the defects; sharp creases where parts meet may leave it incomplete)",
+    );
     hints.push("`surfmesh check` shows the full report");
     hints.join("; ")
 }

@@ -271,11 +271,17 @@ fn point_closed_shells_outward(
         let depth: Vec<usize> = closed_ids
             .iter()
             .map(|&s| {
-                let q = interior_sample(positions, triangles, &shells[s]);
+                let samples = shell_samples(positions, triangles, &shells[s]);
+                // Nested only when every sample is inside: shells that
+                // intersect or touch the other one are not cavities of it.
                 closed_ids
                     .iter()
                     .filter(|&&o| o != s)
-                    .filter(|&&o| shell_winding(positions, triangles, &shells[o], q) > 0.5)
+                    .filter(|&&o| {
+                        samples
+                            .iter()
+                            .all(|&q| shell_winding(positions, triangles, &shells[o], q) > 0.5)
+                    })
                     .count()
             })
             .collect();
@@ -289,20 +295,30 @@ fn point_closed_shells_outward(
     inverted.iter().filter(|&&x| x).count()
 }
 
-/// The centroid of the shell's largest face: a point on the shell that is not
-/// on a neighbouring shell unless the two share that face's whole interior.
-fn interior_sample(positions: &[DVec3], triangles: &[[u32; 3]], members: &[u32]) -> DVec3 {
+/// Points on a shell to test its nesting with: the centroid of its largest
+/// face and up to 16 of its vertices spread over its faces.
+fn shell_samples(positions: &[DVec3], triangles: &[[u32; 3]], members: &[u32]) -> Vec<DVec3> {
     let area = |f: u32| {
         let [a, b, c] = positions_of(positions, triangles[f as usize]);
         (b - a).cross(c - a).length()
     };
-    let f = members
+    let Some(f) = members
         .iter()
         .copied()
         .max_by(|&x, &y| area(x).total_cmp(&area(y)))
-        .unwrap_or(0);
+    else {
+        return Vec::new();
+    };
     let [a, b, c] = positions_of(positions, triangles[f as usize]);
-    (a + b + c) / 3.0
+    let mut samples = vec![(a + b + c) / 3.0];
+    let stride = members.len().div_ceil(16).max(1);
+    samples.extend(
+        members
+            .iter()
+            .step_by(stride)
+            .map(|&g| positions[triangles[g as usize][0] as usize]),
+    );
+    samples
 }
 
 fn invert(triangles: &mut [[u32; 3]], members: &[u32]) {
@@ -413,6 +429,18 @@ mod tests {
         let r = orient(&p, &mut t);
         assert!(volume(&p, &t) > 0.0);
         assert_eq!(r.shells_inverted, 1);
+    }
+
+    #[test]
+    fn overlapping_shells_both_point_outward() {
+        let (mut p, mut t) = cube(DVec3::ZERO, 2.0);
+        let (q, u) = cube(DVec3::ONE, 2.0);
+        let off = p.len() as u32;
+        p.extend(q);
+        t.extend(u.iter().map(|f| f.map(|i| i + off)));
+        let r = orient(&p, &mut t);
+        assert_eq!(r.shells_inverted, 0);
+        assert!(volume(&p, &t[..12]) > 0.0 && volume(&p, &t[12..]) > 0.0);
     }
 
     #[test]

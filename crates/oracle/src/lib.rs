@@ -16,6 +16,7 @@ pub mod surface;
 pub mod topology;
 pub mod trimesh;
 pub mod winding;
+pub mod winding_solid;
 
 pub use implicit::{ImplicitParams, ImplicitSurface};
 pub use lfs::{
@@ -27,3 +28,4 @@ pub use mesh_surface::{
 };
 pub use surface::{Aabb, Crossing, CrossingKind, FeatureSize, Surface, TopologyOracle};
 pub use trimesh::{MeshDefect, QualityReport, TopologyReport, TriMesh};
+pub use winding_solid::WindingSolid;

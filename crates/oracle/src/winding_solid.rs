@@ -1,0 +1,301 @@
+//! [`WindingSolid`]: the boundary of the solid `{ p : w(p) ≥ ½ }` of a triangle
+//! soup, `w` its generalized winding number, as a [`Surface`].
+//!
+//! A dirty mesh (overlapping or touching shells, flipped or duplicate faces,
+//! holes) has no inside of its own, but its winding number still says where it
+//! encloses space (Jacobson, Kavan & Sorkine-Hornung 2013). The boundary of
+//! that solid is a closed surface, so the mesher, which does not know the
+//! difference, gives a closed output.
+//!
+//! Crossings of a segment:
+//! * at the soup's triangles, located exactly by the mesh surface's BVH tests;
+//!   a triangle hit is a crossing only where the indicator `[w ≥ ½]` differs on
+//!   its two sides, so inner walls of overlapping shells, duplicate faces and
+//!   the insides of self-intersections give none;
+//! * between triangle hits `w` is smooth (harmonic). For a soup without
+//!   boundary edges it is constant there; with holes, `w` is sampled at the
+//!   ends and the middle of every such piece and sign changes of `w − ½` are
+//!   bisected, with the normal from `−∇w` (central differences). Two crossings
+//!   of the ½ level inside one piece between samples are not seen: the
+//!   guarantee "every crossing is counted" holds at the triangles, not in the
+//!   films that span holes.
+
+use glam::DVec3;
+use mesh::{Aabb, EdgeTable, TriMesh, UnionFind};
+
+use crate::mesh_surface::{MeshSurface, MeshSurfaceError};
+use crate::surface::{Crossing, CrossingKind, Surface};
+use crate::winding::{FastWinding, WindingParams};
+
+/// The boundary of a soup's winding-number solid (see the module docs).
+pub struct WindingSolid {
+    surface: MeshSurface,
+    winding: FastWinding,
+    /// Whether the soup has boundary edges (then `w` varies between triangles).
+    open: bool,
+    bbox: Aabb,
+    seeds: Vec<DVec3>,
+    /// Offset used to look at both sides of a triangle, and the step of the
+    /// gradient's central differences.
+    probe: f64,
+}
+
+impl std::fmt::Debug for WindingSolid {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("WindingSolid")
+            .field("surface", &self.surface)
+            .field("open", &self.open)
+            .field("seeds", &self.seeds.len())
+            .finish()
+    }
+}
+
+/// Bisection steps for a crossing of `w = ½` between triangles (2^-40 of the piece).
+const BISECTIONS: usize = 40;
+
+impl WindingSolid {
+    /// The solid of `mesh` (any soup with in-range indices and finite
+    /// coordinates), with the fast winding number's accuracy `params`.
+    ///
+    /// # Errors
+    /// The errors of [`MeshSurface::new`] (no triangles, bad indices or
+    /// coordinates). An empty solid is not an error here: check
+    /// [`WindingSolid::is_empty`].
+    pub fn new(mesh: TriMesh, params: WindingParams) -> Result<Self, MeshSurfaceError> {
+        Ok(Self::from_mesh_surface(MeshSurface::new(mesh)?, params))
+    }
+
+    /// The solid of a mesh surface already built (its welded, cleaned and
+    /// oriented triangles; its BVH answers the triangle tests).
+    pub fn from_mesh_surface(surface: MeshSurface, params: WindingParams) -> Self {
+        let m = surface.mesh();
+        let winding = FastWinding::new(&m.positions, &m.triangles, params);
+        let open = surface.report().topology.boundary_edges > 0;
+        let diag = surface.bbox().diagonal();
+        let bbox = surface.bbox().expanded(1e-3 * diag);
+        let mut solid = WindingSolid {
+            surface,
+            winding,
+            open,
+            bbox,
+            seeds: Vec::new(),
+            probe: 1e-7 * diag,
+        };
+        solid.seeds = solid.boundary_seeds();
+        solid
+    }
+
+    /// The generalized winding number at `p` (fast evaluation).
+    pub fn winding_number(&self, p: DVec3) -> f64 {
+        self.winding.winding_number(p)
+    }
+
+    /// Whether the solid is empty: no triangle has `w ≥ ½` on one side only
+    /// (a single open sheet, say). Such an input has no inside to mesh.
+    pub fn is_empty(&self) -> bool {
+        self.seeds.is_empty()
+    }
+
+    /// The mesh surface of the soup (its report says what it is made of).
+    pub fn mesh_surface(&self) -> &MeshSurface {
+        &self.surface
+    }
+
+    fn inside(&self, p: DVec3) -> bool {
+        self.winding.winding_number(p) >= 0.5
+    }
+
+    /// Whether face `f` separates inside from outside at its centroid.
+    fn straddles(&self, f: usize) -> bool {
+        let [a, b, c] = self.surface.mesh().triangle_positions(f);
+        let n = self.surface.face_normals()[f];
+        let centroid = (a + b + c) / 3.0;
+        n != DVec3::ZERO
+            && self.inside(centroid - self.probe * n) != self.inside(centroid + self.probe * n)
+    }
+
+    /// Per edge-connected component, the centroid of its largest face that
+    /// separates inside from outside (components inside the solid or outside
+    /// it contribute nothing: they are not on its boundary).
+    fn boundary_seeds(&self) -> Vec<DVec3> {
+        let m = self.surface.mesh();
+        let nf = m.triangles.len();
+        let mut uf = UnionFind::new(nf);
+        for nb in EdgeTable::new(m.positions.len(), &m.triangles)
+            .face_neighbors()
+            .iter()
+            .enumerate()
+        {
+            for &g in nb.1 {
+                if g != mesh::edges::NONE {
+                    uf.union(nb.0 as u32, g);
+                }
+            }
+        }
+        let area = |f: usize| {
+            let [a, b, c] = m.triangle_positions(f);
+            (b - a).cross(c - a).length()
+        };
+        let mut best: std::collections::BTreeMap<u32, (f64, usize)> = Default::default();
+        for f in 0..nf {
+            if !self.straddles(f) {
+                continue;
+            }
+            let r = uf.find(f as u32);
+            let e = best.entry(r).or_insert((area(f), f));
+            if area(f) > e.0 {
+                *e = (area(f), f);
+            }
+        }
+        best.values()
+            .map(|&(_, f)| {
+                let [a, b, c] = m.triangle_positions(f);
+                (a + b + c) / 3.0
+            })
+            .collect()
+    }
+
+    /// The outward normal of the solid where `w` crosses ½ away from the triangles.
+    fn gradient_normal(&self, p: DVec3) -> DVec3 {
+        // Wide enough that the fast evaluation's small jumps (where a node
+        // switches between its expansion and its triangles) do not dominate.
+        let h = self.probe * 1e3;
+        let g = DVec3::new(
+            self.winding_number(p + DVec3::X * h) - self.winding_number(p - DVec3::X * h),
+            self.winding_number(p + DVec3::Y * h) - self.winding_number(p - DVec3::Y * h),
+            self.winding_number(p + DVec3::Z * h) - self.winding_number(p - DVec3::Z * h),
+        );
+        (-g).normalize_or_zero()
+    }
+
+    /// Crossings of `w = ½` strictly inside the piece `[t0, t1]` of `a + t d`,
+    /// which no triangle meets: sign changes between samples, bisected.
+    fn smooth_crossings(&self, a: DVec3, d: DVec3, t0: f64, t1: f64, out: &mut Vec<Crossing>) {
+        let ts = [t0, 0.5 * (t0 + t1), t1];
+        let f = |t: f64| self.winding_number(a + t * d) - 0.5;
+        let vals = ts.map(f);
+        for k in 0..2 {
+            let (mut lo, mut hi, mut flo) = (ts[k], ts[k + 1], vals[k]);
+            if (flo >= 0.0) == (vals[k + 1] >= 0.0) {
+                continue;
+            }
+            for _ in 0..BISECTIONS {
+                let mid = 0.5 * (lo + hi);
+                let fm = f(mid);
+                if (fm >= 0.0) == (flo >= 0.0) {
+                    lo = mid;
+                    flo = fm;
+                } else {
+                    hi = mid;
+                }
+            }
+            let t = 0.5 * (lo + hi);
+            let point = a + t * d;
+            out.push(Crossing {
+                t,
+                point,
+                normal: self.gradient_normal(point),
+                kind: CrossingKind::Transversal,
+            });
+        }
+    }
+}
+
+impl Surface for WindingSolid {
+    fn bbox(&self) -> Aabb {
+        self.bbox
+    }
+
+    fn segment_crossings(&self, a: DVec3, b: DVec3, out: &mut Vec<Crossing>) {
+        out.clear();
+        if a == b || !(a.is_finite() && b.is_finite()) {
+            return;
+        }
+        let mut hits = Vec::new();
+        self.surface.segment_crossings(a, b, &mut hits);
+        let d = b - a;
+        // Look just before and after each hit: a small fraction of the gap to
+        // the neighbouring hit, so the probe never jumps over another triangle.
+        let mut prev_t = 0.0;
+        let mut i = 0;
+        while i <= hits.len() {
+            let next_t = hits.get(i).map_or(1.0, |h| h.t);
+            if self.open && next_t > prev_t {
+                let margin = 1e-6 * (next_t - prev_t);
+                self.smooth_crossings(a, d, prev_t + margin, next_t - margin, out);
+            }
+            let Some(h) = hits.get(i) else { break };
+            // Hits at the same parameter (coincident faces, shells meeting) are one contact.
+            let mut j = i + 1;
+            while j < hits.len() && hits[j].t - h.t <= 1e-12 {
+                j += 1;
+            }
+            let after = hits.get(j).map_or(1.0, |x| x.t);
+            let before_t = h.t - 1e-6 * (h.t - prev_t).max(0.0) - f64::EPSILON;
+            let after_t = h.t + 1e-6 * (after - h.t).max(0.0) + f64::EPSILON;
+            let was_in = self.inside(a + before_t.max(0.0) * d);
+            let is_in = self.inside(a + after_t.min(1.0) * d);
+            if was_in != is_in {
+                // Outward normal: along the travel when leaving the solid.
+                let mut normal = h.normal;
+                if (normal.dot(d) > 0.0) != was_in {
+                    normal = -normal;
+                }
+                out.push(Crossing {
+                    t: h.t,
+                    point: h.point,
+                    normal,
+                    kind: CrossingKind::Transversal,
+                });
+            }
+            prev_t = h.t;
+            i = j;
+        }
+        out.sort_by(|x, y| x.t.total_cmp(&y.t));
+    }
+
+    fn ray_crossings(&self, origin: DVec3, direction: DVec3, out: &mut Vec<Crossing>) {
+        out.clear();
+        if direction == DVec3::ZERO || !(direction.is_finite() && origin.is_finite()) {
+            return;
+        }
+        let Some((_, t1)) = self.bbox.clip_line(origin, direction, 0.0, f64::INFINITY) else {
+            return;
+        };
+        if t1 <= 0.0 {
+            return;
+        }
+        self.segment_crossings(origin, origin + t1 * direction, out);
+        for c in out.iter_mut() {
+            c.t *= t1;
+        }
+    }
+
+    fn clearance(&self, p: DVec3) -> f64 {
+        // Without holes the solid's boundary lies on the triangles, so their
+        // distance bounds it; films spanning holes lie off them.
+        if self.open {
+            0.0
+        } else {
+            self.surface.clearance(p)
+        }
+    }
+
+    fn closest_point(&self, p: DVec3) -> (DVec3, DVec3) {
+        // The nearest triangle point (it may be on an inner wall, which is
+        // not on the boundary: an approximation), its normal turned outward.
+        let (q, n) = self.surface.closest_point(p);
+        if n != DVec3::ZERO && self.inside(q + self.probe * n) && !self.inside(q - self.probe * n) {
+            return (q, -n);
+        }
+        (q, n)
+    }
+
+    fn is_inside(&self, p: DVec3) -> bool {
+        self.inside(p)
+    }
+
+    fn seed_points(&self) -> Vec<DVec3> {
+        self.seeds.clone()
+    }
+}
