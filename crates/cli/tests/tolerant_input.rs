@@ -93,3 +93,29 @@ fn a_jittered_inconsistent_soup_is_welded_repaired_and_remeshed() {
     let err = assert_error(&o, 2, "exact weld");
     assert!(err.contains("open") && err.contains("hint"), "{err}");
 }
+
+#[test]
+fn an_open_sheet_has_no_solid_to_mesh() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("sheet.obj");
+    std::fs::write(
+        &input,
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 2 4 3\n",
+    )
+    .unwrap();
+    let out = dir.path().join("out.obj");
+    let o = surfmesh([
+        "remesh".as_ref(),
+        input.as_os_str(),
+        "-o".as_ref(),
+        out.as_os_str(),
+        "--input".as_ref(),
+        "solid".as_ref(),
+    ]);
+    let err = assert_error(&o, 2, "solid of an open sheet");
+    assert!(
+        err.contains("encloses no volume") && err.contains("--allow-open"),
+        "{err}"
+    );
+    assert!(!out.exists(), "no output is written");
+}
