@@ -21,7 +21,7 @@
 //!   films that span holes.
 
 use glam::DVec3;
-use mesh::{Aabb, EdgeTable, TriMesh, UnionFind};
+use mesh::{Aabb, TriMesh};
 
 use crate::mesh_surface::{MeshSurface, MeshSurfaceError};
 use crate::surface::{Crossing, CrossingKind, Surface};
@@ -69,7 +69,9 @@ impl WindingSolid {
     /// oriented triangles; its BVH answers the triangle tests).
     pub fn from_mesh_surface(surface: MeshSurface, params: WindingParams) -> Self {
         let m = surface.mesh();
-        let winding = FastWinding::new(&m.positions, &m.triangles, params);
+        // The mesh surface's BVH is over the same triangles: no second build.
+        let winding =
+            FastWinding::with_bvh(&m.positions, &m.triangles, surface.bvh().clone(), params);
         let open = surface.report().topology.boundary_edges > 0;
         let diag = surface.bbox().diagonal();
         let bbox = surface.bbox().expanded(1e-3 * diag);
@@ -119,36 +121,10 @@ impl WindingSolid {
     /// it contribute nothing: they are not on its boundary).
     fn boundary_seeds(&self) -> Vec<DVec3> {
         let m = self.surface.mesh();
-        let nf = m.triangles.len();
-        let mut uf = UnionFind::new(nf);
-        for nb in EdgeTable::new(m.positions.len(), &m.triangles)
-            .face_neighbors()
-            .iter()
-            .enumerate()
-        {
-            for &g in nb.1 {
-                if g != mesh::edges::NONE {
-                    uf.union(nb.0 as u32, g);
-                }
-            }
-        }
-        let area = |f: usize| {
-            let [a, b, c] = m.triangle_positions(f);
-            (b - a).cross(c - a).length()
-        };
-        let mut best: std::collections::BTreeMap<u32, (f64, usize)> = Default::default();
-        for f in 0..nf {
-            if !self.straddles(f) {
-                continue;
-            }
-            let r = uf.find(f as u32);
-            let e = best.entry(r).or_insert((area(f), f));
-            if area(f) > e.0 {
-                *e = (area(f), f);
-            }
-        }
-        best.values()
-            .map(|&(_, f)| {
+        self.surface
+            .largest_face_per_component(|f| self.straddles(f))
+            .into_iter()
+            .map(|f| {
                 let [a, b, c] = m.triangle_positions(f);
                 (a + b + c) / 3.0
             })

@@ -346,6 +346,18 @@ impl MeshSurface {
     /// joined only at a vertex count separately here, so this is never fewer than
     /// [`TopologyReport::components`].
     fn compute_seeds(&self) -> Vec<DVec3> {
+        self.largest_face_per_component(|_| true)
+            .into_iter()
+            .map(|f| {
+                let [a, b, c] = self.tri(f);
+                (a + b + c) / 3.0
+            })
+            .collect()
+    }
+
+    /// Per edge-connected component, its largest face among those `keep`
+    /// accepts (components without one give none), in face order.
+    pub(crate) fn largest_face_per_component(&self, keep: impl Fn(usize) -> bool) -> Vec<usize> {
         let nf = self.mesh.triangles.len();
         let mut uf = UnionFind::new(nf);
         for (f, nb) in self.neighbors.iter().enumerate() {
@@ -356,7 +368,7 @@ impl MeshSurface {
             }
         }
         let mut best: HashMap<u32, (f64, usize)> = HashMap::new();
-        for f in 0..nf {
+        for f in (0..nf).filter(|&f| keep(f)) {
             let r = uf.find(f as u32);
             let area = self.face_area(f);
             let e = best.entry(r).or_insert((area, f));
@@ -367,12 +379,11 @@ impl MeshSurface {
         let mut faces: Vec<usize> = best.values().map(|&(_, f)| f).collect();
         faces.sort_unstable();
         faces
-            .into_iter()
-            .map(|f| {
-                let [a, b, c] = self.tri(f);
-                (a + b + c) / 3.0
-            })
-            .collect()
+    }
+
+    /// The BVH over `mesh().triangles` (primitive `k` is triangle `k`).
+    pub(crate) fn bvh(&self) -> &Bvh2 {
+        &self.bvh
     }
 }
 
