@@ -32,6 +32,7 @@
 pub mod aabb;
 pub mod defect;
 pub mod edges;
+pub mod features;
 pub mod quality;
 pub mod repair;
 pub mod summary;
@@ -43,6 +44,7 @@ pub mod winding;
 pub use aabb::Aabb;
 pub use defect::MeshDefect;
 pub use edges::{EdgeTable, EdgeUse};
+pub use features::{detect_features, FeatureCurve, FeatureOptions, Features};
 pub use quality::QualityReport;
 pub use summary::MeshSummary;
 pub use topology::TopologyReport;

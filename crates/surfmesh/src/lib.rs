@@ -31,6 +31,7 @@ mod delsmsurf2;
 mod geometry;
 mod output;
 pub mod params;
+mod protect;
 mod refine;
 pub mod report;
 mod restricted;

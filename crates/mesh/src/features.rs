@@ -1,0 +1,375 @@
+//! Sharp features of a triangle mesh: crease edges chained into curves, and corners.
+//!
+//! An edge is a *feature edge* when the normals of its two faces differ by more than the
+//! feature angle (CGAL's `detect_features` convention: 0° is flat, 180° a knife edge), when it
+//! is used by one face only (a boundary, if asked for) or by three or more (sheets meeting
+//! along a seam). Feature edges are chained into [`FeatureCurve`]s between *corners*: a corner
+//! is a vertex where the number of feature edges is not two (a curve's end, or a junction of
+//! three or more curves), or where a curve turns by more than the feature angle. Closed chains
+//! without a corner stay closed curves.
+
+use glam::DVec3;
+
+use crate::{EdgeTable, TriMesh};
+
+/// One feature curve: a polyline of points on the input's sharp edges.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FeatureCurve {
+    /// The polyline's points, in order. An open curve runs from one corner to another (both
+    /// ends are in [`Features::corners`]); a closed curve's last point joins its first and is
+    /// not repeated.
+    pub points: Vec<DVec3>,
+    /// Whether the curve is a loop without corners.
+    pub closed: bool,
+}
+
+impl FeatureCurve {
+    /// Length of the polyline (the closing segment included for closed curves).
+    pub fn length(&self) -> f64 {
+        let open: f64 = self.points.windows(2).map(|w| (w[1] - w[0]).length()).sum();
+        match (self.closed, self.points.first(), self.points.last()) {
+            (true, Some(a), Some(b)) => open + (*a - *b).length(),
+            _ => open,
+        }
+    }
+}
+
+/// The sharp features of a surface: curves and corners.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Features {
+    /// Feature curves (polylines).
+    pub curves: Vec<FeatureCurve>,
+    /// Corner points: every open curve starts and ends at one.
+    pub corners: Vec<DVec3>,
+}
+
+impl Features {
+    /// Whether there is nothing to protect.
+    pub fn is_empty(&self) -> bool {
+        self.curves.is_empty() && self.corners.is_empty()
+    }
+
+    /// Features given as polylines (e.g. read from a file): each polyline is a curve, closed
+    /// when its first and last points coincide; the ends of open polylines, and points shared
+    /// by several polylines' ends, are corners.
+    pub fn from_polylines(polylines: Vec<Vec<DVec3>>) -> Self {
+        let mut features = Features::default();
+        for mut points in polylines {
+            points.dedup();
+            if points.len() < 2 {
+                continue;
+            }
+            let closed = points.len() > 2 && points.first() == points.last();
+            if closed {
+                points.pop();
+            } else {
+                for end in [points[0], points[points.len() - 1]] {
+                    if !features.corners.contains(&end) {
+                        features.corners.push(end);
+                    }
+                }
+            }
+            features.curves.push(FeatureCurve { points, closed });
+        }
+        features
+    }
+}
+
+/// What [`detect_features`] treats as a feature.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct FeatureOptions {
+    /// Feature angle in degrees: edges whose face normals differ by more are creases, and
+    /// curves turning by more at a vertex get a corner there.
+    pub angle_deg: f64,
+    /// Whether boundary edges (one face) are features.
+    pub boundary: bool,
+}
+
+impl Default for FeatureOptions {
+    fn default() -> Self {
+        FeatureOptions {
+            angle_deg: 60.0,
+            boundary: true,
+        }
+    }
+}
+
+/// The feature edges of `mesh` as vertex pairs (see the module doc).
+pub fn feature_edges(mesh: &TriMesh, options: &FeatureOptions) -> Vec<[u32; 2]> {
+    let table = EdgeTable::new(mesh.num_vertices(), &mesh.triangles);
+    let normals = mesh.face_normals();
+    let cos_limit = options.angle_deg.to_radians().cos();
+    let mut out = Vec::new();
+    for e in 0..table.len() as u32 {
+        let uses = table.uses(e);
+        let sharp = match uses.len() {
+            1 => options.boundary,
+            2 => {
+                let (n0, n1) = (
+                    normals[uses[0].face as usize],
+                    normals[uses[1].face as usize],
+                );
+                // A zero-area face has no normal: it decides nothing.
+                if n0 == DVec3::ZERO || n1 == DVec3::ZERO {
+                    false
+                } else if uses[0].forward == uses[1].forward {
+                    // Inconsistently oriented neighbours: compare the unsigned planes.
+                    n0.dot(n1).abs() < cos_limit
+                } else {
+                    n0.dot(n1) < cos_limit
+                }
+            }
+            _ => true,
+        };
+        if sharp {
+            out.push(table.edge(e));
+        }
+    }
+    out
+}
+
+/// The feature curves and corners of `mesh` (see the module doc).
+pub fn detect_features(mesh: &TriMesh, options: &FeatureOptions) -> Features {
+    chain_edges(
+        &mesh.positions,
+        &feature_edges(mesh, options),
+        options.angle_deg,
+    )
+}
+
+/// Chains `edges` (vertex pairs over `positions`) into curves between corners; a vertex of
+/// degree two whose edges turn by more than `angle_deg` is a corner too.
+pub fn chain_edges(positions: &[DVec3], edges: &[[u32; 2]], angle_deg: f64) -> Features {
+    let n = positions.len();
+    let mut adjacency: Vec<Vec<(u32, u32)>> = vec![Vec::new(); n];
+    for (k, &[a, b]) in edges.iter().enumerate() {
+        adjacency[a as usize].push((b, k as u32));
+        adjacency[b as usize].push((a, k as u32));
+    }
+    let cos_turn = angle_deg.to_radians().cos();
+    let is_corner: Vec<bool> = (0..n)
+        .map(|v| match adjacency[v].as_slice() {
+            [] => false,
+            [(a, _), (b, _)] => {
+                let p = positions[v];
+                let (d0, d1) = (
+                    (p - positions[*a as usize]).normalize_or_zero(),
+                    (positions[*b as usize] - p).normalize_or_zero(),
+                );
+                d0.dot(d1) < cos_turn
+            }
+            _ => true,
+        })
+        .collect();
+    let mut used = vec![false; edges.len()];
+    let mut features = Features::default();
+    let walk = |start: u32, first: (u32, u32), used: &mut Vec<bool>| -> (Vec<u32>, bool) {
+        let mut chain = vec![start];
+        let (mut prev, (mut cur, mut edge)) = (start, first);
+        loop {
+            used[edge as usize] = true;
+            if cur == start {
+                return (chain, true);
+            }
+            chain.push(cur);
+            if is_corner[cur as usize] {
+                return (chain, false);
+            }
+            let next = adjacency[cur as usize]
+                .iter()
+                .copied()
+                .find(|&(w, e)| !used[e as usize] && (w != prev || e != edge));
+            match next {
+                Some((w, e)) => {
+                    (prev, cur, edge) = (cur, w, e);
+                }
+                None => return (chain, false),
+            }
+        }
+    };
+    for v in 0..n as u32 {
+        if !is_corner[v as usize] {
+            continue;
+        }
+        features.corners.push(positions[v as usize]);
+        for &step in &adjacency[v as usize] {
+            if used[step.1 as usize] {
+                continue;
+            }
+            let (mut chain, back_home) = walk(v, step, &mut used);
+            if back_home {
+                // A loop through one corner: an open curve from the corner to itself.
+                chain.push(v);
+            }
+            let points = chain.iter().map(|&i| positions[i as usize]).collect();
+            features.curves.push(FeatureCurve {
+                points,
+                closed: false,
+            });
+        }
+    }
+    // What is left are loops through degree-two vertices only.
+    for k in 0..edges.len() {
+        if used[k] {
+            continue;
+        }
+        let [a, b] = edges[k];
+        let (chain, closed) = walk(a, (b, k as u32), &mut used);
+        let points = chain.iter().map(|&i| positions[i as usize]).collect();
+        features.curves.push(FeatureCurve { points, closed });
+    }
+    features
+}
+
+/// Writes `features` in CGAL's polylines format: one line per curve, the number of points
+/// then their coordinates (a closed curve repeats its first point at the end).
+pub fn write_polylines(features: &Features, out: &mut dyn std::io::Write) -> std::io::Result<()> {
+    for c in &features.curves {
+        let mut pts = c.points.clone();
+        if c.closed {
+            pts.push(c.points[0]);
+        }
+        write!(out, "{}", pts.len())?;
+        for p in pts {
+            write!(out, " {} {} {}", p.x, p.y, p.z)?;
+        }
+        writeln!(out)?;
+    }
+    Ok(())
+}
+
+/// Parses CGAL's polylines format (see [`write_polylines`]); blank lines and lines starting
+/// with `#` are skipped.
+///
+/// # Errors
+/// A message naming the line when a count or a coordinate does not parse, or the count does
+/// not match the coordinates.
+pub fn parse_polylines(text: &str) -> Result<Vec<Vec<DVec3>>, String> {
+    let mut out = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        let mut tokens = line.split_whitespace();
+        let count: usize = tokens
+            .next()
+            .and_then(|t| t.parse().ok())
+            .ok_or_else(|| format!("line {}: expected the number of points first", i + 1))?;
+        let values: Vec<f64> = tokens
+            .map(|t| t.parse::<f64>())
+            .collect::<Result<_, _>>()
+            .map_err(|_| format!("line {}: a coordinate is not a number", i + 1))?;
+        if values.len() != 3 * count {
+            return Err(format!(
+                "line {}: {count} points need {} coordinates, found {}",
+                i + 1,
+                3 * count,
+                values.len()
+            ));
+        }
+        let points: Vec<DVec3> = values
+            .chunks_exact(3)
+            .map(|c| DVec3::new(c[0], c[1], c[2]))
+            .collect();
+        if points.iter().any(|p| !p.is_finite()) {
+            return Err(format!("line {}: a coordinate is not finite", i + 1));
+        }
+        out.push(points);
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The unit cube [0,1]^3 as 12 outward triangles.
+    pub(crate) fn cube() -> TriMesh {
+        let p: Vec<DVec3> = (0..8)
+            .map(|i| DVec3::new((i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64))
+            .collect();
+        let quads = [
+            [0, 2, 3, 1],
+            [4, 5, 7, 6],
+            [0, 1, 5, 4],
+            [2, 6, 7, 3],
+            [0, 4, 6, 2],
+            [1, 3, 7, 5],
+        ];
+        let mut t = Vec::new();
+        for q in quads {
+            t.push([q[0], q[1], q[2]]);
+            t.push([q[0], q[2], q[3]]);
+        }
+        TriMesh::new(p, t)
+    }
+
+    #[test]
+    fn a_cube_has_twelve_crease_curves_and_eight_corners() {
+        let f = detect_features(&cube(), &FeatureOptions::default());
+        assert_eq!(f.corners.len(), 8);
+        assert_eq!(f.curves.len(), 12);
+        assert!(f.curves.iter().all(|c| !c.closed && c.points.len() == 2));
+        // The face diagonals are flat: no curve is longer than an edge.
+        assert!(f.curves.iter().all(|c| (c.length() - 1.0).abs() < 1e-12));
+        // Above 90° nothing on a cube is sharp.
+        let none = detect_features(
+            &cube(),
+            &FeatureOptions {
+                angle_deg: 91.0,
+                boundary: true,
+            },
+        );
+        assert!(none.is_empty());
+    }
+
+    #[test]
+    fn a_smooth_closed_crease_is_one_closed_curve() {
+        // A cylinder cap rim: a ring of 16 quads (side) plus a fan (top), top rim sharp.
+        let n = 16;
+        let mut p = Vec::new();
+        for k in 0..n {
+            let a = std::f64::consts::TAU * k as f64 / n as f64;
+            p.push(DVec3::new(a.cos(), a.sin(), 0.0));
+            p.push(DVec3::new(a.cos(), a.sin(), 1.0));
+        }
+        p.push(DVec3::new(0.0, 0.0, 1.0));
+        let c = (2 * n) as u32;
+        let mut t = Vec::new();
+        for k in 0..n as u32 {
+            let (b0, t0, b1, t1) = (2 * k, 2 * k + 1, (2 * k + 2) % c, (2 * k + 3) % c);
+            t.push([b0, b1, t1]);
+            t.push([b0, t1, t0]);
+            t.push([t0, t1, c]);
+        }
+        let mesh = TriMesh::new(p, t);
+        let f = detect_features(
+            &mesh,
+            &FeatureOptions {
+                angle_deg: 60.0,
+                boundary: false,
+            },
+        );
+        assert!(f.corners.is_empty(), "{:?}", f.corners);
+        assert_eq!(f.curves.len(), 1);
+        assert!(f.curves[0].closed);
+        assert_eq!(f.curves[0].points.len(), n);
+        // With the open bottom as a feature too: two loops.
+        let both = detect_features(&mesh, &FeatureOptions::default());
+        assert_eq!(both.curves.len(), 2);
+    }
+
+    #[test]
+    fn polylines_round_trip_and_bad_lines_are_named() {
+        let f = detect_features(&cube(), &FeatureOptions::default());
+        let mut text = Vec::new();
+        write_polylines(&f, &mut text).unwrap();
+        let back =
+            Features::from_polylines(parse_polylines(std::str::from_utf8(&text).unwrap()).unwrap());
+        assert_eq!(back.curves.len(), 12);
+        assert_eq!(back.corners.len(), 8);
+        let err = parse_polylines("# c\n2 0 0 0 1 1\n").unwrap_err();
+        assert!(err.contains("line 2"), "{err}");
+    }
+}

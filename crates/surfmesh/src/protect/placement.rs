@@ -1,0 +1,485 @@
+//! Where protecting balls go: on every corner, then along every feature curve, sized by the
+//! size bound and by the distance to other features.
+//!
+//! The ball conditions (Cheng, Dey & Levine 2007; Dey & Levine 2009), which
+//! [`Protection::check`] verifies:
+//!
+//! 1. consecutive balls of a curve overlap, and the curve's arc between their centers lies in
+//!    their union, so their centers are joined by a power (weighted) Delaunay edge that is
+//!    restricted to the curve;
+//! 2. no ball hides another ball's weighted point (a center's power distance to another
+//!    ball is above its own ball's, `−r²`), so every protecting ball is a vertex;
+//! 3. balls that are not consecutive on one curve are disjoint, except balls that are both
+//!    neighbours of one corner ball (the sides of a sharp corner).
+//!
+//! Radii follow a *radius function* along each curve: at most `max_radius`, at most
+//! [`FEATURE_GAP`] times the distance to the other features, and graded (its slope at most
+//! [`GRADING`]), so consecutive balls differ by a bounded factor. Centers are placed by
+//! marching along the curve (see [`place_on_curve`]).
+
+use glam::DVec3;
+use mesh::Features;
+
+use super::grid::PointGrid;
+use super::{Ball, BallKind, BallViolation, Chain, Protection};
+
+/// A radius is at most this fraction of the distance from its center to the other features
+/// (so two balls of different curves, each below 0.4 of their distance, never meet).
+const FEATURE_GAP: f64 = 0.4;
+/// Largest slope of the radius function along a curve.
+const GRADING: f64 = 0.25;
+
+/// A feature curve resampled for placement: points and their arc lengths.
+struct Arc {
+    points: Vec<DVec3>,
+    arc: Vec<f64>,
+    closed: bool,
+    /// Corner index at each end of an open curve.
+    ends: Option<[usize; 2]>,
+}
+
+impl Arc {
+    fn length(&self) -> f64 {
+        *self.arc.last().unwrap_or(&0.0)
+    }
+}
+
+/// Builds the resampled curves: every curve subdivided so no step exceeds `step`, closed
+/// curves with their closing point repeated at the end.
+fn arcs(features: &Features, step: f64) -> Vec<Arc> {
+    let corner_of = |p: DVec3| features.corners.iter().position(|&c| c == p);
+    features
+        .curves
+        .iter()
+        .filter(|c| c.points.len() >= 2)
+        .map(|c| {
+            let mut pts = c.points.clone();
+            if c.closed {
+                pts.push(c.points[0]);
+            }
+            let mut points = vec![pts[0]];
+            for w in pts.windows(2) {
+                let n = ((w[1] - w[0]).length() / step).ceil().max(1.0) as usize;
+                for k in 1..=n {
+                    points.push(w[0].lerp(w[1], k as f64 / n as f64));
+                }
+            }
+            let mut arc = vec![0.0];
+            for w in points.windows(2) {
+                arc.push(arc.last().unwrap() + (w[1] - w[0]).length());
+            }
+            let ends = (!c.closed)
+                .then(|| corner_of(c.points[0]).zip(corner_of(*c.points.last().unwrap())))
+                .flatten()
+                .map(|(a, b)| [a, b]);
+            Arc {
+                points,
+                arc,
+                closed: c.closed,
+                ends,
+            }
+        })
+        .collect()
+}
+
+/// Places protecting balls on `features`: radii at most `max_radius` and at least
+/// `min_radius` (features closer than that cannot all be separated; [`Protection::check`]
+/// then reports the balls that meet).
+pub(crate) fn place_balls(features: &Features, max_radius: f64, min_radius: f64) -> Protection {
+    let setup = Setup {
+        features,
+        max_radius,
+        min_radius,
+    };
+    // Place, check, and where a condition fails, cap the radius function there and place
+    // again (CGAL refines its protecting balls the same way). Caps only shrink radii, so the
+    // rounds end; what is left at the minimum radius is reported by the caller's check.
+    let mut caps: Vec<(DVec3, f64)> = Vec::new();
+    let mut protection = setup.place(&caps);
+    for _ in 0..MAX_ROUNDS {
+        let violations = protection.check();
+        if violations.is_empty() {
+            break;
+        }
+        let before = caps.len();
+        let mut cap_at = |b: &Ball, other: &Ball| {
+            let r = 0.5 * b.radius.min(other.radius);
+            if r >= min_radius {
+                caps.push((b.center, r));
+            }
+        };
+        for v in violations {
+            let (a, b) = match v {
+                BallViolation::Gap { chain, link } => {
+                    let c = &protection.chains[chain];
+                    let n = c.balls.len();
+                    (c.balls[link], c.balls[(link + 1) % n])
+                }
+                BallViolation::Hides { ball, hidden } => (ball, hidden),
+                BallViolation::Overlap { a, b } => (a, b),
+            };
+            let (ba, bb) = (protection.balls[a as usize], protection.balls[b as usize]);
+            cap_at(&ba, &bb);
+            cap_at(&bb, &ba);
+        }
+        if caps.len() == before {
+            break;
+        }
+        protection = setup.place(&caps);
+    }
+    protection
+}
+
+/// Rounds of [`place_balls`]' place-check-cap loop.
+const MAX_ROUNDS: usize = 6;
+
+/// What placement reads: the features and the radius range.
+struct Setup<'f> {
+    features: &'f Features,
+    max_radius: f64,
+    min_radius: f64,
+}
+
+/// The smallest radius the caps allow at `p` (caps grow away from their point at the
+/// grading slope).
+fn capped(p: DVec3, caps: &[(DVec3, f64)], r: f64) -> f64 {
+    caps.iter()
+        .fold(r, |r, &(q, c)| r.min(c + GRADING * p.distance(q)))
+}
+
+impl Setup<'_> {
+    /// The corner balls: away from the features that do not end there, and small enough
+    /// that the shortest incident curve has room for a ball between its two corners.
+    fn corner_balls(&self, arcs: &[Arc], grid: &PointGrid, caps: &[(DVec3, f64)]) -> Protection {
+        let reach = self.max_radius / FEATURE_GAP;
+        let incident: Vec<Vec<usize>> = (0..self.features.corners.len())
+            .map(|c| {
+                (0..arcs.len())
+                    .filter(|&k| arcs[k].ends.is_some_and(|e| e.contains(&c)))
+                    .collect()
+            })
+            .collect();
+        let mut protection = Protection::default();
+        for (c, &p) in self.features.corners.iter().enumerate() {
+            let mut r = capped(p, caps, self.max_radius);
+            if let Some(d) = grid.nearest(p, reach, |_, curve, _, _| {
+                !incident[c].contains(&(curve as usize))
+            }) {
+                r = r.min(FEATURE_GAP * d);
+            }
+            for &k in &incident[c] {
+                let [a, b] = arcs[k].ends.expect("incident curves are open");
+                let chord = (arcs[k].points[0] - *arcs[k].points.last().unwrap()).length();
+                let span = if a == b {
+                    arcs[k].length() / 2.0
+                } else {
+                    chord
+                };
+                r = r.min(0.3 * span.max(arcs[k].length() / 4.0));
+            }
+            protection.balls.push(Ball {
+                center: p,
+                radius: r.max(self.min_radius),
+                kind: BallKind::Corner,
+            });
+        }
+        protection
+    }
+
+    /// One placement under the radius caps `caps`.
+    fn place(&self, caps: &[(DVec3, f64)]) -> Protection {
+        // Samples: a few per max radius first; then, where the radius function of that
+        // sampling is smaller, a few per local radius, so the march can stop where it must.
+        let reach = self.max_radius / FEATURE_GAP;
+        let coarse = arcs(self.features, self.max_radius / 4.0);
+        let coarse_grid = sample_grid(&coarse, reach);
+        let corners = self.corner_balls(&coarse, &coarse_grid, caps);
+        let arcs: Vec<Arc> = coarse
+            .iter()
+            .enumerate()
+            .map(|(k, a)| {
+                let mut rho = radius_function(k, a, &coarse_grid, reach, self.max_radius, &corners);
+                for (r, &p) in rho.iter_mut().zip(&a.points) {
+                    *r = capped(p, caps, *r);
+                }
+                refine_arc(a, &rho, self.min_radius / 4.0)
+            })
+            .collect();
+        let arcs = &arcs;
+        let grid = &sample_grid(arcs, reach);
+        let mut protection = self.corner_balls(arcs, grid, caps);
+        for (k, a) in arcs.iter().enumerate() {
+            let mut rho = radius_function(k, a, grid, reach, self.max_radius, &protection);
+            for (r, &p) in rho.iter_mut().zip(&a.points) {
+                *r = capped(p, caps, *r);
+            }
+            let chain = place_on_curve(k, a, &rho, self.min_radius, &mut protection);
+            protection.chains.push(chain);
+        }
+        protection
+    }
+}
+
+/// A grid of every sample of `arcs`, tagged with its curve and arc length.
+fn sample_grid(arcs: &[Arc], reach: f64) -> PointGrid {
+    let mut grid = PointGrid::new(reach);
+    for (k, a) in arcs.iter().enumerate() {
+        for (i, &p) in a.points.iter().enumerate() {
+            grid.insert(p, k as u32, a.arc[i]);
+        }
+    }
+    grid
+}
+
+/// `a` with every step subdivided to a quarter of the smaller radius at its ends (at least
+/// `min_step`).
+fn refine_arc(a: &Arc, rho: &[f64], min_step: f64) -> Arc {
+    let mut points = vec![a.points[0]];
+    let mut arc = vec![0.0];
+    for i in 1..a.points.len() {
+        let (p, q) = (a.points[i - 1], a.points[i]);
+        let step = (0.25 * rho[i - 1].min(rho[i])).max(min_step);
+        let n = ((a.arc[i] - a.arc[i - 1]) / step).ceil().clamp(1.0, 1e6) as usize;
+        for k in 1..=n {
+            let s = k as f64 / n as f64;
+            points.push(p.lerp(q, s));
+            arc.push(a.arc[i - 1] + s * (a.arc[i] - a.arc[i - 1]));
+        }
+    }
+    Arc {
+        points,
+        arc,
+        closed: a.closed,
+        ends: a.ends,
+    }
+}
+
+/// The radius function at the samples of curve `k`: capped, at most [`FEATURE_GAP`] times the
+/// distance to other features, then graded.
+fn radius_function(
+    k: usize,
+    a: &Arc,
+    grid: &PointGrid,
+    reach: f64,
+    max_radius: f64,
+    protection: &Protection,
+) -> Vec<f64> {
+    let corner_radius = a
+        .ends
+        .map(|[s, e]| [protection.balls[s].radius, protection.balls[e].radius]);
+    // The end corners and their balls: samples inside them are the corner's business.
+    let ends: Vec<(DVec3, f64)> = match corner_radius {
+        Some([r0, r1]) => vec![(a.points[0], r0), (*a.points.last().unwrap(), r1)],
+        None => Vec::new(),
+    };
+    let inside_end = |q: DVec3| ends.iter().find(|(c, r)| q.distance(*c) < *r).map(|e| e.1);
+    let length = a.length();
+    let mut rho: Vec<f64> = a
+        .points
+        .iter()
+        .zip(&a.arc)
+        .map(|(&p, &t)| {
+            if inside_end(p).is_some() {
+                // Never a center (too close to the corner); no bound of its own.
+                return max_radius;
+            }
+            // Samples of this same curve count only where the curve comes back (far along
+            // the arc compared with the distance in space); samples inside this curve's
+            // corner balls not at all (the sides of a corner meet there by design).
+            let other = |q: DVec3, curve: u32, s: f64, d: f64| {
+                let mut along = (s - t).abs();
+                if a.closed {
+                    along = along.min(length - along);
+                }
+                (curve as usize != k || along > 3.0 * d + 2.0 * reach) && inside_end(q).is_none()
+            };
+            let mut r = max_radius;
+            if let Some(d) = grid.nearest(p, reach, other) {
+                r = r.min(FEATURE_GAP * d);
+            }
+            r
+        })
+        .collect();
+    // Grade: rho(t) <= rho(t') + GRADING |t - t'|, by one forward and one backward pass.
+    for i in 1..rho.len() {
+        rho[i] = rho[i].min(rho[i - 1] + GRADING * (a.arc[i] - a.arc[i - 1]));
+    }
+    for i in (0..rho.len() - 1).rev() {
+        rho[i] = rho[i].min(rho[i + 1] + GRADING * (a.arc[i + 1] - a.arc[i]));
+    }
+    if a.closed {
+        // Around the loop once more, so the seam is graded too.
+        let n = rho.len();
+        rho[0] = rho[0].min(rho[n - 1]);
+        for i in 1..n {
+            rho[i] = rho[i].min(rho[i - 1] + GRADING * (a.arc[i] - a.arc[i - 1]));
+        }
+    }
+    rho
+}
+
+/// Whether balls `(c0, r0)` and `(c1, r1)` are a valid link: they overlap with a margin and
+/// neither hides the other (see [`hides`]).
+/// Links to a corner ball get tighter margins ([`CORNER_MARGIN`]): at a sharp corner the
+/// first balls of the sides must stay small (they may not meet the other sides' second
+/// balls), so they can only just reach the corner ball.
+fn link_ok(c0: DVec3, r0: f64, c1: DVec3, r1: f64, corner: bool) -> bool {
+    let d = c0.distance(c1);
+    let (overlap, hide) = if corner {
+        (CORNER_MARGIN, CORNER_MARGIN)
+    } else {
+        (OVERLAP, HIDE_MARGIN)
+    };
+    r0 + r1 > overlap * d && !hides(d, r0, r1, hide) && !hides(d, r1, r0, hide)
+}
+
+/// Whether a ball of radius `r0` would hide the weighted point of a ball of radius `r1` whose
+/// center is at distance `d`: the center's power distance to the first ball, `d² − r0²`, is
+/// not above its power distance to its own ball, `−r1²` (up to the factor `margin` ≥ 1).
+pub(super) fn hides(d: f64, r0: f64, r1: f64, margin: f64) -> bool {
+    d * d <= margin * (r0 * r0 - r1 * r1)
+}
+
+/// Safety factor of the hiding test for new links.
+const HIDE_MARGIN: f64 = 1.1;
+/// Overlap and hiding margins of links to corner balls: they hold down to input angles of
+/// about 5° (then the first side ball's radius is ~3.5% of its distance to the corner).
+const CORNER_MARGIN: f64 = 1.02;
+
+/// Consecutive balls overlap by this factor of their centers' distance at least.
+const OVERLAP: f64 = 1.1;
+/// The radius a new ball gets at most, as a fraction of the distance to its neighbours'
+/// centers: balls then do not contain their neighbours' centers (except corner balls at
+/// sharp corners, which may, as long as they hide nothing).
+const RADIUS_CAP: f64 = 0.75;
+
+/// Whether the samples of `a` strictly between arc lengths `t0 < t1` lie in the union of
+/// the two balls.
+fn covered(a: &Arc, (t0, c0, r0): (f64, DVec3, f64), (t1, c1, r1): (f64, DVec3, f64)) -> bool {
+    let margin = 0.98;
+    a.points
+        .iter()
+        .zip(&a.arc)
+        .filter(|(_, &t)| t > t0 && t < t1)
+        .all(|(p, _)| p.distance(c0) < margin * r0 || p.distance(c1) < margin * r1)
+}
+
+/// Balls along one curve (its corner balls are already placed), marching from the start:
+/// each new center is the farthest curve sample that still makes a valid link with the last
+/// ball, with the radius function's value there as radius; near the end, the sample that
+/// links to both the last ball and the end ball closes the chain.
+fn place_on_curve(
+    k: usize,
+    a: &Arc,
+    rho: &[f64],
+    min_radius: f64,
+    protection: &mut Protection,
+) -> Chain {
+    let corner_radius = a
+        .ends
+        .map(|[s, e]| [protection.balls[s].radius, protection.balls[e].radius]);
+    let max_radius = rho.iter().copied().fold(min_radius, f64::max);
+    let corner_ends = a.ends.is_some();
+    let n = a.points.len();
+    let length = a.length();
+    // The start ball and the end ball (the same one for a closed curve).
+    let (r_start, r_end) = match corner_radius {
+        Some([r0, r1]) => (r0, r1),
+        None => (rho[0].max(min_radius), rho[0].max(min_radius)),
+    };
+    let end = *a.points.last().expect("curves have points");
+    let mut placed: Vec<(usize, f64)> = vec![(0, r_start)];
+    loop {
+        let (i, r) = *placed.last().expect("the start is placed");
+        let (t, c) = (a.arc[i], a.points[i]);
+        let from = (t, c, r);
+        let end_ball = (length, end, r_end);
+        if placed.len() > 1 && link_ok(c, r, end, r_end, corner_ends) && covered(a, from, end_ball)
+        {
+            break;
+        }
+        let first = placed.len() == 1;
+        let mut farthest: Option<(usize, f64)> = None;
+        let mut closing: Option<(usize, f64, f64)> = None;
+        for j in i + 1..n - 1 {
+            let p = a.points[j];
+            let d = p.distance(c);
+            if d > 2.0 * (r + max_radius) {
+                break;
+            }
+            let to_end = p.distance(end);
+            // A next ball inside the end ball would leave no room for the link after it.
+            // (Only in the second half: the end of a loop is its start.)
+            let clear_of_end = a.arc[j] < 0.5 * length || to_end > r_end;
+            let rr = rho[j].min(RADIUS_CAP * d).max(min_radius);
+            if clear_of_end
+                && link_ok(c, r, p, rr, first && corner_ends)
+                && covered(a, from, (a.arc[j], p, rr))
+            {
+                farthest = Some((j, rr));
+            }
+            // Could this sample be the last ball before the end?
+            let rc = rho[j]
+                .min(RADIUS_CAP * d)
+                .min(RADIUS_CAP * to_end)
+                .max(min_radius);
+            let p_ball = (a.arc[j], p, rc);
+            if link_ok(c, r, p, rc, first && corner_ends)
+                && link_ok(p, rc, end, r_end, corner_ends)
+                && covered(a, from, p_ball)
+                && covered(a, p_ball, end_ball)
+            {
+                // Prefer the most balanced split of the remaining arc.
+                let margin = (r + rc - d).min(rc + r_end - to_end);
+                if closing.is_none_or(|(_, _, m)| margin > m) {
+                    closing = Some((j, rc, margin));
+                }
+            }
+        }
+        match (closing, farthest) {
+            (Some((j, rc, _)), _) => {
+                placed.push((j, rc));
+                break;
+            }
+            (None, Some(next)) => placed.push(next),
+            (None, None) if i + 1 < n - 1 => {
+                // Nothing links: take the next sample and let the check report the gap (a
+                // feature finer than the minimum size).
+                let p = a.points[i + 1];
+                placed.push((
+                    i + 1,
+                    rho[i + 1].min(RADIUS_CAP * p.distance(c)).max(min_radius),
+                ));
+            }
+            (None, None) => break,
+        }
+    }
+    let mut ids = Vec::with_capacity(placed.len() + 1);
+    let mut ball_arc = Vec::with_capacity(placed.len() + 1);
+    for (m, &(j, r)) in placed.iter().enumerate() {
+        ball_arc.push(a.arc[j]);
+        if m == 0 {
+            if let Some([s, _]) = a.ends {
+                ids.push(s as u32);
+                continue;
+            }
+        }
+        ids.push(protection.balls.len() as u32);
+        protection.balls.push(Ball {
+            center: a.points[j],
+            radius: r,
+            kind: BallKind::Curve(k as u32),
+        });
+    }
+    if let Some([_, e]) = a.ends {
+        ids.push(e as u32);
+        ball_arc.push(length);
+    }
+    Chain {
+        balls: ids,
+        closed: a.closed,
+        samples: a.points.clone(),
+        sample_arc: a.arc.clone(),
+        ball_arc,
+    }
+}

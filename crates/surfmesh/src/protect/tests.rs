@@ -1,0 +1,175 @@
+use glam::DVec3;
+use mesh::{detect_features, FeatureCurve, FeatureOptions, Features, TriMesh};
+
+use super::*;
+
+fn cube(size: f64) -> TriMesh {
+    let p: Vec<DVec3> = (0..8)
+        .map(|i| size * DVec3::new((i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64))
+        .collect();
+    let quads = [
+        [0, 2, 3, 1],
+        [4, 5, 7, 6],
+        [0, 1, 5, 4],
+        [2, 6, 7, 3],
+        [0, 4, 6, 2],
+        [1, 3, 7, 5],
+    ];
+    let mut t = Vec::new();
+    for q in quads {
+        t.push([q[0], q[1], q[2]]);
+        t.push([q[0], q[2], q[3]]);
+    }
+    TriMesh::new(p, t)
+}
+
+fn assert_valid(p: &Protection) {
+    let v = p.check();
+    for x in v.iter().take(3) {
+        if let BallViolation::Gap { chain, link } = x {
+            let c = &p.chains[*chain];
+            let ids: Vec<_> = c
+                .balls
+                .iter()
+                .map(|&b| (b, p.balls[b as usize].center, p.balls[b as usize].radius))
+                .collect();
+            eprintln!(
+                "chain {chain} link {link}: {:?} arcs {:?}",
+                &ids, c.ball_arc
+            );
+        }
+    }
+    assert!(
+        v.is_empty(),
+        "{} violations, first {:?}",
+        v.len(),
+        &v[..v.len().min(5)]
+    );
+}
+
+#[test]
+fn cube_balls_meet_every_condition_and_respect_the_size() {
+    let features = detect_features(&cube(1.0), &FeatureOptions::default());
+    for max_r in [0.5, 0.1, 0.013] {
+        let p = place_balls(&features, max_r, 1e-6);
+        assert_valid(&p);
+        assert_eq!(p.chains.len(), 12);
+        assert!(p.max_radius() <= max_r * (1.0 + 1e-12));
+        // Corners first, each a ball of its own.
+        assert!(p.balls[..8].iter().all(|b| b.kind == BallKind::Corner));
+        // Every chain runs corner to corner, with at least one ball between.
+        for c in &p.chains {
+            assert!(!c.closed && c.balls.len() >= 3);
+            assert!(c.balls[0] < 8 && *c.balls.last().unwrap() < 8);
+        }
+    }
+    // Finer size, more balls: consecutive centers about 2/1.1 radii apart.
+    let fine = place_balls(&features, 0.013, 1e-6);
+    let per_edge = 1.0 / (2.0 * 0.013 / 1.1);
+    let n = fine.balls.len() as f64;
+    assert!(
+        n > 12.0 * 0.9 * per_edge && n < 12.0 * 1.3 * per_edge,
+        "{n}"
+    );
+}
+
+#[test]
+fn a_sharp_wedge_shrinks_the_balls_toward_its_tip() {
+    // Two curves leaving one corner at 10 degrees: their balls must stay apart.
+    let a = 10f64.to_radians();
+    let tip = DVec3::ZERO;
+    let curve = |d: DVec3| FeatureCurve {
+        points: vec![tip, d],
+        closed: false,
+    };
+    let features = Features {
+        curves: vec![curve(DVec3::X), curve(DVec3::new(a.cos(), a.sin(), 0.0))],
+        corners: vec![tip, DVec3::X, DVec3::new(a.cos(), a.sin(), 0.0)],
+    };
+    let p = place_balls(&features, 0.05, 1e-9);
+    assert_valid(&p);
+    let near_tip = p.balls[p.chains[0].balls[1] as usize];
+    assert!(near_tip.radius < 0.05 * 0.5, "{near_tip:?}");
+}
+
+#[test]
+fn a_closed_loop_is_a_closed_chain() {
+    let n = 64;
+    let points = (0..n)
+        .map(|k| {
+            let t = std::f64::consts::TAU * k as f64 / n as f64;
+            DVec3::new(t.cos(), t.sin(), 0.0)
+        })
+        .collect();
+    let features = Features {
+        curves: vec![FeatureCurve {
+            points,
+            closed: true,
+        }],
+        corners: vec![],
+    };
+    let p = place_balls(&features, 0.1, 1e-9);
+    assert_valid(&p);
+    let chain = &p.chains[0];
+    assert!(chain.closed);
+    // Circumference 2π at spacing ≈ 0.1/0.6.
+    let expected = std::f64::consts::TAU / (0.1 / 0.6);
+    assert!(
+        (chain.balls.len() as f64 - expected).abs() < 3.0,
+        "{}",
+        chain.balls.len()
+    );
+}
+
+#[test]
+fn a_violation_is_found_when_a_ball_is_shrunk_or_grown() {
+    let features = detect_features(&cube(1.0), &FeatureOptions::default());
+    let mut p = place_balls(&features, 0.1, 1e-6);
+    let mid = p.chains[0].balls[2] as usize;
+    p.balls[mid].radius *= 0.2;
+    assert!(p
+        .check()
+        .iter()
+        .any(|v| matches!(v, BallViolation::Gap { chain: 0, .. })));
+    p.balls[mid].radius *= 20.0;
+    assert!(p.check().iter().any(|v| matches!(
+        v,
+        BallViolation::Hides { .. } | BallViolation::Overlap { .. }
+    )));
+}
+
+#[test]
+fn fandisk_features_are_protected() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../../shared/meshes/fandisk.obj"
+    );
+    let mesh = meshio::read_mesh(std::path::Path::new(path))
+        .expect("fandisk reads")
+        .merge_duplicate_positions();
+    let features = detect_features(&mesh, &FeatureOptions::default());
+    let diag = mesh.bbox().diagonal();
+    let p = place_balls(&features, 0.015 * diag, 1e-3 * diag);
+    assert_valid(&p);
+    assert_eq!(p.chains.len(), features.curves.len());
+}
+
+#[test]
+fn wedges_down_to_a_few_degrees_are_protected() {
+    for deg in [60.0f64, 20.0, 8.0] {
+        let a = deg.to_radians();
+        let tip = DVec3::ZERO;
+        let far = DVec3::new(a.cos(), a.sin(), 0.0);
+        let curve = |d: DVec3| FeatureCurve {
+            points: vec![tip, d],
+            closed: false,
+        };
+        let features = Features {
+            curves: vec![curve(DVec3::X), curve(far)],
+            corners: vec![tip, DVec3::X, far],
+        };
+        let p = place_balls(&features, 0.05, 1e-6);
+        let v = p.check();
+        assert!(v.is_empty(), "{deg}°: {:?}", &v[..v.len().min(4)]);
+    }
+}
