@@ -216,7 +216,7 @@ impl Triangulation {
 
     /// Creates one tet per boundary facet in `self.bnd` (vertex `apex` at position `f`), links
     /// them to the outer tets and among themselves, and frees unused cavity slots.
-    fn fill_boundary(&mut self, apex: u32) {
+    pub(crate) fn fill_boundary(&mut self, apex: u32) {
         let nb = self.bnd.len();
         self.new_tets.clear();
         // Hash table keyed by the edge opposite (apex, face) — every edge is shared by two.

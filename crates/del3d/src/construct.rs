@@ -97,7 +97,10 @@ impl Triangulation {
             for k in s..e {
                 let out = dt.insert_impl(sorted[k], None, None)?;
                 ids[order[k] as usize] = match out {
-                    InsertOutcome::Inserted(v) | InsertOutcome::Duplicate(v) => v,
+                    // Unweighted points are never hidden; the arm keeps the match total.
+                    InsertOutcome::Inserted(v)
+                    | InsertOutcome::Duplicate(v)
+                    | InsertOutcome::Hidden(v) => v,
                 };
             }
         }

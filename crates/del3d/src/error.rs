@@ -15,6 +15,12 @@ pub enum Del3dError {
         /// The offending coordinates.
         point: DVec3,
     },
+    /// A weight that is NaN or infinite.
+    #[error("weight {weight} is not finite")]
+    NonFiniteWeight {
+        /// The offending weight.
+        weight: f64,
+    },
     /// The vertex does not exist, was removed, or is the infinite vertex.
     #[error("invalid vertex {0:?} (not a live finite vertex)")]
     InvalidVertex(VertexId),

@@ -16,12 +16,22 @@ pub struct Changes {
     pub removed: Vec<TetId>,
     /// Tetrahedra created by the operation.
     pub created: Vec<TetId>,
+    /// Vertices that were vertices of the triangulation before the operation and are hidden
+    /// after it (weighted triangulations only: a heavier neighbour's power cell swallowed
+    /// theirs). A new point that is hidden at once is not listed: the insertion returns
+    /// [`InsertOutcome::Hidden`] for it.
+    pub hidden: Vec<VertexId>,
+    /// Hidden vertices that are vertices of the triangulation again after the operation (a
+    /// removal freed their place).
+    pub revealed: Vec<VertexId>,
 }
 
 impl Changes {
     pub(crate) fn clear(&mut self) {
         self.removed.clear();
         self.created.clear();
+        self.hidden.clear();
+        self.revealed.clear();
     }
 }
 
@@ -30,8 +40,12 @@ impl Changes {
 pub enum InsertOutcome {
     /// A new vertex was created.
     Inserted(VertexId),
-    /// An existing vertex sits at exactly that point; nothing changed.
+    /// An existing vertex (possibly a hidden one) sits at exactly that point; nothing changed,
+    /// whatever the weights.
     Duplicate(VertexId),
+    /// The weighted point was stored as a new vertex id but is hidden: no power cell (it is in
+    /// conflict with no tetrahedron), so no tetrahedron changed. A later removal may reveal it.
+    Hidden(VertexId),
 }
 
 impl Triangulation {
@@ -44,7 +58,8 @@ impl Triangulation {
     /// # Guarantees
     /// After the call the triangulation is the perturbed Delaunay triangulation of its vertices.
     /// An exact duplicate of an existing vertex changes nothing and returns
-    /// [`InsertOutcome::Duplicate`].
+    /// [`InsertOutcome::Duplicate`]. In a weighted triangulation ([`Triangulation::is_weighted`])
+    /// this is [`Triangulation::insert_weighted`] with weight 0: the point may be hidden.
     pub fn insert(
         &mut self,
         p: DVec3,
@@ -52,6 +67,9 @@ impl Triangulation {
         changes: &mut Changes,
     ) -> Result<InsertOutcome, Del3dError> {
         changes.clear();
+        if self.weighted {
+            return self.insert_weighted_impl(p, 0.0, hint, Some(changes));
+        }
         self.insert_impl(p, hint, Some(changes))
     }
 
@@ -71,7 +89,7 @@ impl Triangulation {
             return Err(Del3dError::CapacityExceeded);
         }
         if self.dim < 3 {
-            return Ok(self.insert_low_dim(p, changes));
+            return Ok(self.insert_low_dim(p, 0.0, changes));
         }
         let mut start = match hint {
             Some(t) if self.is_tet_alive(t) => t.0,

@@ -74,6 +74,7 @@
 // (Bowyer–Watson conflict region and its star), `remove` (vertex removal), `queries`
 // (read-only navigation and duals), `validate`, `predicates` and `exact` (exact arithmetic),
 // `hilbert` (spatial sort), `rng` (generators), `cpu` (feature detection, prefetch).
+mod bigint;
 mod cavity;
 mod construct;
 mod cpu;
@@ -84,6 +85,7 @@ mod ids;
 mod insert;
 mod lower_dim;
 mod parallel;
+mod power;
 pub mod predicates;
 mod queries;
 mod remove;
@@ -91,6 +93,7 @@ pub mod rng;
 mod storage;
 mod validate;
 mod walk;
+mod weighted;
 
 pub use error::Del3dError;
 pub use ids::{Facet, TetId, VertexId};

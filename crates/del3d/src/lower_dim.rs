@@ -12,21 +12,28 @@ use crate::{Triangulation, VertexId};
 
 impl Triangulation {
     /// Lower-dimensional state: keep the point pending until 4 affinely independent points exist.
+    /// `w` is the weight (stored only when the triangulation is weighted). Pending points are
+    /// never hidden: hiding is decided when the first tetrahedron is built.
     pub(crate) fn insert_low_dim(
         &mut self,
         p: DVec3,
+        w: f64,
         changes: Option<&mut Changes>,
     ) -> InsertOutcome {
         if let Some(&u) = self.pending_index.get(&point_key(p)) {
             return InsertOutcome::Duplicate(VertexId(u));
         }
         let v = self.push_vertex(p);
+        if self.weighted {
+            self.weights.push(w);
+        }
         self.pending.push(v);
         self.pending_index.insert(point_key(p), v);
         if self.extend_basis(v) {
-            self.build_from_pending();
+            let hidden = self.build_from_pending();
             if let Some(ch) = changes {
                 ch.created.extend(self.tets());
+                ch.hidden.extend(hidden.into_iter().map(VertexId));
             }
         }
         InsertOutcome::Inserted(VertexId(v))
@@ -54,7 +61,10 @@ impl Triangulation {
     }
 
     /// Builds the first tetrahedron from the basis and inserts the other pending vertices.
-    fn build_from_pending(&mut self) {
+    /// Returns the pending vertices that ended up hidden (weighted triangulations only; the
+    /// four basis vertices span the hull of the first tetrahedron and so are never hidden by
+    /// its construction, but later pending points may hide them).
+    pub(crate) fn build_from_pending(&mut self) -> Vec<u32> {
         let mut b = [self.basis[0], self.basis[1], self.basis[2], self.basis[3]];
         let pb = b.map(|v| self.points[v as usize]);
         if orient3d(pb[0], pb[1], pb[2], pb[3]) < 0.0 {
@@ -89,12 +99,22 @@ impl Triangulation {
         let (order, _) = hilbert::brio_hilbert_order(&rest_pts, 7);
         let rest: Vec<u32> = order.iter().map(|&k| rest[k as usize]).collect();
         let mut rng = XorShift(self.rng);
+        let mut hidden = Vec::new();
         for v in rest {
             let p = self.points[v as usize];
             let t = self.walk(p, self.last_tet, &mut rng);
-            self.insert_vertex_at(v, t);
+            if self.weighted {
+                if !self.insert_weighted_at(v, t) {
+                    hidden.push(v);
+                }
+                hidden.extend_from_slice(&self.hid);
+            } else {
+                self.insert_vertex_at(v, t);
+            }
         }
         self.rng = rng.0;
+        // Insertions only hide, never reveal, so every listed vertex is still hidden.
+        hidden
     }
 
     /// Links the given tets by brute-force facet matching (tiny sets only).

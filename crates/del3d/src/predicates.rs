@@ -21,6 +21,11 @@
 use glam::DVec3;
 use robust::Coord3D;
 
+pub use crate::power::{
+    coplanar_power_sos, power_center, power_center_edge, power_center_facet, power_test,
+    power_test_sos,
+};
+
 #[inline(always)]
 fn c3(p: DVec3) -> Coord3D<f64> {
     Coord3D {
@@ -241,9 +246,12 @@ pub fn insphere_sos(p: [DVec3; 4], idx: [u32; 4], q: DVec3, qi: u32) -> bool {
     insphere_degenerate(p, idx, q, qi)
 }
 
+/// The perturbed decision of a zero in-sphere (or power) test: the cofactors of the lifted
+/// column, from the largest index down. They do not involve the lifted coordinates, so the
+/// weighted predicates share this branch (see `power`).
 #[cold]
 #[inline(never)]
-fn insphere_degenerate(p: [DVec3; 4], idx: [u32; 4], q: DVec3, qi: u32) -> bool {
+pub(crate) fn insphere_degenerate(p: [DVec3; 4], idx: [u32; 4], q: DVec3, qi: u32) -> bool {
     // Positions 0..4 = tet vertices, 4 = query; visit from the largest index down.
     let mut order = [0usize, 1, 2, 3, 4];
     let key = |k: usize| if k == 4 { qi } else { idx[k] };
@@ -281,6 +289,15 @@ pub fn coplanar_incircle_sos(p: [DVec3; 3], idx: [u32; 3], q: DVec3, qi: u32, of
     if s < 0.0 {
         return false;
     }
+    coplanar_degenerate(p, idx, q, qi)
+}
+
+/// The perturbed decision of a zero coplanar in-circle (or power-circle) test: the in-plane
+/// cofactors of the lifted column, from the largest index down (weight-independent, shared
+/// with `power::coplanar_power_sos`).
+#[cold]
+#[inline(never)]
+pub(crate) fn coplanar_degenerate(p: [DVec3; 3], idx: [u32; 3], q: DVec3, qi: u32) -> bool {
     let local = coplanar_orientation(p[0], p[1], p[2]);
     let mut order = [0usize, 1, 2, 3];
     let key = |k: usize| if k == 3 { qi } else { idx[k] };

@@ -95,8 +95,13 @@ impl Triangulation {
         FACET[f.lf as usize].map(|k| VertexId(tv[k]))
     }
 
-    /// Circumcenter of a finite tetrahedron (computed relative to its first vertex).
+    /// Circumcenter of a finite tetrahedron (computed relative to its first vertex); in a
+    /// weighted triangulation its power center ([`Triangulation::power_center`]), which is the
+    /// same point, bit for bit, when the tetrahedron's four weights are zero.
     pub fn circumcenter(&self, t: TetId) -> DVec3 {
+        if self.weighted {
+            return self.power_center(t);
+        }
         let p = self.tets[t.index()].v.map(|v| self.points[v as usize]);
         predicates::circumcenter(p[0], p[1], p[2], p[3])
     }
@@ -107,6 +112,12 @@ impl Triangulation {
     /// For a facet that contains the infinite vertex (not a real triangle) the result is a ray
     /// from the midpoint of its finite edge along the mean outward normal of the two hull
     /// facets at that edge.
+    ///
+    /// In a weighted triangulation this is the power diagram's dual: circumcenters are power
+    /// centers ([`Triangulation::circumcenter`]), a hull facet's ray runs along the facet's
+    /// power line (it passes through [`predicates::power_center_facet`] of the facet), and the
+    /// midpoint of an edge is its power center ([`predicates::power_center_edge`]) when one of
+    /// its weights is nonzero. With zero weights everything is the unweighted value.
     pub fn facet_dual(&self, f: Facet) -> Dual {
         let m = self.mirror_facet(f);
         let a_inf = self.is_infinite_tet(f.tet);
@@ -140,7 +151,7 @@ impl Triangulation {
                     .map(|v| self.points[v.index()])
                     .collect();
                 let origin = if fv.len() == 2 {
-                    (fv[0] + fv[1]) * 0.5
+                    self.edge_center(f, fv[0], fv[1])
                 } else {
                     DVec3::ZERO
                 };
@@ -150,6 +161,23 @@ impl Triangulation {
                 }
             }
         }
+    }
+
+    /// Midpoint of the finite edge `a, b` of the facet `f` (which holds the infinite vertex),
+    /// or its power center when one of its weights is nonzero.
+    fn edge_center(&self, f: Facet, a: DVec3, b: DVec3) -> DVec3 {
+        if self.weighted {
+            let w: Vec<f64> = self
+                .facet_vertices(f)
+                .iter()
+                .filter(|v| !v.is_infinite())
+                .map(|&v| self.weight(v))
+                .collect();
+            if w[0] != 0.0 || w[1] != 0.0 {
+                return predicates::power_center_edge(a, w[0], b, w[1]);
+            }
+        }
+        (a + b) * 0.5
     }
 
     /// Tets around edge `(a, b)` in rotational order, starting with `start` (any tet containing

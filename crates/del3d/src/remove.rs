@@ -1,8 +1,12 @@
 //! Vertex removal: delete the star of the vertex and fill the hole with the tetrahedra of the
 //! Delaunay triangulation of its link that lie inside the hole.
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 
+use glam::DVec3;
+
+use crate::predicates::orient3d;
+use crate::rng::XorShift;
 use crate::storage::{point_key, DEAD, FACET, INF, NONE, OTHER2};
 use crate::{Changes, Del3dError, TetId, Triangulation, VertexId};
 
@@ -36,12 +40,23 @@ impl Triangulation {
     /// filled with the triangulation of the link built with the same vertex indices, hence the
     /// same perturbation), degenerate cospherical links and hull vertices included. When the
     /// remaining vertices are coplanar the triangulation returns to the lower-dimensional state.
+    ///
+    /// In a weighted triangulation the link is triangulated with its weights (the regular
+    /// triangulation of the link), then the hidden vertices that lie in the removed star are
+    /// inserted again: those that get a power cell back are listed in `changes.revealed`, and
+    /// `removed` / `created` describe the net change of the whole operation. Removing a hidden
+    /// vertex only forgets it (no tet changes).
     pub fn remove(&mut self, v: VertexId, changes: &mut Changes) -> Result<(), Del3dError> {
         changes.clear();
         if !self.is_vertex_alive(v) {
             return Err(Del3dError::InvalidVertex(v));
         }
         let vi = v.0;
+        if self.hidden.contains(&vi) {
+            self.unhide_vertex(vi);
+            self.kill_vertex(vi);
+            return Ok(());
+        }
         if self.dim < 3 {
             self.pending.retain(|&u| u != vi);
             self.pending_index
@@ -64,16 +79,15 @@ impl Triangulation {
         }
         link.sort_unstable();
         link.dedup();
-        // Local ids in increasing order of global ids keep the perturbation order.
-        let mut sub = Triangulation::new();
-        for &u in &link {
-            sub.insert_impl(self.points[u as usize], None, None)?;
-        }
+        let sub = self.link_triangulation(&link)?;
+        // Hidden vertices whose place the star covers may get a power cell back.
+        let revealable = self.hidden_in_star(&star);
         if sub.dim < 3 {
             if finite_in_star == self.n_finite_tets {
                 self.drop_to_low_dim(vi, changes);
             } else {
                 self.glue_flat_link(vi, &star, changes);
+                self.reveal(&revealable, changes);
             }
             return Ok(());
         }
@@ -173,7 +187,33 @@ impl Triangulation {
         }
         self.last_tet = changes.created.first().map(|t| t.0).unwrap_or(NONE);
         self.kill_vertex(vi);
+        self.reveal(&revealable, changes);
         Ok(())
+    }
+
+    /// The triangulation of the link vertices, inserted in increasing order of their global
+    /// ids (local ids then keep the perturbation order), with their weights when weighted.
+    /// A link vertex is a vertex of the regular triangulation of a superset, hence never
+    /// hidden in this one.
+    fn link_triangulation(&self, link: &[u32]) -> Result<Triangulation, Del3dError> {
+        let mut sub = Triangulation::new();
+        for &u in link {
+            let p = self.points[u as usize];
+            let w = if self.weighted {
+                self.weights[u as usize]
+            } else {
+                0.0
+            };
+            if w != 0.0 {
+                sub.make_weighted();
+            }
+            if sub.weighted {
+                sub.insert_weighted_impl(p, w, None, None)?;
+            } else {
+                sub.insert_impl(p, None, None)?;
+            }
+        }
+        Ok(sub)
     }
 
     fn kill_vertex(&mut self, v: u32) {
@@ -191,7 +231,9 @@ impl Triangulation {
         }
     }
 
-    /// The remaining vertices are coplanar: back to the lower-dimensional state.
+    /// The remaining vertices are coplanar: back to the lower-dimensional state. Hidden
+    /// vertices become pending like the others; when one of them lies off the plane the first
+    /// tetrahedron is built again at once (and may hide some of them again).
     fn drop_to_low_dim(&mut self, v: u32, changes: &mut Changes) {
         changes.removed.extend(self.tets());
         self.tets.clear();
@@ -201,6 +243,9 @@ impl Triangulation {
         self.inf_tet = NONE;
         self.last_tet = NONE;
         self.kill_vertex(v);
+        let was_hidden: Vec<u32> = std::mem::take(&mut self.hidden).into_iter().collect();
+        self.hidden_index.clear();
+        self.n_vertices += was_hidden.len();
         self.pending = (0..self.points.len() as u32)
             .filter(|&u| self.alive_v[u as usize])
             .collect();
@@ -210,6 +255,100 @@ impl Triangulation {
                 .insert(point_key(self.points[u as usize]), u);
         }
         self.recompute_basis();
+        if self.dim == 3 {
+            let hidden = self.build_from_pending();
+            changes.created.extend(self.tets());
+            changes.hidden.extend(
+                hidden
+                    .iter()
+                    .filter(|u| !was_hidden.contains(u))
+                    .map(|&u| VertexId(u)),
+            );
+        }
+        changes.revealed.extend(
+            was_hidden
+                .iter()
+                .filter(|&&u| !self.hidden.contains(&u))
+                .map(|&u| VertexId(u)),
+        );
+    }
+
+    /// The hidden vertices in the closure of the star's tets (an infinite tet stands for the
+    /// closed half-space beyond its hull facet): the only ones a removal can reveal, since the
+    /// lifted lower hull does not change elsewhere.
+    fn hidden_in_star(&self, star: &[u32]) -> Vec<u32> {
+        if self.hidden.is_empty() {
+            return Vec::new();
+        }
+        let inside = |s: u32, p: DVec3| {
+            let tv = self.tets[s as usize].v;
+            if let Some(i) = tv.iter().position(|&u| u == INF) {
+                let f = FACET[i].map(|k| self.points[tv[k] as usize]);
+                return orient3d(f[0], f[1], f[2], p) >= 0.0;
+            }
+            let q = tv.map(|u| self.points[u as usize]);
+            (0..4).all(|k| {
+                let mut r = q;
+                r[k] = p;
+                orient3d(r[0], r[1], r[2], r[3]) >= 0.0
+            })
+        };
+        self.hidden
+            .iter()
+            .copied()
+            .filter(|&h| star.iter().any(|&s| inside(s, self.points[h as usize])))
+            .collect()
+    }
+
+    /// Inserts the hidden vertices `cands` again after a removal (those still without a power
+    /// cell are hidden again), folding their cavities into `changes` so that it reports the net
+    /// change of the whole operation.
+    fn reveal(&mut self, cands: &[u32], changes: &mut Changes) {
+        if cands.is_empty() {
+            return;
+        }
+        let mut created: HashSet<u32> = changes.created.iter().map(|t| t.0).collect();
+        let mut removed: HashSet<u32> = changes.removed.iter().map(|t| t.0).collect();
+        let mut newly_hidden: Vec<u32> = Vec::new();
+        let mut rng = XorShift(self.rng);
+        for &h in cands {
+            self.unhide_vertex(h);
+            let start = if self.is_tet_alive(TetId(self.last_tet)) {
+                self.last_tet
+            } else {
+                self.inf_tet
+            };
+            let t0 = self.walk(self.points[h as usize], start, &mut rng);
+            if !self.insert_weighted_at(h, t0) {
+                continue;
+            }
+            for &t in &self.cavity {
+                // A tet made earlier in this operation is simply gone; an older one is removed.
+                if !created.remove(&t) && removed.insert(t) {
+                    changes.removed.push(TetId(t));
+                }
+            }
+            for &t in &self.new_tets {
+                created.insert(t);
+                changes.created.push(TetId(t));
+            }
+            newly_hidden.extend(self.hid.iter().filter(|u| !cands.contains(u)));
+        }
+        self.rng = rng.0;
+        // Keep each surviving created tet once, at its first place.
+        changes.created.retain(|t| created.remove(&t.0));
+        changes.revealed.extend(
+            cands
+                .iter()
+                .filter(|&&u| !self.hidden.contains(&u))
+                .map(|&u| VertexId(u)),
+        );
+        changes.hidden.extend(
+            newly_hidden
+                .into_iter()
+                .filter(|u| self.hidden.contains(u))
+                .map(VertexId),
+        );
     }
 
     /// `v` is a hull vertex whose finite link vertices are coplanar: the facets facing `v`
@@ -280,7 +419,6 @@ impl Triangulation {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use glam::DVec3;
 
     #[test]
     fn oriented_keys_distinguish_sides() {

@@ -110,6 +110,19 @@ pub struct Triangulation {
     pub(crate) hash: EdgeHash,
     /// Number of points `from_points` will insert (0 otherwise): guides array growth.
     pub(crate) expected_vertices: usize,
+    /// True once a nonzero weight was inserted; from then on every insertion takes the weighted
+    /// path and `weights` has one entry per point. Unweighted triangulations keep `weights`
+    /// empty, so they pay neither memory nor time for it.
+    pub(crate) weighted: bool,
+    /// Weight (squared radius) of each point when `weighted`.
+    pub(crate) weights: Vec<f64>,
+    /// Hidden vertices: alive, but not vertices of any tetrahedron (their power is above the
+    /// lower hull of the lifted points). Ordered, so that iteration is deterministic.
+    pub(crate) hidden: std::collections::BTreeSet<u32>,
+    /// Exact coordinates → hidden vertex (a point at the place of a hidden one is a duplicate).
+    pub(crate) hidden_index: std::collections::HashMap<[u64; 3], u32>,
+    /// Scratch: the vertices hidden by the last weighted insertion.
+    pub(crate) hid: Vec<u32>,
 }
 
 impl Triangulation {
@@ -137,6 +150,11 @@ impl Triangulation {
             new_tets: Vec::new(),
             hash: EdgeHash::default(),
             expected_vertices: 0,
+            weighted: false,
+            weights: Vec::new(),
+            hidden: Default::default(),
+            hidden_index: Default::default(),
+            hid: Vec::new(),
         }
     }
 
@@ -193,6 +211,7 @@ impl Triangulation {
             + self.tets.capacity() * size_of::<Tet>()
             + self.flags.capacity()
             + self.free.capacity() * 4
+            + self.weights.capacity() * size_of::<f64>()
     }
 }
 

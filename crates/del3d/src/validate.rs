@@ -1,7 +1,7 @@
 //! Combinatorial and geometric self-check.
 
 use crate::predicates::orient3d;
-use crate::storage::{DEAD, FACET, INF, NONE};
+use crate::storage::{point_key, DEAD, FACET, INF, NONE};
 use crate::{TetId, Triangulation, VertexId};
 
 /// A violated invariant found by [`Triangulation::validate`].
@@ -41,6 +41,10 @@ pub enum ValidationError {
     /// Stored counters disagree with the arrays.
     #[error("counter mismatch: {0}")]
     Counts(String),
+    /// A vertex marked hidden is in conflict with the tet containing it (it should be a
+    /// vertex), or its hidden bookkeeping is inconsistent.
+    #[error("vertex {0:?} is marked hidden but is not")]
+    NotHidden(VertexId),
 }
 
 impl Triangulation {
@@ -49,6 +53,11 @@ impl Triangulation {
     /// valid, counters right, and every facet locally Delaunay under the perturbed in-sphere test
     /// (for infinite tets: hull convexity, with the perturbed in-circle test for coplanar hull
     /// facets).
+    ///
+    /// In a weighted triangulation the local test is the perturbed power test (local
+    /// regularity, which implies global regularity), no tet uses a hidden vertex, and every
+    /// hidden vertex is in conflict with no tet: the tet that contains it says no (which, the
+    /// lifted triangulation being convex, rules out every tet).
     ///
     /// # Errors
     /// The first violated invariant.
@@ -60,7 +69,9 @@ impl Triangulation {
                     "tets exist in a lower-dimensional state".into(),
                 ));
             }
-            if self.pending.len() != self.n_vertices || self.pending_index.len() != self.n_vertices
+            if self.pending.len() != self.n_vertices
+                || self.pending_index.len() != self.n_vertices
+                || !self.hidden.is_empty()
             {
                 return Err(ValidationError::Counts("pending vertices".into()));
             }
@@ -79,7 +90,9 @@ impl Triangulation {
             }
             for i in 0..4 {
                 if tv[i] != INF
-                    && (tv[i] as usize >= self.points.len() || !self.alive_v[tv[i] as usize])
+                    && (tv[i] as usize >= self.points.len()
+                        || !self.alive_v[tv[i] as usize]
+                        || self.hidden.contains(&tv[i]))
                 {
                     return Err(ValidationError::BadTet(tid));
                 }
@@ -117,7 +130,7 @@ impl Triangulation {
                 }
                 // Local Delaunay: the opposite vertex of the neighbour is not in conflict.
                 let w = self.tets[n].v[nf];
-                if w != INF && self.in_conflict(t as u32, self.points[w as usize], w) {
+                if w != INF && self.conflicts(t as u32, w) {
                     return Err(ValidationError::NotDelaunay { tet: tid, face: f });
                 }
                 if ninf == 1 && tv[f] == INF && w == INF {
@@ -137,19 +150,65 @@ impl Triangulation {
                 continue;
             }
             alive += 1;
+            if self.hidden.contains(&(v as u32)) {
+                self.check_hidden(v as u32)?;
+                continue;
+            }
             let t = self.vtet[v];
             if t == NONE || t as usize >= nt || !self.tets[t as usize].v.contains(&(v as u32)) {
                 return Err(ValidationError::BadVertexTet(VertexId(v as u32)));
             }
         }
-        if alive != self.n_vertices {
-            return Err(ValidationError::Counts("alive vertices".into()));
+        if alive != self.n_vertices + self.hidden.len()
+            || self.hidden_index.len() != self.hidden.len()
+            || (!self.weighted && !self.hidden.is_empty())
+            || (self.weighted && self.weights.len() != self.points.len())
+        {
+            return Err(ValidationError::Counts("alive / hidden vertices".into()));
         }
         if self.inf_tet == NONE
             || self.inf_tet as usize >= nt
             || !self.tets[self.inf_tet as usize].v.contains(&INF)
         {
             return Err(ValidationError::BadVertexTet(VertexId::INFINITE));
+        }
+        Ok(())
+    }
+}
+
+impl Triangulation {
+    /// The perturbed conflict test of vertex `w` with tet `t`, weighted when the triangulation
+    /// is.
+    fn conflicts(&self, t: u32, w: u32) -> bool {
+        let p = self.points[w as usize];
+        if self.weighted {
+            self.in_conflict_w(t, p, self.weights[w as usize], w)
+        } else {
+            self.in_conflict(t, p, w)
+        }
+    }
+
+    /// A hidden vertex has no tet, is indexed by its place, and conflicts with no tet.
+    fn check_hidden(&self, h: u32) -> Result<(), ValidationError> {
+        let bad = Err(ValidationError::NotHidden(VertexId(h)));
+        let p = self.points[h as usize];
+        if self.vtet[h as usize] != NONE
+            || self.hidden_index.get(&point_key(p)) != Some(&h)
+            || !self.alive_v[h as usize]
+        {
+            return bad;
+        }
+        let t = self.locate(p, None);
+        if t == TetId::NONE || self.conflicts(t.0, h) {
+            return bad;
+        }
+        // A point at a vertex's place would be a duplicate, not a hidden vertex.
+        if self.tets[t.index()]
+            .v
+            .iter()
+            .any(|&u| u != INF && self.points[u as usize] == p)
+        {
+            return bad;
         }
         Ok(())
     }

@@ -166,7 +166,8 @@ impl<'a> Sample<'a> {
                 }
                 Ok(Some(v))
             }
-            InsertOutcome::Duplicate(_) => Ok(None),
+            // A hidden point (weighted triangulations only) is not a vertex: not inserted.
+            InsertOutcome::Duplicate(_) | InsertOutcome::Hidden(_) => Ok(None),
         }
     }
 
@@ -301,7 +302,8 @@ impl Refinement for Sample<'_> {
                 self.note_insertion(v);
                 Ok(true)
             }
-            InsertOutcome::Duplicate(_) => Ok(false),
+            // A hidden point (weighted triangulations only) is not a vertex: not inserted.
+            InsertOutcome::Duplicate(_) | InsertOutcome::Hidden(_) => Ok(false),
         }
     }
     fn remove_deferred(&mut self, v: VertexId) -> Result<(), MeshingError> {
