@@ -7,8 +7,12 @@
 //! `bytes_per_point` is the triangulation's heap capacity (`memory_bytes`) divided by n.
 //! `--threads k` uses `from_points_with_threads` (default: `from_points`, which picks the
 //! number of threads itself); `cpu_seconds` is the CPU time of the main thread only.
+//! `--incremental` times one `insert` per point instead (in the generated, random order);
+//! `--weight W` times one `insert_weighted` per point, with weights uniform in `[0, W h²]`
+//! for the mean spacing `h = n^(-1/3)` (W around 1 hides a few percent of the points), and
+//! adds the number of hidden points to the line.
 
-use del3d::Triangulation;
+use del3d::{Changes, Triangulation};
 use glam::DVec3;
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
@@ -19,6 +23,8 @@ fn main() {
     let mut seed = 1u64;
     let mut check = false;
     let mut threads: Option<usize> = None;
+    let mut incremental = false;
+    let mut weight: Option<f64> = None;
     let args: Vec<String> = std::env::args().skip(1).collect();
     let mut i = 0;
     while i < args.len() {
@@ -33,6 +39,12 @@ fn main() {
                 i += 1;
                 continue;
             }
+            "--incremental" => {
+                incremental = true;
+                i += 1;
+                continue;
+            }
+            "--weight" => weight = Some(val.parse().expect("--weight <factor>")),
             other => {
                 eprintln!("unknown argument {other}");
                 std::process::exit(2);
@@ -67,11 +79,16 @@ fn main() {
     };
     let c0 = thread_cpu_ns();
     let t0 = std::time::Instant::now();
-    let (dt, _ids) = match threads {
-        None => Triangulation::from_points(&pts),
-        Some(t) => Triangulation::from_points_with_threads(&pts, t),
-    }
-    .expect("finite points");
+    let dt = if incremental || weight.is_some() {
+        incremental_build(&pts, weight, &mut rng)
+    } else {
+        match threads {
+            None => Triangulation::from_points(&pts),
+            Some(t) => Triangulation::from_points_with_threads(&pts, t),
+        }
+        .expect("finite points")
+        .0
+    };
     let seconds = t0.elapsed().as_secs_f64();
     let cpu_seconds = (thread_cpu_ns() - c0) as f64 * 1e-9;
     let rss_mb = std::fs::read_to_string("/proc/self/status")
@@ -89,6 +106,9 @@ fn main() {
     if check {
         valid = format!(",\"valid\":{}", dt.validate().is_ok());
     }
+    if weight.is_some() {
+        valid += &format!(",\"hidden\":{}", dt.num_hidden_vertices());
+    }
     println!(
         "{{\"n\":{},\"points\":\"{}\",\"seconds\":{:.4},\"tets\":{},\"bytes_per_point\":{:.1},\"cpu_seconds\":{:.4},\"max_rss_mb\":{:.0}{}}}",
         n,
@@ -100,6 +120,25 @@ fn main() {
         rss_mb,
         valid
     );
+}
+
+/// One `insert` (or `insert_weighted`, weights from `rng`) per point, in the given order.
+fn incremental_build(pts: &[DVec3], weight: Option<f64>, rng: &mut Pcg64) -> Triangulation {
+    let h2 = (pts.len().max(1) as f64).powf(-2.0 / 3.0);
+    let weights: Vec<f64> = pts
+        .iter()
+        .map(|_| weight.map_or(0.0, |w| w * h2 * rng.gen::<f64>()))
+        .collect();
+    let mut dt = Triangulation::new();
+    let mut ch = Changes::default();
+    for (&p, &w) in pts.iter().zip(&weights) {
+        if weight.is_some() {
+            dt.insert_weighted(p, w, None, &mut ch).expect("finite");
+        } else {
+            dt.insert(p, None, &mut ch).expect("finite");
+        }
+    }
+    dt
 }
 
 /// CPU time of the calling thread in ns (Linux `/proc/thread-self/schedstat`; 0 elsewhere).

@@ -6,6 +6,10 @@
 //! triangulation. Supports vertex removal and reports, for every insertion or removal, the
 //! tetrahedra it removed and created.
 //!
+//! Points may carry weights (squared radii): [`Triangulation::insert_weighted`] maintains the
+//! regular (weighted Delaunay, power) triangulation, with the exact power test, the same
+//! perturbation, hidden vertices and power centers.
+//!
 //! ```
 //! use del3d::{Changes, Triangulation, Dual, Facet};
 //! use glam::DVec3;
@@ -47,6 +51,15 @@
 //!   first tetrahedron and inserts the pending points.
 //! * **Vertex ids** are assigned in insertion order and never reused (the perturbation orders
 //!   points by id, so a new point always has the largest index).
+//! * **Weights.** A triangulation is unweighted (all weights 0, stored nowhere, exactly the
+//!   Delaunay code paths) until the first nonzero weight; from then on
+//!   [`Triangulation::is_weighted`] holds and every insertion uses the power test. A weighted
+//!   point without a power cell is *hidden*: alive, with an id and a weight, but in no
+//!   tetrahedron ([`Triangulation::is_vertex_hidden`]); removals reveal hidden points again.
+//!   [`Triangulation::circumcenter`] and [`Triangulation::facet_dual`] then describe the
+//!   power diagram.
+//! * **Duplicates.** A point at exactly the place of an existing vertex (hidden or not) is
+//!   reported as [`InsertOutcome::Duplicate`] and changes nothing, whatever its weight.
 //! * **Construction.** [`Triangulation::from_points`] inserts BRIO rounds in Hilbert order;
 //!   from 200 000 points on a multi-core machine the large rounds are inserted by several
 //!   threads with per-tet locks ([`Triangulation::from_points_with_threads`] chooses the
@@ -56,11 +69,14 @@
 //!
 //! Predicates are exact as long as their floating-point intermediates neither overflow nor
 //! underflow in the last-resort expansion arithmetic: keep coordinates within about
-//! `1e-60..1e60` in magnitude (the integer paths cover far more, but not every mix).
+//! `1e-60..1e60` in magnitude (the integer paths cover far more, but not every mix). Weights
+//! are squared lengths: keep them within the square of that range. The power test's own last
+//! resort is exact big-integer arithmetic, valid for any finite input.
 //!
 //! # References
 //!
-//! Bowyer (1981), Watson (1981); Devillers & Teillaud, *Perturbations for Delaunay and weighted
+//! Bowyer (1981), Watson (1981); Edelsbrunner & Shah, *Incremental topological flipping works
+//! for regular triangulations* (1996); Devillers & Teillaud, *Perturbations for Delaunay and weighted
 //! Delaunay 3D triangulations* (2011); Amenta, Choi & Rote, *Incremental constructions con
 //! BRIO* (2003); Devillers, Pion & Teillaud, *Walking in a triangulation* (2002).
 
@@ -73,7 +89,10 @@
 // point), `lower_dim` (fewer than four independent points), `walk` (point location), `cavity`
 // (Bowyer–Watson conflict region and its star), `remove` (vertex removal), `queries`
 // (read-only navigation and duals), `validate`, `predicates` and `exact` (exact arithmetic),
-// `hilbert` (spatial sort), `rng` (generators), `cpu` (feature detection, prefetch).
+// `weighted` (regular triangulations: weighted insertion, hidden vertices), `power` (the
+// weighted predicates and constructions, re-exported by `predicates`), `bigint` (their exact
+// last resort), `hilbert` (spatial sort), `rng` (generators), `cpu` (feature detection,
+// prefetch).
 mod bigint;
 mod cavity;
 mod construct;

@@ -17,6 +17,10 @@
 //! (as implemented by CGAL's `Delaunay_triangulation_3`), ordered by vertex index: the point with
 //! the largest index is perturbed the most. The resulting triangulation is the unique Delaunay
 //! triangulation of the perturbed point set, whatever the insertion order.
+//!
+//! The weighted predicates ([`power_test`], [`power_test_sos`], [`coplanar_power_sos`]) and
+//! constructions ([`power_center`], [`power_center_facet`], [`power_center_edge`]) share that
+//! perturbation; with zero weights they are the unweighted ones.
 
 use glam::DVec3;
 use robust::Coord3D;

@@ -23,7 +23,8 @@ pub enum Dual {
 }
 
 impl Triangulation {
-    /// Number of live finite vertices.
+    /// Number of live finite vertices of the triangulation (hidden vertices of a weighted
+    /// triangulation excluded: see [`Triangulation::num_hidden_vertices`]).
     pub fn num_vertices(&self) -> usize {
         self.n_vertices
     }
@@ -44,7 +45,8 @@ impl Triangulation {
         self.points[v.index()]
     }
 
-    /// True when `v` is a live finite vertex.
+    /// True when `v` is a live finite vertex (hidden vertices included: they exist and can be
+    /// removed, but have no tetrahedra; see [`Triangulation::is_vertex_hidden`]).
     pub fn is_vertex_alive(&self, v: VertexId) -> bool {
         !v.is_infinite() && self.alive_v.get(v.index()).copied().unwrap_or(false)
     }
@@ -244,7 +246,8 @@ impl Triangulation {
         }
     }
 
-    /// Some tet incident to `v` ([`TetId::NONE`] while `dimension() < 3` or for dead vertices).
+    /// Some tet incident to `v` ([`TetId::NONE`] while `dimension() < 3`, for dead vertices and
+    /// for hidden ones).
     pub fn vertex_tet(&self, v: VertexId) -> TetId {
         if v.is_infinite() {
             return TetId(self.inf_tet);

@@ -293,10 +293,23 @@ impl Triangulation {
                 orient3d(r[0], r[1], r[2], r[3]) >= 0.0
             })
         };
+        // Hidden points lie in the closed hull, where the star is covered by the box of its
+        // finite vertices (an infinite tet meets the hull only in its hull facet): a cheap
+        // first cut before the exact containment tests.
+        let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+        for &s in star {
+            for &u in self.tets[s as usize].v.iter().filter(|&&u| u != INF) {
+                lo = lo.min(self.points[u as usize]);
+                hi = hi.max(self.points[u as usize]);
+            }
+        }
         self.hidden
             .iter()
             .copied()
-            .filter(|&h| star.iter().any(|&s| inside(s, self.points[h as usize])))
+            .filter(|&h| {
+                let p = self.points[h as usize];
+                p.cmpge(lo).all() && p.cmple(hi).all() && star.iter().any(|&s| inside(s, p))
+            })
             .collect()
     }
 

@@ -501,3 +501,34 @@ proptest! {
         remove_and_compare(&pts, &order, true);
     }
 }
+
+#[test]
+fn removing_a_hull_apex_with_a_flat_link_reveals_what_it_hid() {
+    // Square base in z = 0, a heavy apex above hiding a small point inside the pyramid.
+    let base = [(0.0, 0.0), (4.0, 0.0), (4.0, 4.0), (0.0, 4.0)].map(|(x, y)| DVec3::new(x, y, 0.0));
+    for below in [false, true] {
+        let mut t = Tracked::new();
+        for p in base {
+            t.insert(p, 0.0);
+        }
+        if below {
+            t.insert(DVec3::new(2.0, 2.0, -3.0), 0.0);
+        }
+        let InsertOutcome::Inserted(apex) = t.insert(DVec3::new(2.0, 2.0, 3.0), 20.0) else {
+            panic!()
+        };
+        let InsertOutcome::Hidden(h) = t.insert(DVec3::new(2.1, 1.9, 1.5), 0.0) else {
+            panic!()
+        };
+        t.check();
+        // Without the point below, every tet has the apex (back to the plane, then the hidden
+        // point builds the first tet again); with it, the link is glued as hull facets.
+        t.remove(apex);
+        t.check();
+        assert_eq!(t.dt.dimension(), 3);
+        assert_eq!(t.ch.revealed, vec![h]);
+        assert!(!t.dt.is_vertex_hidden(h));
+        assert_eq!(t.dt.num_vertices(), if below { 6 } else { 5 });
+        assert_regular_brute_force(&t.dt, 8);
+    }
+}
