@@ -67,6 +67,11 @@ impl TriMesh {
     }
 }
 
+/// The smallest angle of a triangle, degrees (the same formula as [`TriMesh::quality`]).
+pub fn min_angle_deg(p: [DVec3; 3]) -> f64 {
+    triangle_angles(p).into_iter().fold(f64::INFINITY, f64::min)
+}
+
 /// The three angles of a triangle, degrees (robust `atan2` form; 0/0/180-ish for degenerate ones).
 fn triangle_angles(p: [DVec3; 3]) -> [f64; 3] {
     let mut out = [0.0; 3];

@@ -42,7 +42,7 @@ pub use params::{
     Algorithm, AlgorithmParams, DelSmSurf1Params, DelSmSurf2Params, Length, MeshingParams,
     ResolvedParams, SizeBound, SizeSpec,
 };
-pub use report::{Progress, Report};
+pub use report::{Progress, ProtectionReport, Report};
 
 use oracle::Surface;
 

@@ -208,6 +208,10 @@ pub struct DelSmSurf1Params {
     /// saw: a thin tube through a large Voronoi facet. Needs a size bound; on
     /// by default.
     pub check_coverage: bool,
+    /// Sharp features to protect: every curve comes out as a chain of mesh edges on it,
+    /// every corner as a mesh vertex ([`mesh::detect_features`] finds them on a triangle
+    /// mesh). `None`: no protection (creases are rounded off at the size bound).
+    pub features: Option<Arc<mesh::Features>>,
 }
 
 impl Default for DelSmSurf1Params {
@@ -220,11 +224,18 @@ impl Default for DelSmSurf1Params {
             allow_boundary: false,
             check_dual_edges: true,
             check_coverage: true,
+            features: None,
         }
     }
 }
 
 impl DelSmSurf1Params {
+    /// Protect these sharp features (see [`DelSmSurf1Params::features`]).
+    pub fn with_features(mut self, features: mesh::Features) -> Self {
+        self.features = (!features.is_empty()).then(|| Arc::new(features));
+        self
+    }
+
     /// Minimum angle bound in degrees.
     pub fn with_angle(mut self, angle_deg: f64) -> Self {
         self.angle_deg = angle_deg;
@@ -485,6 +496,7 @@ fn resolve_delsmsurf1(
         allow_boundary: p.allow_boundary,
         check_dual_edges: p.check_dual_edges,
         check_coverage: p.check_coverage,
+        features: p.features.clone(),
         min_size,
         max_vertices,
         seed,
@@ -571,6 +583,8 @@ pub struct ResolvedDelSmSurf1 {
     pub allow_boundary: bool,
     /// Refine facets whose dual edge meets the surface more than once.
     pub check_dual_edges: bool,
+    /// Sharp features to protect.
+    pub features: Option<Arc<mesh::Features>>,
     /// Check that every part of the surface has a nearby sample.
     pub check_coverage: bool,
     /// Smallest ball refined, in model units.

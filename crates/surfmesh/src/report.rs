@@ -39,6 +39,36 @@ pub struct Report {
     /// Everything the reports print about the output mesh (topology, quality, box),
     /// computed once when the run ends; the fields above are read from it.
     pub output: MeshSummary,
+    /// What sharp-feature protection did, when features were given.
+    pub protection: Option<ProtectionReport>,
+}
+
+/// What the protection of sharp features did in a run.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ProtectionReport {
+    /// Feature curves protected.
+    pub curves: usize,
+    /// Corners protected.
+    pub corners: usize,
+    /// Protecting balls (weighted points) placed.
+    pub balls: usize,
+    /// Ball conditions (overlap of consecutive balls, disjointness of the others, no hidden
+    /// ball) that placement could not meet at the minimum size: features closer together
+    /// than that, or input angles below a few degrees.
+    pub ball_conditions_unmet: usize,
+    /// Consecutive ball pairs along the curves: each should be an output edge.
+    pub links: usize,
+    /// Of those, the pairs that are not joined by an output edge.
+    pub links_missing: usize,
+    /// Corners that are not output vertices.
+    pub corners_missing: usize,
+    /// Output triangles under the angle bound.
+    pub triangles_below_angle: usize,
+    /// Of those, the ones with a vertex at a protecting ball's center (where a small input
+    /// angle leaves no room for the bound).
+    pub triangles_below_angle_at_balls: usize,
+    /// Smallest angle of the triangles without a ball vertex, degrees.
+    pub min_angle_away_from_balls_deg: f64,
 }
 
 /// Progress of a running refinement, for progress bars.

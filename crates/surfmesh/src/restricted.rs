@@ -214,6 +214,21 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
         out
     }
 
+    /// Insert a weighted point (a protecting ball of squared radius `w`) inside a batch.
+    ///
+    /// # Errors
+    /// Fails when del3d rejects the point (non-finite coordinates or weight).
+    pub fn insert_weighted_deferred(
+        &mut self,
+        p: DVec3,
+        w: f64,
+        hint: Option<TetId>,
+    ) -> Result<InsertOutcome, MeshingError> {
+        let out = self.dt.insert_weighted(p, w, hint, &mut self.changes)?;
+        self.record_changes();
+        Ok(out)
+    }
+
     /// Remove a vertex inside a batch.
     ///
     /// # Errors
@@ -412,12 +427,15 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
     fn add_facet(&mut self, f: Facet, m: Facet, crossings: &[Crossing]) {
         let vertices = self.dt.facet_vertices(f);
         let p0 = self.dt.point(vertices[0]);
+        // In a weighted triangulation the ball is orthogonal to the vertices' balls: its
+        // squared radius is the power distance, which is the same from all three vertices.
+        let w0 = self.dt.weight(vertices[0]);
         let balls = crossings
             .iter()
             .map(|c| SurfaceBall {
                 center: c.point,
                 normal: c.normal,
-                squared_radius: (c.point - p0).length_squared(),
+                squared_radius: (c.point - p0).length_squared() - w0,
                 tangential: c.kind == CrossingKind::Tangential,
             })
             .collect();
@@ -545,7 +563,13 @@ fn dual(dt: &Triangulation, tets: &[TetRecord], clip_box: &Aabb, f: Facet, m: Fa
         // decide the manifold test.
         return Dual::Segment(p, p);
     }
-    let center = triangle_circumcenter(p, q, r);
+    let center = if dt.is_weighted() {
+        // The dual edge lies on the facet's power line, through its weighted circumcenter.
+        let [wp, wq, wr] = dt.facet_vertices(fin).map(|v| dt.weight(v));
+        del3d::predicates::power_center_facet(p, wp, q, wq, r, wr)
+    } else {
+        triangle_circumcenter(p, q, r)
+    };
     let t_in = (tets[fin.tet.index()].circumcenter - center).dot(n);
     let t_out = if other_inf {
         f64::INFINITY

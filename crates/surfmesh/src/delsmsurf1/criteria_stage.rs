@@ -102,6 +102,12 @@ impl CriteriaSet {
             return None;
         }
         let dt = rd.triangulation();
+        // A ball of non-positive power radius lies inside the protecting balls of the
+        // facet's vertices: its center is no place for a point (it would be hidden, or eat
+        // into a ball). Such facets sit between protecting balls and are left as they are.
+        if f.balls.iter().any(|b| b.squared_radius <= 0.0) {
+            return None;
+        }
         let corners = f.vertices.map(|v| dt.point(v));
         let mut best: Option<(f64, usize)> = None;
         let mut center = None;
@@ -287,11 +293,16 @@ fn fallback_point<S: Surface + ?Sized>(
     }
     let dt = rd.triangulation();
     let t = dt.locate(p, None);
+    // Clear of the vertices around it, and outside their protecting balls (power distance
+    // above zero; weights are zero without protection).
     let clear = dt
         .tet_vertices(t)
         .into_iter()
         .filter(|v| !v.is_infinite())
-        .all(|v| (dt.point(v) - p).length() >= min_separation);
+        .all(|v| {
+            let d2 = (dt.point(v) - p).length_squared();
+            d2 >= min_separation * min_separation && d2 > dt.weight(v)
+        });
     clear.then_some(p)
 }
 

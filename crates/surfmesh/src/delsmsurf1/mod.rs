@@ -36,6 +36,7 @@ const PROGRESS_EVERY: usize = 512;
 /// once, at the start of the run; nothing after this looks at them.
 struct Settings {
     criteria: CriteriaSet,
+    features: Option<std::sync::Arc<mesh::Features>>,
     angle_deg: f64,
     max_vertices: usize,
     seed: u64,
@@ -47,6 +48,7 @@ impl Settings {
     fn new(params: &ResolvedDelSmSurf1) -> Self {
         Settings {
             criteria: CriteriaSet::new(params),
+            features: params.features.clone(),
             angle_deg: params.angle_deg,
             max_vertices: params.max_vertices,
             seed: params.seed,
@@ -112,6 +114,15 @@ fn refine<S: Surface + ?Sized>(
     let min_size = settings.criteria.min_size;
     let size = settings.criteria.size.clone();
     let spacing = initial_spacing(surface, size.as_ref());
+    // Protecting balls first: the initial sample's points that fall inside one are hidden.
+    let protection = settings.features.as_deref().map(|f| {
+        let max_radius = BALL_PER_SIZE * spacing(surface.bbox().center());
+        crate::protect::place_balls(f, max_radius, 0.5 * min_size)
+    });
+    if let Some(p) = &protection {
+        let balls = crate::protect::insert_balls(&mut rd, p)?;
+        *report.insertions.entry("protection".into()).or_default() += balls;
+    }
     let inserted = initial::insert_initial_sample(&mut rd, &spacing, settings.seed, min_size)?;
     *report.insertions.entry("initial".into()).or_default() += inserted;
     let mut driver = Driver::new(settings.max_vertices, PROGRESS_EVERY, progress, cancel);
@@ -173,8 +184,28 @@ fn refine<S: Surface + ?Sized>(
             )
         })
     };
-    Ok(driver.finish(&rd, &rd, report, end, unmet))
+    let (mesh, mut report) = driver.finish(&rd, &rd, report, end, unmet);
+    if let Some(p) = &protection {
+        let described = crate::protect::describe(p, &mesh, angle_deg);
+        if report.complete && (described.links_missing > 0 || described.corners_missing > 0) {
+            report.complete = false;
+            report.stop_reason = Some(format!(
+                "{} of {} feature links and {} of {} corners are not in the output (protecting \
+                 balls too large for the features here: lower --size)",
+                described.links_missing,
+                described.links,
+                described.corners_missing,
+                described.corners
+            ));
+        }
+        report.protection = Some(described);
+    }
+    Ok((mesh, report))
 }
+
+/// Largest protecting ball radius per unit of the size bound: consecutive ball centers are
+/// then about one size bound apart (CGAL's `edge_size`).
+const BALL_PER_SIZE: f64 = 0.55;
 
 /// Spacing of the initial ring around each seed: the size bound there,
 /// capped at a twentieth of the bounding-box diagonal.

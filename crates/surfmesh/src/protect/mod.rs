@@ -11,10 +11,12 @@
 
 mod grid;
 mod placement;
+mod run;
 
 use glam::DVec3;
 
 pub(crate) use placement::place_balls;
+pub(crate) use run::{describe, insert_balls};
 
 use self::grid::PointGrid;
 
