@@ -15,7 +15,7 @@ mod surfaces;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use clap::{Args, Parser, Subcommand, ValueEnum};
+use clap::{Args, CommandFactory, Parser, Subcommand, ValueEnum};
 use surfmesh::Length;
 
 use crate::error::CliError;
@@ -84,6 +84,18 @@ pub enum AlgoArg {
 /// diagonal (`2%`); the library decides which values are allowed.
 fn parse_length(s: &str) -> Result<Length, String> {
     s.parse::<Length>().map_err(|e| e.to_string())
+}
+
+/// A surface argument, which may start with `-` (`-0.1*ln(...)`): refuses only what
+/// is a mistyped or misplaced flag (`--bogus`), which would otherwise be taken for the
+/// surface. An expression cannot start with `--` followed by a letter.
+fn parse_surface(s: &str) -> Result<String, String> {
+    match s.strip_prefix("--") {
+        Some(word) if word.starts_with(|c: char| c.is_ascii_alphabetic()) => Err(format!(
+            "{s} is not an option here (see --help), and a surface cannot start with --"
+        )),
+        _ => Ok(s.to_string()),
+    }
 }
 
 /// Options shared by `remesh` and `implicit`.
@@ -173,8 +185,16 @@ pub struct RemeshArgs {
 pub struct ImplicitArgs {
     /// A built-in surface (sphere, torus, genus2, tanglecube, and the SDF primitives;
     /// see --list) or an expression in x, y, z that is negative inside, e.g.
-    /// 'x^2 + y^2 + z^2 - 1' (needs --bbox).
-    #[arg(required_unless_present = "list")]
+    /// 'x^2 + y^2 + z^2 - 1' (needs --bbox). An expression may start with `-`
+    /// ('-0.1*ln(...)'): it is taken for the surface unless it is a flag of this command.
+    // Hyphen values: clap still parses `-o`, `-q`, `-h` and every known long flag as
+    // flags; a leading `-` followed by anything else (`-x*y`, `-0.1*...`, `-1`) is the
+    // surface. An unknown `--word` would land here too: parse_surface refuses it.
+    #[arg(
+        required_unless_present = "list",
+        allow_hyphen_values = true,
+        value_parser = parse_surface
+    )]
     pub surface: Option<String>,
     /// Bounding box xmin,ymin,zmin,xmax,ymax,zmax (required for expressions).
     #[arg(
@@ -201,8 +221,14 @@ pub struct CheckArgs {
     /// Reference mesh: report Hausdorff and RMS distances between MESH and it.
     #[arg(long, value_name = "INPUT", conflicts_with = "implicit")]
     pub reference: Option<PathBuf>,
-    /// Reference implicit surface (built-in name or expression with --bbox).
-    #[arg(long, value_name = "SURFACE")]
+    /// Reference implicit surface (built-in name or expression with --bbox; it may
+    /// start with `-`).
+    #[arg(
+        long,
+        value_name = "SURFACE",
+        allow_hyphen_values = true,
+        value_parser = parse_surface
+    )]
     pub implicit: Option<String>,
     /// Bounding box for an --implicit expression.
     #[arg(
@@ -234,7 +260,12 @@ fn main() -> ExitCode {
             .unwrap_or_default();
         eprintln!("error: internal error: {msg}{loc} (please report this bug)");
     }));
-    let cli = Cli::parse();
+    let argv: Vec<std::ffi::OsString> = std::env::args_os().collect();
+    if let Some(e) = unknown_implicit_flag(&argv) {
+        e.exit();
+    }
+    let cli = Cli::parse_from(argv);
+
     let json = match &cli.command {
         Command::Remesh(a) => a.opts.json,
         Command::Implicit(a) => a.opts.json,
@@ -255,6 +286,41 @@ fn main() -> ExitCode {
         println!("{}", serde_json::json!({ "error": msg, "exit_code": code }));
     }
     ExitCode::from(code)
+}
+
+/// An unknown `--flag` after `implicit`, as clap would report it. The SURFACE
+/// positional takes values that start with `-`, so clap would take a mistyped flag
+/// for the surface and complain about the real surface instead; this check runs
+/// first. Known flags come from the clap definition itself.
+fn unknown_implicit_flag(argv: &[std::ffi::OsString]) -> Option<clap::Error> {
+    // The subcommand is the first argument (surfmesh has no global options).
+    if argv.get(1).is_none_or(|a| a != "implicit") {
+        return None;
+    }
+    let mut cli = Cli::command();
+    cli.build(); // names the subcommand `surfmesh implicit` in its usage line
+    let implicit = cli.find_subcommand_mut("implicit")?;
+    let known: Vec<String> = implicit
+        .get_arguments()
+        .filter_map(|a| a.get_long().map(str::to_string))
+        .chain(["help".to_string()])
+        .collect();
+    for arg in argv[2..].iter().map(|a| a.to_string_lossy()) {
+        if arg == "--" {
+            break;
+        }
+        let Some(word) = arg.strip_prefix("--") else {
+            continue;
+        };
+        let name = word.split('=').next().unwrap_or_default();
+        if name.starts_with(|c: char| c.is_ascii_alphabetic()) && !known.iter().any(|k| k == name) {
+            return Some(implicit.error(
+                clap::error::ErrorKind::UnknownArgument,
+                format!("unexpected argument '{arg}' found (see surfmesh implicit --help)"),
+            ));
+        }
+    }
+    None
 }
 
 fn run(cli: Cli) -> Result<u8, CliError> {
