@@ -5,6 +5,7 @@
 //! bounding box, bad option); 3 the mesher stopped early (vertex budget): the output
 //! was written but is marked incomplete.
 
+mod batch;
 mod check;
 mod error;
 mod mesh_cmd;
@@ -58,6 +59,10 @@ enum Command {
     /// Report on a mesh: topology, quality, and distances to a reference.
     #[command(after_help = AFTER_HELP)]
     Check(CheckArgs),
+    /// Remesh every mesh of a folder or a list file, each model in its own process
+    /// with a time and a memory cap; resumable.
+    #[command(after_help = batch::AFTER_HELP)]
+    Batch(BatchArgs),
 }
 
 /// What `remesh` meshes (see `--input`).
@@ -148,14 +153,9 @@ pub struct MeshOpts {
     pub json: bool,
 }
 
-/// `surfmesh remesh`.
-#[derive(Args, Debug)]
-pub struct RemeshArgs {
-    /// Input triangle mesh (must be closed and manifold).
-    pub input: PathBuf,
-    /// Output mesh; the format follows the extension.
-    #[arg(short, long, value_name = "OUTPUT")]
-    pub output: PathBuf,
+/// The options of `remesh` that are not meshing parameters (shared with `batch`).
+#[derive(Args, Debug, Clone)]
+pub struct RemeshOpts {
     /// Accept an open (but otherwise manifold, non-self-intersecting) input, such as a
     /// scan with holes, and produce a manifold mesh with boundary. Without it, open
     /// inputs are refused with an explanation. DelSmSurf1 only.
@@ -176,6 +176,18 @@ pub struct RemeshArgs {
     /// meet, the solid has creases that can leave a run incomplete.
     #[arg(long = "input", value_enum, default_value_t = InputMode::Exact)]
     pub input_mode: InputMode,
+}
+
+/// `surfmesh remesh`.
+#[derive(Args, Debug)]
+pub struct RemeshArgs {
+    /// Input triangle mesh (must be closed and manifold).
+    pub input: PathBuf,
+    /// Output mesh; the format follows the extension.
+    #[arg(short, long, value_name = "OUTPUT")]
+    pub output: PathBuf,
+    #[command(flatten)]
+    pub remesh: RemeshOpts,
     #[command(flatten)]
     pub opts: MeshOpts,
 }
@@ -245,6 +257,40 @@ pub struct CheckArgs {
     pub json: bool,
 }
 
+/// `surfmesh batch`.
+#[derive(Args, Debug)]
+pub struct BatchArgs {
+    /// A folder (searched recursively for .obj .gltf .glb .ply .off .stl files; hidden
+    /// entries and OUT_DIR skipped) or a text file listing one mesh per line (blank
+    /// lines and `#` comments skipped; relative paths are relative to the list file).
+    #[arg(value_name = "INPUT_DIR|LIST_FILE")]
+    pub input: PathBuf,
+    /// Output folder (created if missing): OUT_DIR/<relative path>.<format>, the report
+    /// beside it as <relative path>.report.json, and results.jsonl.
+    #[arg(short, long, value_name = "OUT_DIR")]
+    pub output: PathBuf,
+    /// Models meshed at once, each in its own process. Default: the number of cores
+    /// (at most the number of models); --threads defaults to cores / jobs.
+    #[arg(short, long, value_name = "N")]
+    pub jobs: Option<usize>,
+    /// Wall-clock seconds a model may take before its process is killed (status
+    /// `timeout`); 0 = no limit.
+    #[arg(long, value_name = "SECS", default_value_t = 600.0)]
+    pub timeout: f64,
+    /// Address-space cap of each model's process in MB (RLIMIT_AS, unix only; status
+    /// `memory` when an allocation fails under it); 0 = no cap. Address space is larger
+    /// than resident memory: leave room for thread stacks and allocator arenas.
+    #[arg(long, value_name = "MB", default_value_t = 4096)]
+    pub memory: u64,
+    /// Output format, by extension: obj, gltf, glb, ply, off or stl.
+    #[arg(long, value_name = "EXT", default_value = "obj")]
+    pub format: String,
+    #[command(flatten)]
+    pub remesh: RemeshOpts,
+    #[command(flatten)]
+    pub opts: MeshOpts,
+}
+
 fn main() -> ExitCode {
     // Never crash with a backtrace: a panic (a bug) is reported as one line, exit code 1.
     std::panic::set_hook(Box::new(|info| {
@@ -265,11 +311,11 @@ fn main() -> ExitCode {
         e.exit();
     }
     let cli = Cli::parse_from(argv);
-
     let json = match &cli.command {
         Command::Remesh(a) => a.opts.json,
         Command::Implicit(a) => a.opts.json,
         Command::Check(a) => a.json,
+        Command::Batch(a) => a.opts.json,
     };
     let result = std::panic::catch_unwind(|| run(cli));
     let (code, line) = match result {
@@ -328,5 +374,6 @@ fn run(cli: Cli) -> Result<u8, CliError> {
         Command::Remesh(args) => mesh_cmd::remesh(&args),
         Command::Implicit(args) => mesh_cmd::implicit(&args),
         Command::Check(args) => check::run(&args),
+        Command::Batch(args) => batch::run(&args),
     }
 }

@@ -117,6 +117,28 @@ fn check_flags_apply(opts: &MeshOpts, allow_open: bool) -> Result<(), CliError> 
     }
 }
 
+/// Checks the meshing options without a surface, as `batch` does before it starts
+/// any model: the flags apply to the algorithm and the library accepts the values.
+/// The checks do not depend on the bounding box (a relative length is valid for one
+/// diagonal when it is for all), so a unit diagonal stands in for the models'.
+pub fn check_options(opts: &MeshOpts, allow_open: bool) -> Result<(), CliError> {
+    check_flags_apply(opts, allow_open)?;
+    if let Some(e) = opts.eps {
+        SizeSpec::check_eps(e).map_err(meshing_error)?;
+    }
+    // --eps needs a surface for its feature size; its value was checked above.
+    let without_eps = MeshOpts {
+        eps: None,
+        ..opts.clone()
+    };
+    resolve(&without_eps, 1.0, allow_open, || {
+        Err(CliError::failure(anyhow::anyhow!(
+            "no feature size without a surface"
+        )))
+    })?;
+    Ok(())
+}
+
 /// Builds the meshing parameters; the library fills in the defaults and checks the values.
 /// `lfs` is called only when DelSmSurf1 gets `--eps`, after every other value passed.
 fn resolve(
@@ -254,7 +276,7 @@ fn mesh_and_write(
 /// `surfmesh remesh INPUT -o OUTPUT`.
 pub fn remesh(args: &RemeshArgs) -> Result<u8, CliError> {
     let opts = &args.opts;
-    check_flags_apply(opts, args.allow_open)?;
+    check_flags_apply(opts, args.remesh.allow_open)?;
     check_output(&args.output, Some(&args.input))?;
     meshio::Format::from_path(&args.input)?;
     set_threads(opts)?;
@@ -262,8 +284,8 @@ pub fn remesh(args: &RemeshArgs) -> Result<u8, CliError> {
     let surface = MeshSurface::new(mesh)
         .map_err(|e| CliError::input_msg(format!("{}: {e}", args.input.display())))?;
     let report = surface.report();
-    let refusal = report.check_meshable(args.allow_open).err();
-    let solid_because = match (args.input_mode, &refusal) {
+    let refusal = report.check_meshable(args.remesh.allow_open).err();
+    let solid_because = match (args.remesh.input_mode, &refusal) {
         (InputMode::Exact, Some(refusal)) => {
             return Err(
                 CliError::input_msg(format!("{}: {refusal}", args.input.display()))
@@ -275,10 +297,10 @@ pub fn remesh(args: &RemeshArgs) -> Result<u8, CliError> {
         (InputMode::Solid, _) => Some("--input solid".to_string()),
     };
     let diag = surface.bbox().diagonal();
-    let mut resolved = resolve(opts, diag, args.allow_open, || {
+    let mut resolved = resolve(opts, diag, args.remesh.allow_open, || {
         surfaces::mesh_feature_size(&surface)
     })?;
-    resolved.json["allow_open"] = json!(args.allow_open);
+    resolved.json["allow_open"] = json!(args.remesh.allow_open);
     let mut extra = BTreeMap::new();
     extra.insert("input", json!(args.input.display().to_string()));
     let mut input_report = input_report_json(report);
@@ -323,7 +345,7 @@ pub fn remesh(args: &RemeshArgs) -> Result<u8, CliError> {
 /// tolerance is what meshio takes; an absolute one is converted with the
 /// diagonal of a first, exactly welded read.
 fn read_for_remesh(args: &RemeshArgs) -> Result<(mesh::TriMesh, meshio::ReadReport), CliError> {
-    let fraction = match args.weld_tolerance {
+    let fraction = match args.remesh.weld_tolerance {
         None => meshio::DEFAULT_WELD_TOLERANCE,
         Some(surfmesh::Length::Relative(f)) => f,
         Some(surfmesh::Length::Absolute(d)) => {
