@@ -5,6 +5,7 @@
 //! bounding box, bad option); 3 the mesher stopped early (vertex budget): the output
 //! was written but is marked incomplete.
 
+mod batch;
 mod check;
 mod error;
 mod mesh_cmd;
@@ -15,7 +16,7 @@ mod surfaces;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use clap::{Args, Parser, Subcommand, ValueEnum};
+use clap::{Args, CommandFactory, Parser, Subcommand, ValueEnum};
 use surfmesh::Length;
 
 use crate::error::CliError;
@@ -58,6 +59,10 @@ enum Command {
     /// Report on a mesh: topology, quality, and distances to a reference.
     #[command(after_help = AFTER_HELP)]
     Check(CheckArgs),
+    /// Remesh every mesh of a folder or a list file, each model in its own process
+    /// with a time and a memory cap; resumable.
+    #[command(after_help = batch::AFTER_HELP)]
+    Batch(BatchArgs),
 }
 
 /// What `remesh` meshes (see `--input`).
@@ -84,6 +89,18 @@ pub enum AlgoArg {
 /// diagonal (`2%`); the library decides which values are allowed.
 fn parse_length(s: &str) -> Result<Length, String> {
     s.parse::<Length>().map_err(|e| e.to_string())
+}
+
+/// A surface argument, which may start with `-` (`-0.1*ln(...)`): refuses only what
+/// is a mistyped or misplaced flag (`--bogus`), which would otherwise be taken for the
+/// surface. An expression cannot start with `--` followed by a letter.
+fn parse_surface(s: &str) -> Result<String, String> {
+    match s.strip_prefix("--") {
+        Some(word) if word.starts_with(|c: char| c.is_ascii_alphabetic()) => Err(format!(
+            "{s} is not an option here (see --help), and a surface cannot start with --"
+        )),
+        _ => Ok(s.to_string()),
+    }
 }
 
 /// Options shared by `remesh` and `implicit`.
@@ -136,14 +153,9 @@ pub struct MeshOpts {
     pub json: bool,
 }
 
-/// `surfmesh remesh`.
-#[derive(Args, Debug)]
-pub struct RemeshArgs {
-    /// Input triangle mesh (must be closed and manifold).
-    pub input: PathBuf,
-    /// Output mesh; the format follows the extension.
-    #[arg(short, long, value_name = "OUTPUT")]
-    pub output: PathBuf,
+/// The options of `remesh` that are not meshing parameters (shared with `batch`).
+#[derive(Args, Debug, Clone)]
+pub struct RemeshOpts {
     /// Accept an open (but otherwise manifold, non-self-intersecting) input, such as a
     /// scan with holes, and produce a manifold mesh with boundary. Without it, open
     /// inputs are refused with an explanation. DelSmSurf1 only.
@@ -164,6 +176,18 @@ pub struct RemeshArgs {
     /// meet, the solid has creases that can leave a run incomplete.
     #[arg(long = "input", value_enum, default_value_t = InputMode::Exact)]
     pub input_mode: InputMode,
+}
+
+/// `surfmesh remesh`.
+#[derive(Args, Debug)]
+pub struct RemeshArgs {
+    /// Input triangle mesh (must be closed and manifold).
+    pub input: PathBuf,
+    /// Output mesh; the format follows the extension.
+    #[arg(short, long, value_name = "OUTPUT")]
+    pub output: PathBuf,
+    #[command(flatten)]
+    pub remesh: RemeshOpts,
     #[command(flatten)]
     pub opts: MeshOpts,
 }
@@ -173,8 +197,16 @@ pub struct RemeshArgs {
 pub struct ImplicitArgs {
     /// A built-in surface (sphere, torus, genus2, tanglecube, and the SDF primitives;
     /// see --list) or an expression in x, y, z that is negative inside, e.g.
-    /// 'x^2 + y^2 + z^2 - 1' (needs --bbox).
-    #[arg(required_unless_present = "list")]
+    /// 'x^2 + y^2 + z^2 - 1' (needs --bbox). An expression may start with `-`
+    /// ('-0.1*ln(...)'): it is taken for the surface unless it is a flag of this command.
+    // Hyphen values: clap still parses `-o`, `-q`, `-h` and every known long flag as
+    // flags; a leading `-` followed by anything else (`-x*y`, `-0.1*...`, `-1`) is the
+    // surface. An unknown `--word` would land here too: parse_surface refuses it.
+    #[arg(
+        required_unless_present = "list",
+        allow_hyphen_values = true,
+        value_parser = parse_surface
+    )]
     pub surface: Option<String>,
     /// Bounding box xmin,ymin,zmin,xmax,ymax,zmax (required for expressions).
     #[arg(
@@ -201,8 +233,14 @@ pub struct CheckArgs {
     /// Reference mesh: report Hausdorff and RMS distances between MESH and it.
     #[arg(long, value_name = "INPUT", conflicts_with = "implicit")]
     pub reference: Option<PathBuf>,
-    /// Reference implicit surface (built-in name or expression with --bbox).
-    #[arg(long, value_name = "SURFACE")]
+    /// Reference implicit surface (built-in name or expression with --bbox; it may
+    /// start with `-`).
+    #[arg(
+        long,
+        value_name = "SURFACE",
+        allow_hyphen_values = true,
+        value_parser = parse_surface
+    )]
     pub implicit: Option<String>,
     /// Bounding box for an --implicit expression.
     #[arg(
@@ -217,6 +255,40 @@ pub struct CheckArgs {
     /// Print exactly one JSON object on stdout.
     #[arg(long)]
     pub json: bool,
+}
+
+/// `surfmesh batch`.
+#[derive(Args, Debug)]
+pub struct BatchArgs {
+    /// A folder (searched recursively for .obj .gltf .glb .ply .off .stl files; hidden
+    /// entries and OUT_DIR skipped) or a text file listing one mesh per line (blank
+    /// lines and `#` comments skipped; relative paths are relative to the list file).
+    #[arg(value_name = "INPUT_DIR|LIST_FILE")]
+    pub input: PathBuf,
+    /// Output folder (created if missing): OUT_DIR/<relative path>.<format>, the report
+    /// beside it as <relative path>.report.json, and results.jsonl.
+    #[arg(short, long, value_name = "OUT_DIR")]
+    pub output: PathBuf,
+    /// Models meshed at once, each in its own process. Default: the number of cores
+    /// (at most the number of models); --threads defaults to cores / jobs.
+    #[arg(short, long, value_name = "N")]
+    pub jobs: Option<usize>,
+    /// Wall-clock seconds a model may take before its process is killed (status
+    /// `timeout`); 0 = no limit.
+    #[arg(long, value_name = "SECS", default_value_t = 600.0)]
+    pub timeout: f64,
+    /// Address-space cap of each model's process in MB (RLIMIT_AS, unix only; status
+    /// `memory` when an allocation fails under it); 0 = no cap. Address space is larger
+    /// than resident memory: leave room for thread stacks and allocator arenas.
+    #[arg(long, value_name = "MB", default_value_t = 4096)]
+    pub memory: u64,
+    /// Output format, by extension: obj, gltf, glb, ply, off or stl.
+    #[arg(long, value_name = "EXT", default_value = "obj")]
+    pub format: String,
+    #[command(flatten)]
+    pub remesh: RemeshOpts,
+    #[command(flatten)]
+    pub opts: MeshOpts,
 }
 
 fn main() -> ExitCode {
@@ -234,11 +306,16 @@ fn main() -> ExitCode {
             .unwrap_or_default();
         eprintln!("error: internal error: {msg}{loc} (please report this bug)");
     }));
-    let cli = Cli::parse();
+    let argv: Vec<std::ffi::OsString> = std::env::args_os().collect();
+    if let Some(e) = unknown_implicit_flag(&argv) {
+        e.exit();
+    }
+    let cli = Cli::parse_from(argv);
     let json = match &cli.command {
         Command::Remesh(a) => a.opts.json,
         Command::Implicit(a) => a.opts.json,
         Command::Check(a) => a.json,
+        Command::Batch(a) => a.opts.json,
     };
     let result = std::panic::catch_unwind(|| run(cli));
     let (code, line) = match result {
@@ -257,10 +334,46 @@ fn main() -> ExitCode {
     ExitCode::from(code)
 }
 
+/// An unknown `--flag` after `implicit`, as clap would report it. The SURFACE
+/// positional takes values that start with `-`, so clap would take a mistyped flag
+/// for the surface and complain about the real surface instead; this check runs
+/// first. Known flags come from the clap definition itself.
+fn unknown_implicit_flag(argv: &[std::ffi::OsString]) -> Option<clap::Error> {
+    // The subcommand is the first argument (surfmesh has no global options).
+    if argv.get(1).is_none_or(|a| a != "implicit") {
+        return None;
+    }
+    let mut cli = Cli::command();
+    cli.build(); // names the subcommand `surfmesh implicit` in its usage line
+    let implicit = cli.find_subcommand_mut("implicit")?;
+    let known: Vec<String> = implicit
+        .get_arguments()
+        .filter_map(|a| a.get_long().map(str::to_string))
+        .chain(["help".to_string()])
+        .collect();
+    for arg in argv[2..].iter().map(|a| a.to_string_lossy()) {
+        if arg == "--" {
+            break;
+        }
+        let Some(word) = arg.strip_prefix("--") else {
+            continue;
+        };
+        let name = word.split('=').next().unwrap_or_default();
+        if name.starts_with(|c: char| c.is_ascii_alphabetic()) && !known.iter().any(|k| k == name) {
+            return Some(implicit.error(
+                clap::error::ErrorKind::UnknownArgument,
+                format!("unexpected argument '{arg}' found (see surfmesh implicit --help)"),
+            ));
+        }
+    }
+    None
+}
+
 fn run(cli: Cli) -> Result<u8, CliError> {
     match cli.command {
         Command::Remesh(args) => mesh_cmd::remesh(&args),
         Command::Implicit(args) => mesh_cmd::implicit(&args),
         Command::Check(args) => check::run(&args),
+        Command::Batch(args) => batch::run(&args),
     }
 }
