@@ -113,6 +113,30 @@ def parse_cli_json(stdout: str):
     return None
 
 
+def read_polylines(path: str) -> list[np.ndarray]:
+    """CGAL's polylines format: per line, a point count then x y z per point."""
+    out = []
+    with open(path) as f:
+        for line in f:
+            v = line.split()
+            if v and not v[0].startswith("#"):
+                out.append(np.array(v[1:], dtype=np.float64).reshape(int(v[0]), 3))
+    return out
+
+
+def vertices_on_polylines(V: np.ndarray, polylines: list[np.ndarray], rel_tol: float = 1e-9) -> np.ndarray:
+    """Which vertices lie on a polyline segment (within rel_tol of the box diagonal)."""
+    diag = float(np.linalg.norm(V.max(axis=0) - V.min(axis=0))) if len(V) else 1.0
+    on = np.zeros(len(V), dtype=bool)
+    for pl in polylines:
+        for a, b in zip(pl[:-1], pl[1:]):
+            ab = b - a
+            t = np.clip(((V - a) @ ab) / max(float(ab @ ab), 1e-300), 0.0, 1.0)
+            d = np.linalg.norm(V - (a + t[:, None] * ab), axis=1)
+            on |= d <= rel_tol * diag
+    return on
+
+
 def build_command(binary: str, case: dict, out_mesh: str, ref_diag: float | None) -> list[str]:
     cmd = [binary, case["kind"]]
     cmd.append(case["input"] if case["kind"] == "implicit" else resolve_input(case))
@@ -129,6 +153,9 @@ def build_command(binary: str, case: dict, out_mesh: str, ref_diag: float | None
         args += ["--bbox", ",".join(f"{float(x):g}" for x in case["bbox"])]
     if "--angle" not in args:
         args += ["--angle", f"{float(case['angle']):g}"]
+    if case["kind"] == "remesh" and "--write-features" not in args:
+        # The protected feature curves, so the angle check can tell feature triangles apart.
+        args.append("--write-features")
     cmd += args
     cmd.append("--json")
     return cmd
@@ -206,8 +233,9 @@ def run_case(binary: str, case: dict, out_dir: str) -> dict:
             return row
 
     out_mesh = os.path.join(out_dir, f"{name}.obj")
-    if os.path.exists(out_mesh):
-        os.remove(out_mesh)
+    for stale in (out_mesh, out_mesh + ".polylines.txt"):
+        if os.path.exists(stale):
+            os.remove(stale)
     cmd = build_command(binary, case, out_mesh, ref_diag)
     row["command"] = " ".join(shlex.quote(c) for c in cmd)
     t0 = time.time()
@@ -272,8 +300,21 @@ def run_case(binary: str, case: dict, out_dir: str) -> dict:
         fail.append(f"components {rep['components']} != expected {exp_comps}")
     bound = float(case["angle"])
     row["angle_bound"] = bound
-    if rep["min_angle_deg"] is None or rep["min_angle_deg"] < bound - ANGLE_SLACK:
-        got = "none" if rep["min_angle_deg"] is None else f"{rep['min_angle_deg']:.3f}"
+    min_angle = rep["min_angle_deg"]
+    polylines = out_mesh + ".polylines.txt"
+    if os.path.exists(polylines) and len(F):
+        # Protected sharp features: triangles with a vertex on a feature curve may be under
+        # the bound (a small input angle leaves no room); every other triangle must meet it.
+        on_feature = vertices_on_polylines(V, read_polylines(polylines))
+        at_feature = on_feature[F].any(axis=1)
+        face_min = np.nanmin(validate.angles_deg(V, F), axis=1)
+        row["feature_faces"] = int(at_feature.sum())
+        row["feature_faces_below_bound"] = int((face_min[at_feature] < bound - ANGLE_SLACK).sum())
+        rest = face_min[~at_feature]
+        min_angle = float(rest.min()) if rest.size else None
+        row["min_angle_away_from_features"] = min_angle
+    if min_angle is None or min_angle < bound - ANGLE_SLACK:
+        got = "none" if min_angle is None else f"{min_angle:.3f}"
         fail.append(f"min angle {got} < bound {bound:g} (- {ANGLE_SLACK})")
     hb = case.get("hausdorff_rel")
     row["hausdorff_bound"] = hb

@@ -8,6 +8,7 @@
 mod batch;
 mod check;
 mod error;
+mod features;
 mod mesh_cmd;
 mod progress;
 mod report;
@@ -176,6 +177,19 @@ pub struct RemeshOpts {
     /// meet, the solid has creases that can leave a run incomplete.
     #[arg(long = "input", value_enum, default_value_t = InputMode::Exact)]
     pub input_mode: InputMode,
+    /// Sharp features to keep: ANGLE (degrees) protects every edge whose faces' normals
+    /// differ by more than ANGLE, chained into curves, plus the boundary with --allow-open;
+    /// `off` rounds creases off at the size bound; FILE reads polylines (CGAL's
+    /// .polylines.txt: per line a point count, then x y z per point). Protected curves come
+    /// out as chains of mesh edges and their corners as vertices. Default: 60 with
+    /// delsmsurf1 (off for the winding-number solid, whose creases are not input edges);
+    /// delsmsurf2 has no protection.
+    #[arg(long, value_name = "ANGLE|off|FILE")]
+    pub features: Option<features::FeatureArg>,
+    /// Also write the protected feature curves beside the output, as
+    /// OUTPUT.polylines.txt.
+    #[arg(long)]
+    pub write_features: bool,
 }
 
 /// `surfmesh remesh`.

@@ -13,6 +13,7 @@ use surfmesh::{
 };
 
 use crate::error::{CliError, EXIT_INCOMPLETE};
+use crate::features::FeatureArg;
 use crate::progress::Bar;
 use crate::report::{input_report_json, refusal_hints, run_json, run_summary};
 use crate::surfaces;
@@ -273,6 +274,36 @@ fn mesh_and_write(
     Ok(0)
 }
 
+/// Puts the features `--features` selects on `mesh` into the DelSmSurf1 parameters and the
+/// report; returns them.
+fn protect_features(
+    remesh: &crate::RemeshOpts,
+    opts: &MeshOpts,
+    mesh: &mesh::TriMesh,
+    solid: bool,
+    resolved: &mut Resolved,
+) -> Result<Option<mesh::Features>, CliError> {
+    // The winding-number solid's creases (where shells cross, around filled holes) are not
+    // edges of the input, so its creases are not detected from them: off unless asked.
+    let default = match opts.algo {
+        AlgoArg::Delsmsurf1 if !solid => FeatureArg::Angle(crate::features::DEFAULT_FEATURE_ANGLE),
+        _ => FeatureArg::Off,
+    };
+    if let (AlgoArg::Delsmsurf2, Some(f)) = (opts.algo, &remesh.features) {
+        if *f != FeatureArg::Off {
+            return Err(CliError::input_msg("--features does not apply to --algo delsmsurf2")
+                .hint("DelSmSurf2 has no feature protection: drop --features, or use --algo delsmsurf1"));
+        }
+    }
+    let arg = remesh.features.clone().unwrap_or(default);
+    let (features, described) = arg.resolve(mesh, remesh.allow_open)?;
+    resolved.json["features"] = described;
+    if let (Some(f), AlgorithmParams::DelSmSurf1(p)) = (&features, &mut resolved.params.algorithm) {
+        *p = std::mem::take(p).with_features(f.clone());
+    }
+    Ok(features)
+}
+
 /// `surfmesh remesh INPUT -o OUTPUT`.
 pub fn remesh(args: &RemeshArgs) -> Result<u8, CliError> {
     let opts = &args.opts;
@@ -301,6 +332,19 @@ pub fn remesh(args: &RemeshArgs) -> Result<u8, CliError> {
         surfaces::mesh_feature_size(&surface)
     })?;
     resolved.json["allow_open"] = json!(args.remesh.allow_open);
+    let protected = protect_features(
+        &args.remesh,
+        opts,
+        surface.mesh(),
+        solid_because.is_some(),
+        &mut resolved,
+    )?;
+    if let (Some(f), true) = (&protected, args.remesh.write_features) {
+        let path = crate::features::write_beside(&args.output, f)?;
+        if !opts.quiet && !opts.json {
+            eprintln!("note: feature curves written to {}", path.display());
+        }
+    }
     let mut extra = BTreeMap::new();
     extra.insert("input", json!(args.input.display().to_string()));
     let mut input_report = input_report_json(report);

@@ -141,6 +141,23 @@ pub fn run_json(
         json!(report.skipped_below_min_size),
     );
     m.insert("params".into(), params);
+    if let Some(p) = &report.protection {
+        m.insert(
+            "protection".into(),
+            json!({
+                "curves": p.curves,
+                "corners": p.corners,
+                "balls": p.balls,
+                "ball_conditions_unmet": p.ball_conditions_unmet,
+                "links": p.links,
+                "links_missing": p.links_missing,
+                "corners_missing": p.corners_missing,
+                "triangles_below_angle": p.triangles_below_angle,
+                "triangles_below_angle_at_balls": p.triangles_below_angle_at_balls,
+                "min_angle_away_from_balls_deg": p.min_angle_away_from_balls_deg,
+            }),
+        );
+    }
     for (k, v) in extra {
         m.insert(k.into(), v);
     }

@@ -41,6 +41,8 @@ impl SurfaceBall {
 pub struct FacetView<'a> {
     /// The three corners (on the surface).
     pub corners: [DVec3; 3],
+    /// The corners' weights: the squared radii of protecting balls, 0 for ordinary vertices.
+    pub weights: [f64; 3],
     /// The ball being judged.
     pub ball: &'a SurfaceBall,
 }
@@ -151,6 +153,13 @@ impl FacetCriterion for Shape {
         "shape"
     }
     fn badness(&self, f: &FacetView<'_>) -> Option<f64> {
+        // A facet between two protecting balls has a feature edge whose length the balls
+        // fix: its shape is the protection's business (counted in the report), and refining
+        // it only crowds points against the balls.
+        let heaviest = f.weights.iter().copied().fold(0.0, f64::max);
+        if f.weights.iter().filter(|&&w| w > 0.0).count() >= 2 && f.ball.squared_radius < heaviest {
+            return None;
+        }
         let [a, b, c] = f.corners;
         exceed(radius_edge_ratio(a, b, c), self.max_radius_edge)
     }
@@ -170,7 +179,14 @@ impl FacetCriterion for Distance {
     }
     fn badness(&self, f: &FacetView<'_>) -> Option<f64> {
         let [a, b, c] = f.corners;
-        let cc = triangle_circumcenter(a, b, c);
+        // The dual edge passes through the facet's weighted circumcenter (its power
+        // center), the circumcenter when no corner is weighted.
+        let cc = if f.weights == [0.0; 3] {
+            triangle_circumcenter(a, b, c)
+        } else {
+            let [wa, wb, wc] = f.weights;
+            del3d::predicates::power_center_facet(a, wa, b, wb, c, wc)
+        };
         exceed((cc - f.ball.center).length(), self.0)
     }
 }
@@ -197,12 +213,14 @@ mod tests {
         assert!(shape
             .badness(&FacetView {
                 corners: eq,
+                weights: [0.0; 3],
                 ball: &b
             })
             .is_none());
         let thin = [DVec3::ZERO, DVec3::X, DVec3::new(0.5, 0.05, 0.0)];
         let bad = shape.badness(&FacetView {
             corners: thin,
+            weights: [0.0; 3],
             ball: &b,
         });
         assert!(bad.unwrap() > 1.0);
@@ -212,7 +230,11 @@ mod tests {
     fn size_and_distance_report_their_excess_ratio() {
         let corners = [DVec3::ZERO, DVec3::X, DVec3::Y];
         let b = ball(DVec3::new(0.5, 0.5, 0.3), 0.8);
-        let v = FacetView { corners, ball: &b };
+        let v = FacetView {
+            corners,
+            weights: [0.0; 3],
+            ball: &b,
+        };
         assert!((UniformSize(0.4).badness(&v).unwrap() - 2.0).abs() < 1e-12);
         assert!(UniformSize(0.9).badness(&v).is_none());
         assert!((Distance(0.1).badness(&v).unwrap() - 3.0).abs() < 1e-9);

@@ -197,8 +197,14 @@ fn forwarded_args(remesh: &RemeshOpts, opts: &MeshOpts, threads: usize) -> Vec<O
     if let Some(n) = opts.max_vertices {
         push("--max-vertices", n.to_string());
     }
+    if let Some(f) = &remesh.features {
+        push("--features", f.to_arg());
+    }
     if remesh.allow_open {
         a.push("--allow-open".into());
+    }
+    if remesh.write_features {
+        a.push("--write-features".into());
     }
     a.into_iter().map(OsString::from).collect()
 }

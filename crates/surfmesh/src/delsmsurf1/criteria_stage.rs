@@ -109,11 +109,16 @@ impl CriteriaSet {
             return None;
         }
         let corners = f.vertices.map(|v| dt.point(v));
+        let weights = f.vertices.map(|v| dt.weight(v));
         let mut best: Option<(f64, usize)> = None;
         let mut center = None;
         let mut center_r2 = -1.0;
         for ball in &f.balls {
-            let view = FacetView { corners, ball };
+            let view = FacetView {
+                corners,
+                weights,
+                ball,
+            };
             for (ci, c) in self.criteria.iter().enumerate() {
                 if c.ball_independent() && !std::ptr::eq(ball, f.largest_ball()) {
                     continue;

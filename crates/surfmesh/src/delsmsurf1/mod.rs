@@ -156,6 +156,7 @@ fn refine<S: Surface + ?Sized>(
         stop,
         below_min_size: skipped,
     };
+    let protected = protection.is_some();
     let unmet = |report: &Report| {
         if !report.manifold {
             return Some("output is not a 2-manifold".into());
@@ -166,7 +167,8 @@ fn refine<S: Surface + ?Sized>(
         // Facets below the minimum size are left as they are; when that
         // leaves the output under the angle bound, the run did not deliver
         // what was asked.
-        if skipped > 0 && angle_deg > 0.0 && report.min_angle_deg < angle_deg - 1e-9 {
+        // (With protection, triangles at protecting balls are exempt: checked below.)
+        if skipped > 0 && angle_deg > 0.0 && !protected && report.min_angle_deg < angle_deg - 1e-9 {
             return Some(format!(
                 "{skipped} facets were below the minimum size {:.3e} and left unrefined; the \
                  smallest angle is {:.2}° (a sharp feature or a detail below the minimum size: \
@@ -196,6 +198,15 @@ fn refine<S: Surface + ?Sized>(
                 described.links,
                 described.corners_missing,
                 described.corners
+            ));
+        }
+        let away = described.min_angle_away_from_balls_deg;
+        if report.complete && skipped > 0 && angle_deg > 0.0 && away < angle_deg - 1e-9 {
+            report.complete = false;
+            report.stop_reason = Some(format!(
+                "{skipped} facets were below the minimum size {min_size:.3e} and left \
+                 unrefined; away from the protecting balls the smallest angle is {away:.2}° (a \
+                 detail below the minimum size: lower --min-size)"
             ));
         }
         report.protection = Some(described);

@@ -401,6 +401,8 @@ fn place_on_curve(
         let first = placed.len() == 1;
         let mut farthest: Option<(usize, f64)> = None;
         let mut closing: Option<(usize, f64, f64)> = None;
+        // Index loop: samples, arc lengths and radii are parallel arrays.
+        #[allow(clippy::needless_range_loop)]
         for j in i + 1..n - 1 {
             let p = a.points[j];
             let d = p.distance(c);

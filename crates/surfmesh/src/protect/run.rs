@@ -34,7 +34,11 @@ pub(crate) fn insert_balls<S: Surface + ?Sized>(
 
 /// What the output made of the protection: links present, corners present, triangles under
 /// the angle bound next to balls and elsewhere.
-pub(crate) fn describe(protection: &Protection, mesh: &TriMesh, angle_deg: f64) -> ProtectionReport {
+pub(crate) fn describe(
+    protection: &Protection,
+    mesh: &TriMesh,
+    angle_deg: f64,
+) -> ProtectionReport {
     let key = |p: DVec3| [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()];
     let index: HashMap<[u64; 3], u32> = mesh
         .positions
@@ -49,7 +53,11 @@ pub(crate) fn describe(protection: &Protection, mesh: &TriMesh, angle_deg: f64) 
             edges.insert([a.min(b), a.max(b)]);
         }
     }
-    let vertex_of = |ball: u32| index.get(&key(protection.balls[ball as usize].center)).copied();
+    let vertex_of = |ball: u32| {
+        index
+            .get(&key(protection.balls[ball as usize].center))
+            .copied()
+    };
     let (mut links, mut links_missing) = (0, 0);
     for chain in &protection.chains {
         for (_, [a, b]) in chain.links() {
@@ -95,6 +103,10 @@ pub(crate) fn describe(protection: &Protection, mesh: &TriMesh, angle_deg: f64) 
         corners_missing,
         triangles_below_angle: below,
         triangles_below_angle_at_balls: below_at_balls,
-        min_angle_away_from_balls_deg: if min_away.is_finite() { min_away } else { 180.0 },
+        min_angle_away_from_balls_deg: if min_away.is_finite() {
+            min_away
+        } else {
+            180.0
+        },
     }
 }

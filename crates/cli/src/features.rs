@@ -1,0 +1,115 @@
+//! `--features ANGLE|off|FILE`: which sharp features `remesh` protects.
+
+use std::path::{Path, PathBuf};
+use std::str::FromStr;
+
+use mesh::{FeatureOptions, Features, TriMesh};
+use serde_json::{json, Value};
+
+use crate::error::CliError;
+
+/// The default feature angle, degrees (CGAL's `detect_features` default).
+pub const DEFAULT_FEATURE_ANGLE: f64 = 60.0;
+
+/// What `--features` asked for.
+#[derive(Clone, Debug, PartialEq)]
+pub enum FeatureArg {
+    /// Detect creases sharper than this many degrees (and boundaries of open inputs).
+    Angle(f64),
+    /// No protection.
+    Off,
+    /// Polylines from a file (CGAL's `.polylines.txt`: per line, a count then x y z each).
+    File(PathBuf),
+}
+
+impl FromStr for FeatureArg {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        if s.eq_ignore_ascii_case("off") || s.eq_ignore_ascii_case("none") {
+            return Ok(FeatureArg::Off);
+        }
+        if let Ok(a) = s.parse::<f64>() {
+            if !(a > 0.0 && a < 180.0) {
+                return Err(format!(
+                    "the feature angle must be in (0, 180) degrees, got {s} (or 'off', or a \
+                     polylines file)"
+                ));
+            }
+            return Ok(FeatureArg::Angle(a));
+        }
+        Ok(FeatureArg::File(PathBuf::from(s)))
+    }
+}
+
+impl FeatureArg {
+    /// The value as it would be typed again (for `batch`'s child processes).
+    pub fn to_arg(&self) -> String {
+        match self {
+            FeatureArg::Angle(a) => a.to_string(),
+            FeatureArg::Off => "off".into(),
+            FeatureArg::File(p) => p.display().to_string(),
+        }
+    }
+
+    /// The features of `mesh` this argument selects (`None` for `off` or when there are
+    /// none), and its JSON description.
+    ///
+    /// # Errors
+    /// An unreadable or malformed polylines file (exit 2).
+    pub fn resolve(
+        &self,
+        mesh: &TriMesh,
+        boundary: bool,
+    ) -> Result<(Option<Features>, Value), CliError> {
+        let (features, source) = match self {
+            FeatureArg::Off => return Ok((None, json!({ "source": "off" }))),
+            FeatureArg::Angle(a) => {
+                let options = FeatureOptions {
+                    angle_deg: *a,
+                    boundary,
+                };
+                (
+                    mesh::detect_features(mesh, &options),
+                    json!(format!("angle {a}")),
+                )
+            }
+            FeatureArg::File(path) => (read_polylines(path)?, json!(path.display().to_string())),
+        };
+        let described = json!({
+            "source": source,
+            "curves": features.curves.len(),
+            "corners": features.corners.len(),
+        });
+        Ok(((!features.is_empty()).then_some(features), described))
+    }
+}
+
+fn read_polylines(path: &Path) -> Result<Features, CliError> {
+    let text = std::fs::read_to_string(path).map_err(|e| {
+        CliError::input_msg(format!(
+            "cannot read the features file {}: {e}",
+            path.display()
+        ))
+        .hint("--features takes an angle in degrees, 'off', or a polylines file")
+    })?;
+    let polylines = mesh::features::parse_polylines(&text)
+        .map_err(|e| CliError::input_msg(format!("{}: {e}", path.display())))?;
+    Ok(Features::from_polylines(polylines))
+}
+
+/// Writes the protected features beside the output mesh as `<output>.polylines.txt`;
+/// returns that path.
+///
+/// # Errors
+/// The file cannot be written (exit 1).
+pub fn write_beside(output: &Path, features: &Features) -> Result<PathBuf, CliError> {
+    let mut name = output.as_os_str().to_owned();
+    name.push(".polylines.txt");
+    let path = PathBuf::from(name);
+    let mut text = Vec::new();
+    mesh::features::write_polylines(features, &mut text)
+        .and_then(|_| std::fs::write(&path, &text))
+        .map_err(|e| CliError::failure(anyhow::anyhow!("cannot write {}: {e}", path.display())))?;
+    Ok(path)
+}

@@ -1,0 +1,99 @@
+//! Sharp-feature protection end to end: every protected curve comes out as a chain of output
+//! edges, every corner as an output vertex, and the output stays a closed manifold of the
+//! input's genus with the angle bound everywhere away from the protecting balls.
+
+use std::path::Path;
+
+use mesh::{detect_features, FeatureOptions, Features, TriMesh};
+use oracle::MeshSurface;
+use surfmesh::{mesh_surface, DelSmSurf1Params, Length, MeshingParams};
+
+fn shared(name: &str) -> TriMesh {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../../shared/meshes")
+        .join(name);
+    meshio::read_mesh(&path)
+        .expect("mesh reads")
+        .merge_duplicate_positions()
+}
+
+fn remesh_protected(mesh: TriMesh, features: Features, size: f64) -> (TriMesh, surfmesh::Report) {
+    let surface = MeshSurface::new(mesh).expect("mesh surface");
+    let params = MeshingParams::new(
+        DelSmSurf1Params::default()
+            .with_uniform_size(Length::Relative(size))
+            .with_distance(Length::Relative(size / 10.0))
+            .with_features(features),
+    );
+    mesh_surface(&surface, &params, &mut |_| {}).expect("meshes")
+}
+
+fn assert_protected(out: &TriMesh, report: &surfmesh::Report, genus: i64) {
+    assert!(out.validate().is_ok());
+    assert!(report.closed && report.manifold, "{report:?}");
+    assert_eq!(report.genus, Some(genus));
+    let p = report.protection.as_ref().expect("protection report");
+    assert_eq!(p.links_missing, 0, "{p:?}");
+    assert_eq!(p.corners_missing, 0, "{p:?}");
+    assert!(p.min_angle_away_from_balls_deg >= 30.0 - 1e-6, "{p:?}");
+    assert!(report.complete, "{:?}", report.stop_reason);
+}
+
+#[test]
+fn fandisk_features_are_found_and_kept() {
+    let mesh = shared("fandisk.obj");
+    let features = detect_features(&mesh, &FeatureOptions::default());
+    // The counts of this detection at 60° (a regression check; every corner ends a curve).
+    assert_eq!((features.curves.len(), features.corners.len()), (35, 25));
+    let (out, report) = remesh_protected(mesh, features, 0.015);
+    assert_protected(&out, &report, 0);
+    let p = report.protection.unwrap();
+    assert_eq!((p.curves, p.corners), (35, 25));
+}
+
+/// A box [0,a]x[0,b]x[0,c] as 12 outward triangles.
+fn box_mesh(lo: glam::DVec3, hi: glam::DVec3) -> TriMesh {
+    let p: Vec<glam::DVec3> = (0..8)
+        .map(|i| {
+            glam::DVec3::new(
+                if i & 1 == 0 { lo.x } else { hi.x },
+                if i & 2 == 0 { lo.y } else { hi.y },
+                if i & 4 == 0 { lo.z } else { hi.z },
+            )
+        })
+        .collect();
+    let quads = [
+        [0, 2, 3, 1],
+        [4, 5, 7, 6],
+        [0, 1, 5, 4],
+        [2, 6, 7, 3],
+        [0, 4, 6, 2],
+        [1, 3, 7, 5],
+    ];
+    let mut t = Vec::new();
+    for q in quads {
+        t.push([q[0], q[1], q[2]]);
+        t.push([q[0], q[2], q[3]]);
+    }
+    TriMesh::new(p, t)
+}
+
+#[test]
+fn a_box_keeps_its_twelve_edges_and_eight_corners() {
+    let mesh = box_mesh(glam::DVec3::ZERO, glam::DVec3::new(2.0, 1.0, 0.7));
+    let features = detect_features(&mesh, &FeatureOptions::default());
+    assert_eq!((features.curves.len(), features.corners.len()), (12, 8));
+    let (out, report) = remesh_protected(mesh, features, 0.05);
+    assert_protected(&out, &report, 0);
+    // Every corner is an output vertex, exactly.
+    for c in [glam::DVec3::ZERO, glam::DVec3::new(2.0, 1.0, 0.7)] {
+        assert!(out.positions.contains(&c), "{c:?}");
+    }
+    // Every output vertex lies on the box.
+    for p in &out.positions {
+        let d = [p.x, 2.0 - p.x, p.y, 1.0 - p.y, p.z, 0.7 - p.z]
+            .into_iter()
+            .fold(f64::INFINITY, f64::min);
+        assert!(d.abs() < 1e-9, "{p:?}");
+    }
+}
