@@ -69,6 +69,9 @@ pub struct ProtectionReport {
     pub triangles_below_angle_at_balls: usize,
     /// Smallest angle of the triangles without a ball vertex, degrees.
     pub min_angle_away_from_balls_deg: f64,
+    /// Set when the protected run could not complete and the output comes from a run without
+    /// protection (creases rounded off): why.
+    pub abandoned: Option<String>,
 }
 
 /// Progress of a running refinement, for progress bars.

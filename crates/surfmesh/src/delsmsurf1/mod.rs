@@ -60,7 +60,44 @@ impl Settings {
 
 /// Run DelSmSurf1 on `surface`; `cancel`, when set, stops the run between
 /// two operations.
+///
+/// With sharp-feature protection, a run that ends incomplete for a reason other than the
+/// budget or cancellation (a ball vertex whose facets cannot become a disk at the minimum
+/// size: protecting balls are not refined yet) is run again without protection, so the
+/// output keeps its guarantees; `report.protection.abandoned` says why.
 pub(crate) fn run<S: Surface + ?Sized>(
+    surface: &S,
+    params: &ResolvedDelSmSurf1,
+    progress: &mut dyn FnMut(Progress),
+    cancel: Option<&AtomicBool>,
+) -> Result<(TriMesh, Report), MeshingError> {
+    let (mesh, report) = run_once(surface, params, progress, cancel)?;
+    let budget_or_cancel = cancel.is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed))
+        || report.vertices >= params.max_vertices
+        || report
+            .stop_reason
+            .as_deref()
+            .is_some_and(|r| r.contains("budget") || r == crate::refine::CANCELLED);
+    if report.complete || params.features.is_none() || budget_or_cancel {
+        return Ok((mesh, report));
+    }
+    let unprotected = ResolvedDelSmSurf1 {
+        features: None,
+        ..params.clone()
+    };
+    let (mesh, mut second) = run_once(surface, &unprotected, progress, cancel)?;
+    let mut protection = report.protection.unwrap_or_default();
+    protection.abandoned = Some(format!(
+        "the protected run stopped incomplete ({}); meshed again without protection",
+        report.stop_reason.as_deref().unwrap_or("no reason given")
+    ));
+    second.protection = Some(protection);
+    second.seconds += report.seconds;
+    Ok((mesh, second))
+}
+
+/// One DelSmSurf1 run (see [`run`]).
+fn run_once<S: Surface + ?Sized>(
     surface: &S,
     params: &ResolvedDelSmSurf1,
     progress: &mut dyn FnMut(Progress),

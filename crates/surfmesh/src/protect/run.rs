@@ -108,5 +108,6 @@ pub(crate) fn describe(
         } else {
             180.0
         },
+        abandoned: None,
     }
 }
