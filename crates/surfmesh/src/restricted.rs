@@ -349,6 +349,7 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
                         surface.ray_crossings(origin, direction, scratch)
                     }
                 }
+                scratch.retain(|c| ball_is_empty(dt, f, c.point));
                 if !scratch.is_empty() {
                     hits.push((f, m, SmallVec::from_slice(scratch)));
                 }
@@ -508,6 +509,40 @@ fn clear_of_surface(tets: &[TetRecord], f: Facet, m: Facet, d: &Dual) -> bool {
     let reach = (rf.clearance - da) + (rm.clearance - db);
     // A hair of slack for the rounding of the radii and lengths.
     reach * (1.0 - 1e-9) > (b - a).length()
+}
+
+/// How far inside a surface Delaunay ball, relative to its radius, a vertex
+/// must be for the ball to count as not empty: scale-free, and above the
+/// rounding of a crossing (1e-12 of the bbox diagonal by default, so a vertex
+/// on the sphere seems inside by about 4e-12·diagonal/r of the radius: far
+/// below 1e-6 for any ball above 1e-5 of the diagonal).
+const EMPTY_BALL_SLACK: f64 = 1e-6;
+
+/// Whether the ball centered at `x` (a crossing of facet `f`'s dual edge)
+/// through the facet's vertices holds no vertex of the tet containing `x`,
+/// as every point of the Voronoi edge must.
+///
+/// The edge's extent comes from its tets' circumcenters, which can lie
+/// anywhere on the axis for a near-flat tet (four samples almost on a circle:
+/// any four coplanar samples of a sphere). The segment then reached a crossing
+/// on the far side of the surface, a "ball" with a sample at its very center;
+/// refining it inserted a vertex a few ulps from that sample (no exact
+/// duplicate, so del3d took it), and the needles around it stopped the run
+/// non-manifold at the minimum size — for some boxes and sizes, at any scale,
+/// depending on rounding. Such a crossing is dropped; the facet is restricted
+/// only if another one remains.
+fn ball_is_empty(dt: &Triangulation, f: Facet, x: DVec3) -> bool {
+    let corners = dt.facet_vertices(f);
+    let r2 = (x - dt.point(corners[0])).length_squared();
+    let inside = r2 * (1.0 - EMPTY_BALL_SLACK).powi(2);
+    let t = dt.locate(x, Some(f.tet));
+    if t == TetId::NONE {
+        return true;
+    }
+    dt.tet_vertices(t)
+        .into_iter()
+        .filter(|v| !v.is_infinite() && !corners.contains(v))
+        .all(|v| (dt.point(v) - x).length_squared() >= inside)
 }
 
 /// The dual Voronoi edge of facet `f` (mirror `m`), built on the facet's own

@@ -256,10 +256,13 @@ impl Sdf {
     }
 
     /// An [`ImplicitSurface`] of this tree: Lipschitz bound 1, gradient by finite
-    /// differences, bbox = [`Sdf::bbox`] grown by 5 % of its diagonal (at least 1e-3).
+    /// differences, bbox = [`Sdf::bbox`] grown by 5 % of its diagonal (by 1e-3 only when
+    /// that diagonal is zero: a margin of fixed length would dwarf a small shape, and every
+    /// meshing tolerance is relative to the grown box's diagonal).
     pub fn into_surface(self) -> ImplicitSurface {
         let b = self.bbox();
-        let bbox = b.expanded((0.05 * b.diagonal()).max(1e-3));
+        let d = b.diagonal();
+        let bbox = b.expanded(if d > 0.0 { 0.05 * d } else { 1e-3 });
         ImplicitSurface::new(move |p| self.eval(p), bbox).with_lipschitz(1.0)
     }
 }
@@ -325,5 +328,18 @@ mod tests {
         // The blend fills the neck at x = 1.
         assert!(su.eval(DVec3::new(1.0, 0.1, 0.0)) < 0.0);
         assert!(su.eval(DVec3::new(1.0, 0.0, 0.0)) >= -0.125 - 1e-12);
+    }
+
+    #[test]
+    fn the_surface_box_margin_scales_with_the_shape() {
+        use crate::Surface;
+        for r in [1e-6, 1.0, 1e6] {
+            let b = Sdf::sphere(r).into_surface().bbox();
+            let want = r * (1.0 + 0.05 * 2.0 * 3f64.sqrt());
+            assert!(
+                (b.max - DVec3::splat(want)).abs().max_element() < 1e-12 * want,
+                "radius {r}: {b:?}"
+            );
+        }
     }
 }
