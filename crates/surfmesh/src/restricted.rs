@@ -551,8 +551,10 @@ const EMPTY_BALL_SLACK: f64 = 1e-6;
 /// only if another one remains.
 fn ball_is_empty(dt: &Triangulation, f: Facet, x: DVec3) -> bool {
     let corners = dt.facet_vertices(f);
-    let r2 = (x - dt.point(corners[0])).length_squared();
-    let inside = r2 * (1.0 - EMPTY_BALL_SLACK).powi(2);
+    // In power distances (weights are 0 without protection, and then this is the plain
+    // distance test): no other vertex may be closer than the facet's own, up to the slack.
+    let d0 = (x - dt.point(corners[0])).length_squared();
+    let floor = d0 - dt.weight(corners[0]) - d0 * (1.0 - (1.0 - EMPTY_BALL_SLACK).powi(2));
     let t = dt.locate(x, Some(f.tet));
     if t == TetId::NONE {
         return true;
@@ -560,7 +562,7 @@ fn ball_is_empty(dt: &Triangulation, f: Facet, x: DVec3) -> bool {
     dt.tet_vertices(t)
         .into_iter()
         .filter(|v| !v.is_infinite() && !corners.contains(v))
-        .all(|v| (dt.point(v) - x).length_squared() >= inside)
+        .all(|v| (dt.point(v) - x).length_squared() - dt.weight(v) >= floor)
 }
 
 /// The dual Voronoi edge of facet `f` (mirror `m`), built on the facet's own
