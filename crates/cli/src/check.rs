@@ -1,6 +1,7 @@
 //! `surfmesh check`: topology, quality and distances of a mesh.
 
 use glam::DVec3;
+use oracle::implicit::ImplicitSurface;
 use oracle::{MeshSurface, Surface};
 use rayon::prelude::*;
 use serde_json::{json, Value};
@@ -39,13 +40,58 @@ fn mesh_samples(s: &MeshSurface, n: usize, seed: u64) -> Vec<DVec3> {
     pts
 }
 
+/// What `check` measures distances to.
+pub enum Reference {
+    /// A mesh, named for the report.
+    Mesh(String, mesh::TriMesh),
+    /// An implicit surface, named (built-in name or expression) for the report.
+    Implicit(String, ImplicitSurface),
+}
+
+/// `surfmesh check MESH`.
 pub fn run(args: &CheckArgs) -> Result<u8, CliError> {
     let mesh = meshio::read_mesh(&args.mesh)?;
+    let reference = if let Some(reference) = &args.reference {
+        let name = reference.display().to_string();
+        Some(Reference::Mesh(name, meshio::read_mesh(reference)?))
+    } else if let Some(spec) = &args.implicit {
+        let implicit = surfaces::implicit(spec, args.bbox.as_deref())?;
+        Some(Reference::Implicit(spec.clone(), implicit))
+    } else {
+        None
+    };
+    let out = check_report(
+        &args.mesh.display().to_string(),
+        mesh,
+        reference,
+        args.samples,
+    )?;
+    if args.json {
+        println!("{out}");
+    } else {
+        println!("{}", human(&out));
+    }
+    Ok(0)
+}
+
+/// The `check --json` object of `mesh` (named `label`): topology, quality,
+/// clean-up counts, self-intersections, and with a reference the two-sided
+/// distances from `samples` random points per side (at least 100).
+///
+/// # Errors
+/// A mesh the oracle cannot build a surface of (bad input, exit code 2).
+pub fn check_report(
+    label: &str,
+    mesh: mesh::TriMesh,
+    reference: Option<Reference>,
+    samples: usize,
+) -> Result<Value, CliError> {
     let mut out = mesh_fields(&mesh.summary());
-    out.insert("mesh".into(), json!(args.mesh.display().to_string()));
+    out.insert("mesh".into(), json!(label));
     // A MeshSurface adds clean-up counts and the self-intersection check.
-    let surface = MeshSurface::new(mesh.clone())
-        .map_err(|e| CliError::input_msg(format!("{}: {e}", args.mesh.display())))?;
+    let diag = mesh.bbox().diagonal();
+    let surface =
+        MeshSurface::new(mesh).map_err(|e| CliError::input_msg(format!("{label}: {e}")))?;
     let r = surface.report();
     out.insert("degenerate_faces".into(), json!(r.degenerate_faces));
     out.insert("duplicate_faces".into(), json!(r.duplicate_faces));
@@ -59,26 +105,22 @@ pub fn run(args: &CheckArgs) -> Result<u8, CliError> {
     );
     out.insert("defects".into(), json!(defect_lines(r)));
 
-    let n = args.samples.max(100);
-    let distances = if let Some(reference) = &args.reference {
-        let ref_mesh = meshio::read_mesh(reference)?;
-        let ref_surface = MeshSurface::new(ref_mesh)
-            .map_err(|e| CliError::input_msg(format!("{}: {e}", reference.display())))?;
-        let a = mesh_samples(&surface, n, 1);
-        let b = mesh_samples(&ref_surface, n, 2);
-        Some((
-            reference.display().to_string(),
-            ref_surface.bbox().diagonal(),
-            distances(&a, &ref_surface, &b, &surface),
-        ))
-    } else if let Some(spec) = &args.implicit {
-        let implicit = surfaces::implicit(spec, args.bbox.as_deref())?;
-        let a = mesh_samples(&surface, n, 1);
-        let b = surfaces::implicit_samples(&implicit, n, 2);
-        let diag = mesh.bbox().diagonal();
-        Some((spec.clone(), diag, distances(&a, &implicit, &b, &surface)))
-    } else {
-        None
+    let n = samples.max(100);
+    let distances = match reference {
+        Some(Reference::Mesh(name, ref_mesh)) => {
+            let ref_surface = MeshSurface::new(ref_mesh)
+                .map_err(|e| CliError::input_msg(format!("{name}: {e}")))?;
+            let a = mesh_samples(&surface, n, 1);
+            let b = mesh_samples(&ref_surface, n, 2);
+            let ref_diag = ref_surface.bbox().diagonal();
+            Some((name, ref_diag, distances(&a, &ref_surface, &b, &surface)))
+        }
+        Some(Reference::Implicit(name, implicit)) => {
+            let a = mesh_samples(&surface, n, 1);
+            let b = surfaces::implicit_samples(&implicit, n, 2);
+            Some((name, diag, distances(&a, &implicit, &b, &surface)))
+        }
+        None => None,
     };
     if let Some((name, diag, d)) = &distances {
         let haus = d.a_to_b_max.max(d.b_to_a_max);
@@ -100,13 +142,7 @@ pub fn run(args: &CheckArgs) -> Result<u8, CliError> {
             }),
         );
     }
-    let out = Value::Object(out);
-    if args.json {
-        println!("{out}");
-    } else {
-        println!("{}", human(&out));
-    }
-    Ok(0)
+    Ok(Value::Object(out))
 }
 
 fn distances(

@@ -5,20 +5,12 @@
 //! bounding box, bad option); 3 the mesher stopped early (vertex budget): the output
 //! was written but is marked incomplete.
 
-mod check;
-mod error;
-mod mesh_cmd;
-mod progress;
-mod report;
-mod surfaces;
-
-use std::path::PathBuf;
 use std::process::ExitCode;
 
-use clap::{Args, Parser, Subcommand, ValueEnum};
-use surfmesh::Length;
+use clap::{Parser, Subcommand};
 
-use crate::error::CliError;
+use surfmesh_cli::error::{self, CliError};
+use surfmesh_cli::{check, mesh_cmd, CheckArgs, ImplicitArgs, RemeshArgs};
 
 const AFTER_HELP: &str = "\
 Formats (chosen by extension, case-insensitive): .obj .gltf .glb .ply .off .stl (read and write).
@@ -58,165 +50,6 @@ enum Command {
     /// Report on a mesh: topology, quality, and distances to a reference.
     #[command(after_help = AFTER_HELP)]
     Check(CheckArgs),
-}
-
-/// What `remesh` meshes (see `--input`).
-#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
-pub enum InputMode {
-    /// The input surface where it is clean, its winding-number solid otherwise.
-    Auto,
-    /// The input surface; dirty inputs are refused.
-    Exact,
-    /// The boundary of the input's winding-number solid.
-    Solid,
-}
-
-/// Which refinement algorithm to run.
-#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
-pub enum AlgoArg {
-    /// Boissonnat–Oudot: size, shape and distance criteria, then a manifold pass.
-    Delsmsurf1,
-    /// Cheng–Dey–Ramos–Ray: refinement driven by the topological ball property.
-    Delsmsurf2,
-}
-
-/// A length flag: a number in model units, or a percentage of the bounding-box
-/// diagonal (`2%`); the library decides which values are allowed.
-fn parse_length(s: &str) -> Result<Length, String> {
-    s.parse::<Length>().map_err(|e| e.to_string())
-}
-
-/// Options shared by `remesh` and `implicit`.
-#[derive(Args, Debug, Clone)]
-pub struct MeshOpts {
-    /// Refinement algorithm.
-    #[arg(long, value_enum, default_value_t = AlgoArg::Delsmsurf1)]
-    pub algo: AlgoArg,
-    /// DelSmSurf1: minimum triangle angle in degrees, 0 to 30 (Delaunay refinement is
-    /// guaranteed to terminate up to 30; 0 = off). Default: 30.
-    #[arg(long, value_name = "DEG")]
-    pub angle: Option<f64>,
-    /// DelSmSurf1: bound on the surface Delaunay ball radius (≈ triangle size): a length,
-    /// or a percentage of the bounding-box diagonal such as `2%`.
-    /// Default when none of --size/--eps/--distance is given: 2% (diagonal / 50).
-    #[arg(long, value_name = "H", value_parser = parse_length)]
-    pub size: Option<Length>,
-    /// DelSmSurf1: size relative to the local feature size: ball radius ≤ E·lfs (0.09
-    /// guarantees topology).
-    /// lfs is estimated from Voronoi poles of surface samples and floored at 0.5% of the
-    /// bounding-box diagonal (sharp edges have lfs 0). Combined with --size, the smaller wins.
-    #[arg(long, value_name = "E")]
-    pub eps: Option<f64>,
-    /// DelSmSurf1: approximation bound (facet circumcenter to surface distance): a length
-    /// or a percentage of the bounding-box diagonal.
-    /// Default when none of --size/--eps/--distance is given: 0.1% (diagonal / 1000).
-    #[arg(long, value_name = "D", value_parser = parse_length)]
-    pub distance: Option<Length>,
-    /// DelSmSurf2: quality parameter λ (radius–edge ratio ≤ 1+λ). Default: 0.3.
-    #[arg(long, value_name = "L")]
-    pub lambda: Option<f64>,
-    /// Never refine balls smaller than this (a length or a percentage of the
-    /// bounding-box diagonal; default: 0.1%).
-    #[arg(long, value_name = "H", value_parser = parse_length)]
-    pub min_size: Option<Length>,
-    /// Stop once this many vertices are inserted (output marked incomplete, exit code 3).
-    #[arg(long, value_name = "N")]
-    pub max_vertices: Option<usize>,
-    /// Worker threads (default: all cores).
-    #[arg(long, value_name = "N")]
-    pub threads: Option<usize>,
-    /// Seed of the randomised parts (runs are reproducible for a given seed).
-    #[arg(long, value_name = "N", default_value_t = 0)]
-    pub seed: u64,
-    /// No progress bar and no summary (errors are still printed).
-    #[arg(short, long)]
-    pub quiet: bool,
-    /// Print exactly one JSON object with the run's report on stdout.
-    #[arg(long)]
-    pub json: bool,
-}
-
-/// `surfmesh remesh`.
-#[derive(Args, Debug)]
-pub struct RemeshArgs {
-    /// Input triangle mesh (must be closed and manifold).
-    pub input: PathBuf,
-    /// Output mesh; the format follows the extension.
-    #[arg(short, long, value_name = "OUTPUT")]
-    pub output: PathBuf,
-    /// Accept an open (but otherwise manifold, non-self-intersecting) input, such as a
-    /// scan with holes, and produce a manifold mesh with boundary. Without it, open
-    /// inputs are refused with an explanation. DelSmSurf1 only.
-    #[arg(long)]
-    pub allow_open: bool,
-    /// Weld vertices closer than this to one another: a length or a percentage of the
-    /// bounding-box diagonal (CAD exports repeat a vertex per face with rounding
-    /// differences). Default: 1e-4% (1e-6 of the diagonal); 0 welds identical
-    /// positions only.
-    #[arg(long, value_name = "D", value_parser = parse_length)]
-    pub weld_tolerance: Option<surfmesh::Length>,
-    /// What to mesh. `exact`: the input surface itself (refused, with its defects
-    /// listed, unless it is closed, manifold and free of self-intersections, or open
-    /// with --allow-open). `solid`: the boundary of the input's winding-number solid
-    /// { w >= 1/2 }, closed whatever the input (overlapping shells, holes, flipped or
-    /// duplicate faces). `auto`: exact where the input allows it, the solid otherwise.
-    /// The default stays `exact` until sharp creases are protected: where shells
-    /// meet, the solid has creases that can leave a run incomplete.
-    #[arg(long = "input", value_enum, default_value_t = InputMode::Exact)]
-    pub input_mode: InputMode,
-    #[command(flatten)]
-    pub opts: MeshOpts,
-}
-
-/// `surfmesh implicit`.
-#[derive(Args, Debug)]
-pub struct ImplicitArgs {
-    /// A built-in surface (sphere, torus, genus2, tanglecube, and the SDF primitives;
-    /// see --list) or an expression in x, y, z that is negative inside, e.g.
-    /// 'x^2 + y^2 + z^2 - 1' (needs --bbox).
-    #[arg(required_unless_present = "list")]
-    pub surface: Option<String>,
-    /// Bounding box xmin,ymin,zmin,xmax,ymax,zmax (required for expressions).
-    #[arg(
-        long,
-        value_name = "XMIN,YMIN,ZMIN,XMAX,YMAX,ZMAX",
-        allow_hyphen_values = true
-    )]
-    pub bbox: Option<String>,
-    /// Output mesh; the format follows the extension.
-    #[arg(short, long, value_name = "OUTPUT", required_unless_present = "list")]
-    pub output: Option<PathBuf>,
-    /// List the built-in surfaces and exit.
-    #[arg(long)]
-    pub list: bool,
-    #[command(flatten)]
-    pub opts: MeshOpts,
-}
-
-/// `surfmesh check`.
-#[derive(Args, Debug)]
-pub struct CheckArgs {
-    /// Mesh to report on.
-    pub mesh: PathBuf,
-    /// Reference mesh: report Hausdorff and RMS distances between MESH and it.
-    #[arg(long, value_name = "INPUT", conflicts_with = "implicit")]
-    pub reference: Option<PathBuf>,
-    /// Reference implicit surface (built-in name or expression with --bbox).
-    #[arg(long, value_name = "SURFACE")]
-    pub implicit: Option<String>,
-    /// Bounding box for an --implicit expression.
-    #[arg(
-        long,
-        value_name = "XMIN,YMIN,ZMIN,XMAX,YMAX,ZMAX",
-        allow_hyphen_values = true
-    )]
-    pub bbox: Option<String>,
-    /// Sample points per direction for the distances.
-    #[arg(long, value_name = "N", default_value_t = 20_000)]
-    pub samples: usize,
-    /// Print exactly one JSON object on stdout.
-    #[arg(long)]
-    pub json: bool,
 }
 
 fn main() -> ExitCode {

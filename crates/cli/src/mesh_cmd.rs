@@ -2,8 +2,10 @@
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
+use oracle::implicit::ImplicitSurface;
 use oracle::winding::WindingParams;
 use oracle::{FeatureSize, MeshSurface, Surface, WindingSolid};
 use serde_json::{json, Value};
@@ -20,7 +22,7 @@ use crate::{AlgoArg, ImplicitArgs, InputMode, MeshOpts, RemeshArgs};
 
 /// Checks the output path before any work: known extension, existing directory,
 /// and not the input file.
-fn check_output(output: &Path, input: Option<&Path>) -> Result<(), CliError> {
+pub fn check_output(output: &Path, input: Option<&Path>) -> Result<(), CliError> {
     meshio::Format::from_path(output).map_err(CliError::from)?;
     let dir = match output.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
@@ -69,7 +71,8 @@ fn canonical_output(output: &Path) -> Option<PathBuf> {
     Some(std::fs::canonicalize(dir).ok()?.join(name))
 }
 
-fn set_threads(opts: &MeshOpts) -> Result<(), CliError> {
+/// Sizes rayon's global pool from `--threads`.
+pub fn set_threads(opts: &MeshOpts) -> Result<(), CliError> {
     if let Some(n) = opts.threads {
         if n == 0 {
             return Err(CliError::input_msg("--threads must be at least 1"));
@@ -83,6 +86,7 @@ fn set_threads(opts: &MeshOpts) -> Result<(), CliError> {
 }
 
 /// What the user asked for, and what the library resolved it to (for the report).
+#[derive(Clone)]
 struct Resolved {
     params: MeshingParams,
     json: Value,
@@ -213,19 +217,61 @@ fn meshing_error(e: MeshingError) -> CliError {
     }
 }
 
-/// Runs the mesher on `surface`, writes the output, prints the report.
-fn mesh_and_write(
-    command: &str,
-    surface: &dyn Surface,
+/// A meshing run ready to start: the surface, the checked parameters, and the
+/// report's fields about the input. The CLI and the Python module build one
+/// with [`remesh_job`] or [`implicit_job`], run it, and report on it.
+pub struct Job {
+    /// `"remesh"` or `"implicit"` (the report's `command`).
+    pub command: &'static str,
+    /// What is meshed: the input surface, its winding-number solid, or an implicit surface.
+    pub surface: Box<dyn Surface>,
     resolved: Resolved,
-    opts: &MeshOpts,
-    output: &Path,
-    extra: BTreeMap<&str, Value>,
-) -> Result<u8, CliError> {
+    extra: BTreeMap<&'static str, Value>,
+}
+
+impl Job {
+    /// The parameters the run uses.
+    pub fn params(&self) -> &MeshingParams {
+        &self.resolved.params
+    }
+
+    /// Meshes the surface; `cancel`, once set, stops the run early (the report
+    /// then says `complete: false`, `stop_reason: "cancelled"`).
+    ///
+    /// # Errors
+    /// The library's errors, as bad input (exit code 2) or failures (1).
+    pub fn run(
+        &self,
+        progress: &mut (dyn FnMut(surfmesh::Progress) + Send),
+        cancel: Option<&AtomicBool>,
+    ) -> Result<(mesh::TriMesh, surfmesh::Report), CliError> {
+        surfmesh::mesh_surface_cancellable(
+            self.surface.as_ref(),
+            &self.resolved.params,
+            progress,
+            cancel,
+        )
+        .map_err(meshing_error)
+    }
+
+    /// The JSON report of a finished run (`--json`); `output` is the written file, if any.
+    pub fn report_json(&self, output: Option<&Path>, report: &surfmesh::Report) -> Value {
+        let extra = self.extra.clone();
+        run_json(
+            self.command,
+            output,
+            report,
+            self.resolved.json.clone(),
+            extra,
+        )
+    }
+}
+
+/// Runs the job, writes the output, prints the report.
+fn mesh_and_write(job: &Job, opts: &MeshOpts, output: &Path) -> Result<u8, CliError> {
     let bar = Bar::new(!opts.quiet);
     bar.message("meshing");
-    let result = surfmesh::mesh_surface(surface, &resolved.params, &mut |p| bar.update(&p));
-    let (mesh, report) = result.map_err(meshing_error)?;
+    let (mesh, report) = job.run(&mut |p| bar.update(&p), None)?;
     bar.message(format!("writing {}", output.display()));
     meshio::write_mesh(output, &mesh).map_err(|e| {
         let mut e = CliError::from(e);
@@ -234,8 +280,7 @@ fn mesh_and_write(
     })?;
     bar.finish();
     if opts.json {
-        let v = run_json(command, output, &report, resolved.json, extra);
-        println!("{v}");
+        println!("{}", job.report_json(Some(output), &report));
     } else if !opts.quiet {
         println!("{}", run_summary(output, &report));
     }
@@ -259,14 +304,41 @@ pub fn remesh(args: &RemeshArgs) -> Result<u8, CliError> {
     meshio::Format::from_path(&args.input)?;
     set_threads(opts)?;
     let (mesh, read) = read_for_remesh(args)?;
+    let job = remesh_job(
+        mesh,
+        &read,
+        &args.input,
+        opts,
+        args.allow_open,
+        args.input_mode,
+    )?;
+    mesh_and_write(&job, opts, &args.output)
+}
+
+/// The remesh run of a mesh read (and welded) from `input`: the input's
+/// defects decide, with `mode`, whether the surface itself or its
+/// winding-number solid is meshed; the report gets the input's fields.
+///
+/// # Errors
+/// A flag that does not apply, a refused input (with repair hints), an empty
+/// solid, or a bad parameter: bad input (exit code 2).
+pub fn remesh_job(
+    mesh: mesh::TriMesh,
+    read: &meshio::ReadReport,
+    input: &Path,
+    opts: &MeshOpts,
+    allow_open: bool,
+    mode: InputMode,
+) -> Result<Job, CliError> {
+    check_flags_apply(opts, allow_open)?;
     let surface = MeshSurface::new(mesh)
-        .map_err(|e| CliError::input_msg(format!("{}: {e}", args.input.display())))?;
+        .map_err(|e| CliError::input_msg(format!("{}: {e}", input.display())))?;
     let report = surface.report();
-    let refusal = report.check_meshable(args.allow_open).err();
-    let solid_because = match (args.input_mode, &refusal) {
+    let refusal = report.check_meshable(allow_open).err();
+    let solid_because = match (mode, &refusal) {
         (InputMode::Exact, Some(refusal)) => {
             return Err(
-                CliError::input_msg(format!("{}: {refusal}", args.input.display()))
+                CliError::input_msg(format!("{}: {refusal}", input.display()))
                     .hint(refusal_hints(refusal)),
             );
         }
@@ -275,12 +347,12 @@ pub fn remesh(args: &RemeshArgs) -> Result<u8, CliError> {
         (InputMode::Solid, _) => Some("--input solid".to_string()),
     };
     let diag = surface.bbox().diagonal();
-    let mut resolved = resolve(opts, diag, args.allow_open, || {
+    let mut resolved = resolve(opts, diag, allow_open, || {
         surfaces::mesh_feature_size(&surface)
     })?;
-    resolved.json["allow_open"] = json!(args.allow_open);
+    resolved.json["allow_open"] = json!(allow_open);
     let mut extra = BTreeMap::new();
-    extra.insert("input", json!(args.input.display().to_string()));
+    extra.insert("input", json!(input.display().to_string()));
     let mut input_report = input_report_json(report);
     input_report["meshed_as"] = json!(if solid_because.is_some() {
         "winding_number_solid"
@@ -301,22 +373,28 @@ pub fn remesh(args: &RemeshArgs) -> Result<u8, CliError> {
             read.merged_within_tolerance, read.weld_distance
         );
     }
+    let job = |surface: Box<dyn Surface>| Job {
+        command: "remesh",
+        surface,
+        resolved,
+        extra,
+    };
     let Some(why) = solid_because else {
-        return mesh_and_write("remesh", &surface, resolved, opts, &args.output, extra);
+        return Ok(job(Box::new(surface)));
     };
     let solid = WindingSolid::from_mesh_surface(surface, WindingParams::default());
     if solid.is_empty() {
         return Err(CliError::input_msg(format!(
             "{}: the input encloses no volume: its winding-number solid {{ w >= 1/2 }} is empty \
              (a single open sheet?)",
-            args.input.display()
+            input.display()
         ))
         .hint("pass --allow-open --input exact to remesh it as a surface with boundary"));
     }
     if !opts.quiet && !opts.json {
         eprintln!("note: meshing the boundary of the input's winding-number solid ({why})");
     }
-    mesh_and_write("remesh", &solid, resolved, opts, &args.output, extra)
+    Ok(job(Box::new(solid)))
 }
 
 /// Reads the input with the weld tolerance of the command line. A relative
@@ -361,6 +439,21 @@ pub fn implicit(args: &ImplicitArgs) -> Result<u8, CliError> {
     check_output(output, None)?;
     set_threads(opts)?;
     let surface = surfaces::implicit(spec, args.bbox.as_deref())?;
+    let job = implicit_job(surface, spec, opts)?;
+    mesh_and_write(&job, opts, output)
+}
+
+/// The run of an implicit surface; `spec` is what the report names it
+/// (the built-in name or the expression).
+///
+/// # Errors
+/// A flag that does not apply, or a bad parameter: bad input (exit code 2).
+pub fn implicit_job(
+    surface: ImplicitSurface,
+    spec: &str,
+    opts: &MeshOpts,
+) -> Result<Job, CliError> {
+    check_flags_apply(opts, false)?;
     let diag = surface.bbox().diagonal();
     let resolved = resolve(opts, diag, false, || {
         surfaces::implicit_feature_size(&surface)
@@ -372,5 +465,10 @@ pub fn implicit(args: &ImplicitArgs) -> Result<u8, CliError> {
         "bbox",
         json!([b.min.x, b.min.y, b.min.z, b.max.x, b.max.y, b.max.z]),
     );
-    mesh_and_write("implicit", &surface, resolved, opts, output, extra)
+    Ok(Job {
+        command: "implicit",
+        surface: Box::new(surface),
+        resolved,
+        extra,
+    })
 }

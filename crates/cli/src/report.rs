@@ -124,14 +124,17 @@ pub fn refusal_hints(refusal: &InputRefusal) -> String {
 /// The report of a meshing run (`remesh` / `implicit`), as one JSON object.
 pub fn run_json(
     command: &str,
-    output: &std::path::Path,
+    output: Option<&std::path::Path>,
     report: &surfmesh::Report,
     params: Value,
     extra: BTreeMap<&str, Value>,
 ) -> Value {
     let mut m = mesh_fields(&report.output);
     m.insert("command".into(), json!(command));
-    m.insert("output".into(), json!(output.display().to_string()));
+    m.insert(
+        "output".into(),
+        json!(output.map(|p| p.display().to_string())),
+    );
     m.insert("seconds".into(), json!(report.seconds));
     m.insert("complete".into(), json!(report.complete));
     m.insert("stop_reason".into(), json!(report.stop_reason));

@@ -94,14 +94,24 @@ pub fn implicit(spec: &str, bbox: Option<&str>) -> Result<ImplicitSurface, CliEr
             "use x, y, z, numbers, + - * / ^ (or **), parentheses and functions like sqrt, sin, cos, abs, min, max; f < 0 inside",
         )
     })?;
+    check_closed_in_bbox(&surface, "expression")?;
+    Ok(surface)
+}
+
+/// Refuses a field that is negative (inside) somewhere on its bounding box
+/// (`what` names it in the message: "expression", "function").
+///
+/// # Errors
+/// Bad input (exit code 2), with the point and a hint.
+pub fn check_closed_in_bbox(surface: &ImplicitSurface, what: &str) -> Result<(), CliError> {
     if let Some(p) = surface.inside_on_boundary(64) {
         return Err(CliError::input_msg(format!(
-            "the expression is negative (inside) at ({:.4}, {:.4}, {:.4}) on the bounding box: the surface is not closed inside --bbox",
+            "the {what} is negative (inside) at ({:.4}, {:.4}, {:.4}) on the bounding box: the surface is not closed inside --bbox",
             p.x, p.y, p.z
         ))
-        .hint("enlarge --bbox until the expression is positive on all of its boundary (an unbounded surface needs clipping, e.g. max(f, box))"));
+        .hint(format!("enlarge --bbox until the {what} is positive on all of its boundary (an unbounded surface needs clipping, e.g. max(f, box))")));
     }
-    Ok(surface)
+    Ok(())
 }
 
 /// About `n` points on an implicit surface (octree sampling reaches every component).

@@ -486,6 +486,41 @@ pub fn read_mesh_with(
     finish(path, raw, options)
 }
 
+/// Cleans an in-memory mesh (say, arrays from another program) exactly as
+/// [`read_mesh_with`] cleans a file: checks indices and coordinates, welds and
+/// compacts. `label` names the mesh in error messages in place of a file.
+///
+/// # Errors
+/// [`MeshIoError::IndexOutOfRange`] for a negative or too large index,
+/// [`MeshIoError::NonFinite`] for a NaN/inf coordinate, [`MeshIoError::Empty`]
+/// without faces. The weld tolerance is used as given (the caller checks it).
+pub fn mesh_from_arrays(
+    label: &Path,
+    positions: Vec<DVec3>,
+    faces: &[[i64; 3]],
+    options: &ReadOptions,
+) -> Result<(TriMesh, ReadReport), MeshIoError> {
+    let n = positions.len();
+    let mut triangles = Vec::with_capacity(faces.len());
+    for (face, f) in faces.iter().enumerate() {
+        let mut t = [0u32; 3];
+        for (k, &index) in f.iter().enumerate() {
+            if index < 0 || index as u64 >= n as u64 || index > u32::MAX as i64 {
+                return Err(MeshIoError::IndexOutOfRange {
+                    path: label.to_path_buf(),
+                    face,
+                    index,
+                    num_vertices: n,
+                    location: None,
+                });
+            }
+            t[k] = index as u32;
+        }
+        triangles.push(t);
+    }
+    finish(label, RawMesh::new(positions, triangles), options)
+}
+
 /// Validates coordinates, then welds and compacts.
 fn finish(
     path: &Path,

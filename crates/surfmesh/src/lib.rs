@@ -43,7 +43,13 @@ pub use params::{
 };
 pub use report::{Progress, Report};
 
+use std::sync::atomic::AtomicBool;
+
 use oracle::Surface;
+
+/// The `stop_reason` of a run stopped through the `cancel` flag of
+/// [`mesh_surface_cancellable`].
+pub const CANCELLED: &str = refine::CANCELLED;
 
 /// Why a meshing run could not start or continue.
 #[derive(Debug, thiserror::Error)]
@@ -93,6 +99,23 @@ pub fn mesh_surface<S: Surface + ?Sized>(
     params: &MeshingParams,
     progress: &mut (dyn FnMut(Progress) + Send),
 ) -> Result<(TriMesh, Report), MeshingError> {
+    mesh_surface_cancellable(surface, params, progress, None)
+}
+
+/// [`mesh_surface`] that another thread can stop: once `cancel` is set the
+/// refinement stops between two operations and returns what it has, with
+/// `report.complete == false` and `report.stop_reason == Some(CANCELLED)`
+/// (the output is still a valid, possibly coarse, extraction). Front ends set
+/// it on Ctrl-C or when a caller's callback failed.
+///
+/// # Errors
+/// As [`mesh_surface`].
+pub fn mesh_surface_cancellable<S: Surface + ?Sized>(
+    surface: &S,
+    params: &MeshingParams,
+    progress: &mut (dyn FnMut(Progress) + Send),
+    cancel: Option<&AtomicBool>,
+) -> Result<(TriMesh, Report), MeshingError> {
     let resolved = params.resolve(surface.bbox().diagonal())?;
     // Run on a worker of rayon's pool, not on the calling thread: parallel
     // batches forked from outside the pool would leave the caller blocked
@@ -101,9 +124,9 @@ pub fn mesh_surface<S: Surface + ?Sized>(
     // Inside the pool the driver is one of the workers and the others steal
     // halves of its batches.
     rayon::scope(|_| match &resolved {
-        ResolvedParams::DelSmSurf1(p) => delsmsurf1::run(surface, p, progress, None),
+        ResolvedParams::DelSmSurf1(p) => delsmsurf1::run(surface, p, progress, cancel),
         ResolvedParams::DelSmSurf2(p) => match surface.as_topology_oracle() {
-            Some(oracle) => delsmsurf2::run(oracle, p, progress, None),
+            Some(oracle) => delsmsurf2::run(oracle, p, progress, cancel),
             None => Err(MeshingError::Unsupported(
                 "DelSmSurf2 needs a surface with a topology oracle (implement \
                  oracle::TopologyOracle and return Some(self) from \

@@ -42,6 +42,7 @@
 // proof" (or as "no information") in the culling tests.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+mod batch;
 pub mod builtin;
 pub mod expr;
 mod roots;
@@ -61,6 +62,11 @@ pub use sdf::Sdf;
 
 /// A scalar field `f: R³ → R`, negative inside.
 pub type ScalarField = Arc<dyn Fn(DVec3) -> f64 + Send + Sync>;
+/// A scalar field evaluated at many points in one call: `out[i] = f(points[i])`
+/// (`out` has the length of `points`). For fields whose per-call cost dwarfs the
+/// per-point cost, such as a Python function over numpy arrays; see
+/// [`ImplicitSurface::from_batch_field`].
+pub type BatchField = Arc<dyn Fn(&[DVec3], &mut [f64]) + Send + Sync>;
 /// The gradient of a scalar field.
 pub type GradientField = Arc<dyn Fn(DVec3) -> DVec3 + Send + Sync>;
 /// An upper bound of `|∇f|` over a box (the box may be degenerate or partly outside the bbox).
@@ -130,6 +136,8 @@ impl ImplicitParams {
 #[derive(Clone)]
 pub struct ImplicitSurface {
     f: ScalarField,
+    /// The same field, batched, when the caller gave one (else `values` loops over `f`).
+    batch: Option<BatchField>,
     gradient: Option<GradientField>,
     bbox: Aabb,
     lipschitz: Option<f64>,
@@ -164,6 +172,7 @@ impl ImplicitSurface {
     pub fn from_field(f: ScalarField, bbox: Aabb) -> Self {
         ImplicitSurface {
             f,
+            batch: None,
             gradient: None,
             bbox,
             lipschitz: None,
@@ -311,19 +320,25 @@ impl ImplicitSurface {
     pub fn inside_on_boundary(&self, n: usize) -> Option<DVec3> {
         let n = n.max(2);
         let (lo, hi) = (self.bbox.min, self.bbox.max);
+        let mut points = Vec::with_capacity(n * n);
+        let mut values = vec![0.0; n * n];
         for axis in 0..3 {
             let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
             for side in [lo[axis], hi[axis]] {
+                // One face's grid in one batch (one call for a batched field).
+                points.clear();
                 for i in 0..n {
                     for j in 0..n {
                         let mut p = DVec3::ZERO;
                         p[axis] = side;
                         p[u] = lo[u] + (hi[u] - lo[u]) * i as f64 / (n - 1) as f64;
                         p[v] = lo[v] + (hi[v] - lo[v]) * j as f64 / (n - 1) as f64;
-                        if self.value(p) < 0.0 {
-                            return Some(p);
-                        }
+                        points.push(p);
                     }
+                }
+                self.values(&points, &mut values);
+                if let Some(k) = values.iter().position(|&f| f < 0.0) {
+                    return Some(points[k]);
                 }
             }
         }
@@ -638,20 +653,26 @@ impl LipschitzGrid {
         let node =
             |i: usize, j: usize, k: usize| b.min + DVec3::new(i as f64, j as f64, k as f64) * cell;
         let m = n + 1;
-        // Gradient norms and values at nodes and centers.
+        // Gradient norms and values at nodes and centers, each set in one batch.
+        let nodes: Vec<DVec3> = (0..m * m * m)
+            .map(|idx| node(idx % m, (idx / m) % m, idx / (m * m)))
+            .collect();
+        let centers: Vec<DVec3> = (0..n * n * n)
+            .map(|idx| node(idx % n, (idx / n) % n, idx / (n * n)) + 0.5 * cell)
+            .collect();
+        let mut values = vec![0.0; nodes.len()];
+        s.values(&nodes, &mut values);
+        let node_gradients = s.gradients(&nodes);
+        let center_gradients = s.gradients(&centers);
         let samples: Vec<(f64, f64, f64)> = (0..m * m * m)
-            .into_par_iter()
             .map(|idx| {
                 let (i, j, k) = (idx % m, (idx / m) % m, idx / (m * m));
-                let p = node(i, j, k);
-                let gn = s.gradient(p).length();
-                let fv = s.value(p);
                 let gc = if i < n && j < n && k < n {
-                    s.gradient(p + 0.5 * cell).length()
+                    center_gradients[i + n * (j + n * k)].length()
                 } else {
                     0.0
                 };
-                (clean(gn), clean(gc), fv)
+                (clean(node_gradients[idx].length()), clean(gc), values[idx])
             })
             .collect();
         let (mut fmin, mut fmax) = (f64::INFINITY, f64::NEG_INFINITY);

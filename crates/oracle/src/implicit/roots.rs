@@ -132,11 +132,12 @@ fn subdivide(s: &ImplicitSurface, a: DVec3, d: DVec3, t_lo: f64, t_hi: f64) -> S
     // Depth first and left first, so leaves come out sorted by t.
     let mut leaves: SmallVec<[Leaf; 8]> = SmallVec::new();
     let mut stack: SmallVec<[Interval; 64]> = SmallVec::new();
+    let (f_lo, f_hi) = s.value_pair(a + t_lo * d, a + t_hi * d);
     stack.push(Interval {
         t0: t_lo,
-        f0: g(t_lo),
+        f0: f_lo,
         t1: t_hi,
-        f1: g(t_hi),
+        f1: f_hi,
         depth: 0,
         bound: f64::NAN,
         bound_span: f64::NAN,
@@ -196,7 +197,7 @@ fn subdivide(s: &ImplicitSurface, a: DVec3, d: DVec3, t_lo: f64, t_hi: f64) -> S
         let ta = t0 + f0.abs() / scale;
         let tb = t1 - f1.abs() / scale;
         if ta > t0 && tb < t1 && ta < tb && tb - ta <= 0.25 * (t1 - t0) {
-            let (fa, fb) = (g(ta), g(tb));
+            let (fa, fb) = s.value_pair(a + ta * d, a + tb * d);
             // The three pieces tile [t0, t1], so the leaves stay in order and
             // adjacent as with bisection. The margins only choose split points:
             // the outer pieces are tested like any other interval (and pass the

@@ -58,13 +58,21 @@ fn subdivide(
     }
     let half = 0.5 * size;
     let mut grid = [0.0f64; 27];
+    // The 19 new points of the 3×3×3 grid in one batch.
+    let (mut fresh, mut slots) = (Vec::with_capacity(19), Vec::with_capacity(19));
     for (c, g) in grid.iter_mut().enumerate() {
         let (a, b, e) = (c % 3, (c / 3) % 3, c / 9);
-        *g = if a != 1 && b != 1 && e != 1 {
-            v[(a / 2) | ((b / 2) << 1) | ((e / 2) << 2)]
+        if a != 1 && b != 1 && e != 1 {
+            *g = v[(a / 2) | ((b / 2) << 1) | ((e / 2) << 2)];
         } else {
-            s.value(lo + DVec3::new(a as f64, b as f64, e as f64) * half)
-        };
+            fresh.push(lo + DVec3::new(a as f64, b as f64, e as f64) * half);
+            slots.push(c);
+        }
+    }
+    let mut values = vec![0.0; fresh.len()];
+    s.values(&fresh, &mut values);
+    for (&c, &f) in slots.iter().zip(&values) {
+        grid[c] = f;
     }
     let mut undecided = Vec::new();
     for child in 0..8 {
@@ -107,14 +115,12 @@ pub(crate) fn seed_points(s: &ImplicitSurface, resolution: usize, levels: u32) -
     let m = [n[0] + 1, n[1] + 1, n[2] + 1];
     let node =
         |i: usize, j: usize, k: usize| b.min + DVec3::new(i as f64, j as f64, k as f64) * cell;
-    let values: Vec<f64> = (0..m[0] * m[1] * m[2])
-        .into_par_iter()
-        .with_min_len(1024)
-        .map(|idx| {
-            let (i, j, k) = (idx % m[0], (idx / m[0]) % m[1], idx / (m[0] * m[1]));
-            s.value(node(i, j, k))
-        })
+    let nodes: Vec<DVec3> = (0..m[0] * m[1] * m[2])
+        .map(|idx| node(idx % m[0], (idx / m[0]) % m[1], idx / (m[0] * m[1])))
         .collect();
+    let mut values = vec![0.0; nodes.len()];
+    s.values(&nodes, &mut values);
+    drop(nodes);
     let val = |i: usize, j: usize, k: usize| values[i + m[0] * (j + m[1] * k)];
     let corners = |i: usize, j: usize, k: usize| {
         let mut v = [0.0; 8];

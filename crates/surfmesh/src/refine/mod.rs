@@ -21,7 +21,6 @@ mod stage;
 mod tests;
 
 pub(crate) use driver::Driver;
-#[cfg(test)]
 pub(crate) use driver::CANCELLED;
 pub(crate) use finish::RunEnd;
 pub(crate) use queue::DedupQueue;
