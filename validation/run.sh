@@ -33,6 +33,18 @@ if [ "$(cat "$STAMP" 2>/dev/null || true)" != "$WANT" ]; then
 fi
 
 export MPLBACKEND=Agg
+
+# The Python module: build the abi3 wheel with the workspace's fast profile (it reuses
+# target/), install it into the venv, run its tests. SURFMESH_PYTHON=0 skips this.
+if [ "${SURFMESH_PYTHON:-1}" != "0" ]; then
+  WHEELS="$ROOT/target/wheels"
+  rm -f "$WHEELS"/surfmesh-*.whl
+  (cd "$ROOT/python" && "$PY" -m maturin build --quiet --profile fast -o "$WHEELS")
+  "$PY" -m pip install --quiet --disable-pip-version-check --force-reinstall --no-deps "$WHEELS"/surfmesh-*.whl
+  # From tests/, so that the source folder python/surfmesh (no extension) does not shadow the install.
+  (cd "$ROOT/python/tests" && "$PY" -m pytest -q -p no:cacheprovider .)
+fi
+
 cd "$HERE"
 "$PY" -m pytest -q -p no:cacheprovider tests
 

@@ -4,8 +4,9 @@
 //! independent points asks for them together through [`ImplicitSurface::values`]:
 //! the seed grid (one batch for all its nodes, one per refined cell), the
 //! Lipschitz estimate (nodes, cell centers, and the six finite-difference
-//! neighbours of each), the bounding-box test, and the two ends of each
-//! interval the root finder opens. A field given as a [`BatchField`] answers
+//! neighbours of each), the bounding-box test, the two ends of each
+//! interval the root finder opens, and the six probes of each
+//! finite-difference gradient (normals, Newton projection). A field given as a [`BatchField`] answers
 //! each of those with one call; a per-point field answers them with a loop
 //! (in parallel for large batches), exactly as before.
 
@@ -83,6 +84,7 @@ impl ImplicitSurface {
         if self.gradient.is_some() || self.batch.is_none() {
             return points.par_iter().map(|&p| self.gradient(p)).collect();
         }
+        // (`gradient` itself comes here for a batched field: no recursion back.)
         let h = self.fd_step();
         let axes = [DVec3::X, DVec3::Y, DVec3::Z];
         let probes: Vec<DVec3> = points

@@ -247,6 +247,10 @@ impl ImplicitSurface {
         if let Some(g) = &self.gradient {
             return g(p);
         }
+        if self.batch.is_some() {
+            // The six probes in one call.
+            return self.gradients(&[p])[0];
+        }
         let h = self.fd_step();
         let f = &self.f;
         DVec3::new(
