@@ -87,3 +87,16 @@ def test_threads_and_seed_are_accepted():
     _, _, a = surfmesh.mesh_implicit("sphere", size=0.2, distance=0.02, threads=1, seed=3)
     _, _, b = surfmesh.mesh_implicit("sphere", size=0.2, distance=0.02, threads=2, seed=3)
     assert a["params"]["seed"] == 3 and a["complete"] and b["complete"]
+
+
+def test_ctrl_c_interrupts_a_long_run():
+    import os
+    import signal
+    import threading
+    import time
+
+    start = time.perf_counter()
+    threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
+    with pytest.raises(KeyboardInterrupt):
+        surfmesh.mesh_implicit("tanglecube", size=0.004, distance=0.0004, progress=False)
+    assert time.perf_counter() - start < 10

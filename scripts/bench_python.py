@@ -1,6 +1,6 @@
 """Measurements of the Python module (numbers in python/README.md).
 
-    validation/.venv/bin/python python/bench.py [--repeat 3]
+    validation/.venv/bin/python scripts/bench_python.py [--repeat 3]
 
 1. Overhead: `surfmesh remesh` (the CLI binary, target/fast) against
    read + surfmesh.remesh + write in Python, same input and options.
