@@ -43,7 +43,7 @@ impl ImplicitSurface {
     }
 
     /// `out[i] = f(points[i])`: one call of a batched field, else a loop over
-    /// the per-point field (parallel from [`PARALLEL_BATCH`] points).
+    /// the per-point field (in parallel from 1024 points on).
     ///
     /// # Panics
     /// When `out` and `points` differ in length.
