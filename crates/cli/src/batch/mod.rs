@@ -38,7 +38,9 @@ Examples:
   surfmesh batch models/ -o remeshed/ --size 1% --jobs 2
   surfmesh batch list.txt -o out/ --timeout 120 --memory 2048 --format ply";
 
-/// Entry point of `surfmesh batch`.
+/// Entry point of `surfmesh batch`. Each model runs in a child process of the
+/// current executable (`<current exe> remesh ... --json`), so only the `surfmesh`
+/// binary can call this; other front ends (the Python module) have their own batch.
 pub fn run(args: &BatchArgs) -> Result<u8, CliError> {
     let start = Instant::now();
     let ext = check_args(args)?;
