@@ -163,6 +163,15 @@ impl Triangulation {
     #[inline(always)]
     fn insert_vertex_at_body(&mut self, v: u32, t0: u32) {
         let q = self.points[v as usize];
+        self.collect_cavity(t0, |dt, n| dt.in_conflict(n, q, v));
+        self.fill_boundary(v);
+    }
+
+    /// Breadth-first conflict region from `t0` (in conflict) under the test `conflict`
+    /// (the in-sphere or the power test): `self.cavity`, its boundary facets in `self.bnd`,
+    /// the finite tet count lowered, and the flags cleared again.
+    #[inline(always)]
+    pub(crate) fn collect_cavity(&mut self, t0: u32, conflict: impl Fn(&Self, u32) -> bool) {
         self.cavity.clear();
         self.outs.clear();
         self.bnd.clear();
@@ -184,7 +193,7 @@ impl Triangulation {
                     continue;
                 }
                 if fl == 0 {
-                    if self.in_conflict(n, q, v) {
+                    if conflict(self, n) {
                         self.flags[n as usize] = IN;
                         self.cavity.push(n);
                         for &m in &self.tets[n as usize].n {
@@ -211,7 +220,6 @@ impl Triangulation {
         for &t in &self.outs {
             self.flags[t as usize] = 0;
         }
-        self.fill_boundary(v);
     }
 
     /// Creates one tet per boundary facet in `self.bnd` (vertex `apex` at position `f`), links

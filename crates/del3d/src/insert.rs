@@ -79,6 +79,26 @@ impl Triangulation {
         hint: Option<TetId>,
         changes: Option<&mut Changes>,
     ) -> Result<InsertOutcome, Del3dError> {
+        self.check_new_point(p)?;
+        if self.dim < 3 {
+            return Ok(self.insert_low_dim(p, 0.0, changes));
+        }
+        let t0 = match self.locate_new_point(p, hint) {
+            Ok(t0) => t0,
+            Err(v) => return Ok(InsertOutcome::Duplicate(v)),
+        };
+        let v = self.push_vertex(p);
+        self.insert_vertex_at(v, t0);
+        if let Some(ch) = changes {
+            ch.removed.extend(self.cavity.iter().map(|&t| TetId(t)));
+            ch.created.extend(self.new_tets.iter().map(|&t| TetId(t)));
+        }
+        Ok(InsertOutcome::Inserted(VertexId(v)))
+    }
+
+    /// The checks every insertion makes first: finite coordinates, room for one more id.
+    #[inline]
+    pub(crate) fn check_new_point(&self, p: DVec3) -> Result<(), Del3dError> {
         if !p.is_finite() {
             return Err(Del3dError::NonFinitePoint {
                 index: None,
@@ -88,9 +108,17 @@ impl Triangulation {
         if self.points.len() >= (u32::MAX - 2) as usize {
             return Err(Del3dError::CapacityExceeded);
         }
-        if self.dim < 3 {
-            return Ok(self.insert_low_dim(p, 0.0, changes));
-        }
+        Ok(())
+    }
+
+    /// The tet containing `p`, walking from `hint` (else the last tet, else the infinite
+    /// one); `Err(v)` when a vertex of that tet is exactly at `p`.
+    #[inline]
+    pub(crate) fn locate_new_point(
+        &mut self,
+        p: DVec3,
+        hint: Option<TetId>,
+    ) -> Result<u32, VertexId> {
         let mut start = match hint {
             Some(t) if self.is_tet_alive(t) => t.0,
             _ => self.last_tet,
@@ -104,16 +132,10 @@ impl Triangulation {
         if !self.is_infinite_tet(TetId(t0)) {
             for &v in &self.tets[t0 as usize].v {
                 if self.points[v as usize] == p {
-                    return Ok(InsertOutcome::Duplicate(VertexId(v)));
+                    return Err(VertexId(v));
                 }
             }
         }
-        let v = self.push_vertex(p);
-        self.insert_vertex_at(v, t0);
-        if let Some(ch) = changes {
-            ch.removed.extend(self.cavity.iter().map(|&t| TetId(t)));
-            ch.created.extend(self.new_tets.iter().map(|&t| TetId(t)));
-        }
-        Ok(InsertOutcome::Inserted(VertexId(v)))
+        Ok(t0)
     }
 }

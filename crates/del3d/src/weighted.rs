@@ -13,11 +13,8 @@
 
 use glam::DVec3;
 
-use crate::cavity::{Boundary, IN, OUT};
-use crate::cpu::prefetch;
 use crate::insert::{Changes, InsertOutcome};
 use crate::predicates::{self, coplanar_power_sos, orient3d, power_test_sos};
-use crate::rng::XorShift;
 use crate::storage::{point_key, FACET, INF, NONE};
 use crate::{Del3dError, TetId, Triangulation, VertexId};
 
@@ -119,38 +116,17 @@ impl Triangulation {
         changes: Option<&mut Changes>,
     ) -> Result<InsertOutcome, Del3dError> {
         debug_assert!(self.weighted && self.weights.len() == self.points.len());
-        if !p.is_finite() {
-            return Err(Del3dError::NonFinitePoint {
-                index: None,
-                point: p,
-            });
-        }
-        if self.points.len() >= (u32::MAX - 2) as usize {
-            return Err(Del3dError::CapacityExceeded);
-        }
+        self.check_new_point(p)?;
         if self.dim < 3 {
             return Ok(self.insert_low_dim(p, w, changes));
         }
         if let Some(&h) = self.hidden_index.get(&point_key(p)) {
             return Ok(InsertOutcome::Duplicate(VertexId(h)));
         }
-        let mut start = match hint {
-            Some(t) if self.is_tet_alive(t) => t.0,
-            _ => self.last_tet,
+        let t0 = match self.locate_new_point(p, hint) {
+            Ok(t0) => t0,
+            Err(v) => return Ok(InsertOutcome::Duplicate(v)),
         };
-        if start == NONE || !self.is_tet_alive(TetId(start)) {
-            start = self.inf_tet;
-        }
-        let mut rng = XorShift(self.rng);
-        let t0 = self.walk(p, start, &mut rng);
-        self.rng = rng.0;
-        if !self.is_infinite_tet(TetId(t0)) {
-            for &v in &self.tets[t0 as usize].v {
-                if self.points[v as usize] == p {
-                    return Ok(InsertOutcome::Duplicate(VertexId(v)));
-                }
-            }
-        }
         let v = self.push_vertex(p);
         self.weights.push(w);
         if !self.insert_weighted_at(v, t0) {
@@ -210,7 +186,7 @@ impl Triangulation {
             self.hide_vertex(v);
             return false;
         }
-        self.weighted_cavity(v, t0);
+        self.collect_cavity(t0, |dt, n| dt.in_conflict_w(n, q, wq, v));
         // Vertices of the cavity that are not on its boundary lose every tet. Their vertex →
         // tet entries still name cavity slots, which the star below frees or reuses for tets
         // without them, so they are found after the fill.
@@ -229,58 +205,6 @@ impl Triangulation {
             }
         }
         true
-    }
-
-    /// Breadth-first conflict region of vertex `v` from `t0` (in conflict), with its boundary
-    /// facets in `self.bnd`: the unweighted `insert_vertex_at_body` with the power test.
-    fn weighted_cavity(&mut self, v: u32, t0: u32) {
-        let q = self.points[v as usize];
-        let wq = self.weights[v as usize];
-        self.cavity.clear();
-        self.outs.clear();
-        self.bnd.clear();
-        self.flags[t0 as usize] = IN;
-        self.cavity.push(t0);
-        let mut head = 0;
-        while head < self.cavity.len() {
-            let t = self.cavity[head];
-            head += 1;
-            let tet = self.tets[t as usize];
-            for f in 0..4 {
-                let nc = tet.n[f];
-                let n = nc >> 2;
-                let fl = self.flags[n as usize];
-                if fl == IN {
-                    continue;
-                }
-                if fl == 0 {
-                    if self.in_conflict_w(n, q, wq, v) {
-                        self.flags[n as usize] = IN;
-                        self.cavity.push(n);
-                        for &m in &self.tets[n as usize].n {
-                            prefetch(self.tets.as_ptr().wrapping_add((m >> 2) as usize));
-                        }
-                        continue;
-                    }
-                    self.flags[n as usize] = OUT;
-                    self.outs.push(n);
-                }
-                self.bnd.push(Boundary {
-                    verts: tet.v,
-                    outer: nc,
-                    f: f as u8,
-                });
-            }
-        }
-        for &t in &self.cavity {
-            self.flags[t as usize] = 0;
-            if !self.tets[t as usize].v.contains(&INF) {
-                self.n_finite_tets -= 1;
-            }
-        }
-        for &t in &self.outs {
-            self.flags[t as usize] = 0;
-        }
     }
 
     /// Marks the alive vertex `v` hidden (it has no tets any more).
