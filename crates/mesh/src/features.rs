@@ -284,25 +284,9 @@ pub fn parse_polylines(text: &str) -> Result<Vec<Vec<DVec3>>, String> {
 mod tests {
     use super::*;
 
-    /// The unit cube [0,1]^3 as 12 outward triangles.
-    pub(crate) fn cube() -> TriMesh {
-        let p: Vec<DVec3> = (0..8)
-            .map(|i| DVec3::new((i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64))
-            .collect();
-        let quads = [
-            [0, 2, 3, 1],
-            [4, 5, 7, 6],
-            [0, 1, 5, 4],
-            [2, 6, 7, 3],
-            [0, 4, 6, 2],
-            [1, 3, 7, 5],
-        ];
-        let mut t = Vec::new();
-        for q in quads {
-            t.push([q[0], q[1], q[2]]);
-            t.push([q[0], q[2], q[3]]);
-        }
-        TriMesh::new(p, t)
+    /// The unit cube [0,1]^3.
+    fn cube() -> TriMesh {
+        TriMesh::cuboid(DVec3::ZERO, DVec3::ONE)
     }
 
     #[test]

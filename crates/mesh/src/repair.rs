@@ -335,25 +335,8 @@ mod tests {
 
     /// An axis-aligned cube of side `s` at `o`, outward.
     fn cube(o: DVec3, s: f64) -> (Vec<DVec3>, Vec<[u32; 3]>) {
-        let p: Vec<DVec3> = (0..8)
-            .map(|i| {
-                o + s * DVec3::new((i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64)
-            })
-            .collect();
-        let quads = [
-            [0, 2, 3, 1],
-            [4, 5, 7, 6],
-            [0, 1, 5, 4],
-            [2, 6, 7, 3],
-            [0, 4, 6, 2],
-            [1, 3, 7, 5],
-        ];
-        let mut t = Vec::new();
-        for q in quads {
-            t.push([q[0], q[1], q[2]]);
-            t.push([q[0], q[2], q[3]]);
-        }
-        (p, t)
+        let m = TriMesh::cuboid(o, o + DVec3::splat(s));
+        (m.positions, m.triangles)
     }
 
     fn orient(p: &[DVec3], t: &mut Vec<[u32; 3]>) -> RepairReport {

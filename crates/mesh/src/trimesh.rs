@@ -31,6 +31,33 @@ impl TriMesh {
         }
     }
 
+    /// The axis-aligned box `[lo, hi]` as 12 outward triangles: vertex `i` has the `hi`
+    /// coordinate on axis `k` where bit `k` of `i` is set.
+    pub fn cuboid(lo: DVec3, hi: DVec3) -> Self {
+        let positions = (0..8)
+            .map(|i| {
+                DVec3::new(
+                    if i & 1 == 0 { lo.x } else { hi.x },
+                    if i & 2 == 0 { lo.y } else { hi.y },
+                    if i & 4 == 0 { lo.z } else { hi.z },
+                )
+            })
+            .collect();
+        let quads = [
+            [0, 2, 3, 1],
+            [4, 5, 7, 6],
+            [0, 1, 5, 4],
+            [2, 6, 7, 3],
+            [0, 4, 6, 2],
+            [1, 3, 7, 5],
+        ];
+        let triangles = quads
+            .iter()
+            .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
+            .collect();
+        TriMesh::new(positions, triangles)
+    }
+
     /// Number of vertices (stored positions).
     pub fn num_vertices(&self) -> usize {
         self.positions.len()

@@ -51,36 +51,9 @@ fn fandisk_features_are_found_and_kept() {
     assert_eq!((p.curves, p.corners), (35, 25));
 }
 
-/// A box [0,a]x[0,b]x[0,c] as 12 outward triangles.
-fn box_mesh(lo: glam::DVec3, hi: glam::DVec3) -> TriMesh {
-    let p: Vec<glam::DVec3> = (0..8)
-        .map(|i| {
-            glam::DVec3::new(
-                if i & 1 == 0 { lo.x } else { hi.x },
-                if i & 2 == 0 { lo.y } else { hi.y },
-                if i & 4 == 0 { lo.z } else { hi.z },
-            )
-        })
-        .collect();
-    let quads = [
-        [0, 2, 3, 1],
-        [4, 5, 7, 6],
-        [0, 1, 5, 4],
-        [2, 6, 7, 3],
-        [0, 4, 6, 2],
-        [1, 3, 7, 5],
-    ];
-    let mut t = Vec::new();
-    for q in quads {
-        t.push([q[0], q[1], q[2]]);
-        t.push([q[0], q[2], q[3]]);
-    }
-    TriMesh::new(p, t)
-}
-
 #[test]
 fn a_box_keeps_its_twelve_edges_and_eight_corners() {
-    let mesh = box_mesh(glam::DVec3::ZERO, glam::DVec3::new(2.0, 1.0, 0.7));
+    let mesh = TriMesh::cuboid(glam::DVec3::ZERO, glam::DVec3::new(2.0, 1.0, 0.7));
     let features = detect_features(&mesh, &FeatureOptions::default());
     assert_eq!((features.curves.len(), features.corners.len()), (12, 8));
     let (out, report) = remesh_protected(mesh, features, 0.05);

@@ -4,23 +4,7 @@ use mesh::{detect_features, FeatureCurve, FeatureOptions, Features, TriMesh};
 use super::*;
 
 fn cube(size: f64) -> TriMesh {
-    let p: Vec<DVec3> = (0..8)
-        .map(|i| size * DVec3::new((i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64))
-        .collect();
-    let quads = [
-        [0, 2, 3, 1],
-        [4, 5, 7, 6],
-        [0, 1, 5, 4],
-        [2, 6, 7, 3],
-        [0, 4, 6, 2],
-        [1, 3, 7, 5],
-    ];
-    let mut t = Vec::new();
-    for q in quads {
-        t.push([q[0], q[1], q[2]]);
-        t.push([q[0], q[2], q[3]]);
-    }
-    TriMesh::new(p, t)
+    TriMesh::cuboid(DVec3::ZERO, DVec3::splat(size))
 }
 
 fn assert_valid(p: &Protection) {
