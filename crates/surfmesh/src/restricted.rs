@@ -588,7 +588,8 @@ fn dual(dt: &Triangulation, tets: &[TetRecord], clip_box: &Aabb, f: Facet, m: Fa
     }
     // Orient the axis from the finite side `fin` towards its mirror.
     let (fin, other, other_inf) = if f_inf { (m, f, f_inf) } else { (f, m, m_inf) };
-    let [p, q, r] = dt.facet_vertices(fin).map(|v| dt.point(v));
+    let corners = dt.facet_vertices(fin);
+    let [p, q, r] = corners.map(|v| dt.point(v));
     let n = (q - p).cross(r - p).normalize_or_zero();
     if n == DVec3::ZERO {
         // Three collinear vertices (allowed by the symbolic perturbation): the
@@ -602,7 +603,7 @@ fn dual(dt: &Triangulation, tets: &[TetRecord], clip_box: &Aabb, f: Facet, m: Fa
     }
     let center = if dt.is_weighted() {
         // The dual edge lies on the facet's power line, through its weighted circumcenter.
-        let [wp, wq, wr] = dt.facet_vertices(fin).map(|v| dt.weight(v));
+        let [wp, wq, wr] = corners.map(|v| dt.weight(v));
         del3d::predicates::power_center_facet(p, wp, q, wq, r, wr)
     } else {
         triangle_circumcenter(p, q, r)

@@ -88,6 +88,8 @@ pub(crate) struct Protection {
     pub balls: Vec<Ball>,
     /// One chain per feature curve.
     pub chains: Vec<Chain>,
+    /// Ball conditions placement left broken ([`Protection::check`] of the final placement).
+    pub unmet: usize,
 }
 
 /// A broken ball condition (see [`placement`]).

@@ -93,11 +93,11 @@ pub(crate) fn place_balls(features: &Features, max_radius: f64, min_radius: f64)
     };
     // Place, check, and where a condition fails, cap the radius function there and place
     // again (CGAL refines its protecting balls the same way). Caps only shrink radii, so the
-    // rounds end; what is left at the minimum radius is reported by the caller's check.
+    // rounds end; what is left at the minimum radius is counted in `unmet`.
     let mut caps: Vec<(DVec3, f64)> = Vec::new();
     let mut protection = setup.place(&caps);
+    let mut violations = protection.check();
     for _ in 0..MAX_ROUNDS {
-        let violations = protection.check();
         if violations.is_empty() {
             break;
         }
@@ -108,8 +108,8 @@ pub(crate) fn place_balls(features: &Features, max_radius: f64, min_radius: f64)
                 caps.push((b.center, r));
             }
         };
-        for v in violations {
-            let (a, b) = match v {
+        for v in &violations {
+            let (a, b) = match *v {
                 BallViolation::Gap { chain, link } => {
                     let c = &protection.chains[chain];
                     let n = c.balls.len();
@@ -126,7 +126,9 @@ pub(crate) fn place_balls(features: &Features, max_radius: f64, min_radius: f64)
             break;
         }
         protection = setup.place(&caps);
+        violations = protection.check();
     }
+    protection.unmet = violations.len();
     protection
 }
 

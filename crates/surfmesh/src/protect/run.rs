@@ -97,7 +97,7 @@ pub(crate) fn describe(
         curves: protection.chains.len(),
         corners: corners.len(),
         balls: protection.balls.len(),
-        ball_conditions_unmet: protection.check().len(),
+        ball_conditions_unmet: protection.unmet,
         links,
         links_missing,
         corners_missing,
