@@ -71,21 +71,15 @@ pub(crate) fn run<S: Surface + ?Sized>(
     progress: &mut dyn FnMut(Progress),
     cancel: Option<&AtomicBool>,
 ) -> Result<(TriMesh, Report), MeshingError> {
-    let (mesh, report) = run_once(surface, params, progress, cancel)?;
-    let budget_or_cancel = cancel.is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed))
-        || report.vertices >= params.max_vertices
-        || report
-            .stop_reason
-            .as_deref()
-            .is_some_and(|r| r.contains("budget") || r == crate::refine::CANCELLED);
-    if report.complete || params.features.is_none() || budget_or_cancel {
+    let (mesh, report, limited) = run_once(surface, params, progress, cancel)?;
+    if report.complete || params.features.is_none() || limited {
         return Ok((mesh, report));
     }
     let unprotected = ResolvedDelSmSurf1 {
         features: None,
         ..params.clone()
     };
-    let (mesh, mut second) = run_once(surface, &unprotected, progress, cancel)?;
+    let (mesh, mut second, _) = run_once(surface, &unprotected, progress, cancel)?;
     let mut protection = report.protection.unwrap_or_default();
     protection.abandoned = Some(format!(
         "the protected run stopped incomplete ({}); meshed again without protection",
@@ -96,13 +90,14 @@ pub(crate) fn run<S: Surface + ?Sized>(
     Ok((mesh, second))
 }
 
-/// One DelSmSurf1 run (see [`run`]).
+/// One DelSmSurf1 run (see [`run`]); also whether cancellation or the vertex budget cut it
+/// short.
 fn run_once<S: Surface + ?Sized>(
     surface: &S,
     params: &ResolvedDelSmSurf1,
     progress: &mut dyn FnMut(Progress),
     cancel: Option<&AtomicBool>,
-) -> Result<(TriMesh, Report), MeshingError> {
+) -> Result<(TriMesh, Report, bool), MeshingError> {
     let start = Instant::now();
     let settings = Settings::new(params);
     // The coverage witnesses are only needed once the criteria hold: sample
@@ -145,7 +140,7 @@ fn refine<S: Surface + ?Sized>(
     cancel: Option<&AtomicBool>,
     coverage: Option<Coverage<'_>>,
     start: Instant,
-) -> Result<(TriMesh, Report), MeshingError> {
+) -> Result<(TriMesh, Report, bool), MeshingError> {
     let mut report = Report::default();
     let mut rd = RestrictedDelaunay::new(surface);
     let min_size = settings.criteria.min_size;
@@ -248,7 +243,7 @@ fn refine<S: Surface + ?Sized>(
         }
         report.protection = Some(described);
     }
-    Ok((mesh, report))
+    Ok((mesh, report, driver.limited()))
 }
 
 /// Largest protecting ball radius per unit of the size bound: consecutive ball centers are

@@ -16,6 +16,8 @@ pub(crate) struct Driver<'a> {
     progress: &'a mut dyn FnMut(Progress),
     cancel: Option<&'a AtomicBool>,
     since_progress: usize,
+    /// Whether cancellation or the vertex budget ended a step.
+    limited: bool,
 }
 
 /// How one step ended.
@@ -53,7 +55,14 @@ impl<'a> Driver<'a> {
             progress,
             cancel,
             since_progress: 0,
+            limited: false,
         }
+    }
+
+    /// Whether the run was cut short by cancellation or the vertex budget (rather than
+    /// ending, or stopping because a stage could go no further).
+    pub fn limited(&self) -> bool {
+        self.limited
     }
 
     /// Report progress now.
@@ -141,10 +150,14 @@ impl<'a> Driver<'a> {
         loop {
             match self.limit(mesh, stages, i, &op) {
                 Some(Limit::Stop(reason)) => {
+                    self.limited = true;
                     stop = Some(reason);
                     break;
                 }
-                Some(Limit::EndStep) => break,
+                Some(Limit::EndStep) => {
+                    self.limited = true;
+                    break;
+                }
                 None => {}
             }
             if !open {
