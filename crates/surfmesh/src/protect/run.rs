@@ -46,13 +46,8 @@ pub(crate) fn describe(
         .enumerate()
         .map(|(i, &p)| (key(p), i as u32))
         .collect();
-    let mut edges: HashSet<[u32; 2]> = HashSet::new();
-    for t in &mesh.triangles {
-        for k in 0..3 {
-            let (a, b) = (t[k], t[(k + 1) % 3]);
-            edges.insert([a.min(b), a.max(b)]);
-        }
-    }
+    // The table lists edges sorted by (smaller, larger) vertex: a link is a binary search.
+    let edges = mesh::EdgeTable::new(mesh.num_vertices(), &mesh.triangles);
     let vertex_of = |ball: u32| {
         index
             .get(&key(protection.balls[ball as usize].center))
@@ -63,7 +58,7 @@ pub(crate) fn describe(
         for (_, [a, b]) in chain.links() {
             links += 1;
             let present = match (vertex_of(a), vertex_of(b)) {
-                (Some(x), Some(y)) => edges.contains(&[x.min(y), x.max(y)]),
+                (Some(x), Some(y)) => edges.edges().binary_search(&[x.min(y), x.max(y)]).is_ok(),
                 _ => false,
             };
             if !present {
