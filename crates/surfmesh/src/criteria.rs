@@ -153,11 +153,14 @@ impl FacetCriterion for Shape {
         "shape"
     }
     fn badness(&self, f: &FacetView<'_>) -> Option<f64> {
-        // A facet between two protecting balls has a feature edge whose length the balls
-        // fix: its shape is the protection's business (counted in the report), and refining
-        // it only crowds points against the balls.
+        // A facet at a protecting ball whose surface ball is smaller than the ball is the
+        // protection's business (counted in the report). Its refinement point is its power
+        // center's surface point, which lies against the ball: inserting it makes the
+        // angle at the ball's vertex smaller still, and the next facet there is worse — a
+        // cascade down to the minimum size (on an octagonal prism: 15449 vertices with
+        // 3667 triangles under 30°, against 3830 and 81 once these facets are left alone).
         let heaviest = f.weights.iter().copied().fold(0.0, f64::max);
-        if f.weights.iter().filter(|&&w| w > 0.0).count() >= 2 && f.ball.squared_radius < heaviest {
+        if heaviest > 0.0 && f.ball.squared_radius < heaviest {
             return None;
         }
         let [a, b, c] = f.corners;

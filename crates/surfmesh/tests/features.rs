@@ -70,3 +70,71 @@ fn a_box_keeps_its_twelve_edges_and_eight_corners() {
         assert!(d.abs() < 1e-9, "{p:?}");
     }
 }
+
+/// A regular `n`-gon prism of circumradius 1 and height 1, its sides cut into a grid: the
+/// rims are 90° creases; the sides meet at `360/n`° creases, below the 60° threshold for
+/// n = 8, so only the two rims are features.
+fn prism(n: usize) -> TriMesh {
+    let per_side = 6;
+    let mut ring = Vec::new();
+    for i in 0..n {
+        let corner = |k: usize| {
+            let t = k as f64 * std::f64::consts::TAU / n as f64;
+            glam::DVec3::new(t.cos(), t.sin(), 0.0)
+        };
+        for j in 0..per_side {
+            ring.push(corner(i).lerp(corner(i + 1), j as f64 / per_side as f64));
+        }
+    }
+    let (m, layers) = (ring.len() as u32, 6u32);
+    let mut positions = Vec::new();
+    for l in 0..=layers {
+        let z = l as f64 / layers as f64 - 0.5;
+        positions.extend(ring.iter().map(|p| glam::DVec3::new(p.x, p.y, z)));
+    }
+    let mut triangles = Vec::new();
+    for l in 0..layers {
+        for i in 0..m {
+            let (a, b) = (l * m + i, l * m + (i + 1) % m);
+            let (c, d) = (b + m, a + m);
+            triangles.extend([[a, b, c], [a, c, d]]);
+        }
+    }
+    let bottom = positions.len() as u32;
+    positions.push(glam::DVec3::new(0.0, 0.0, -0.5));
+    positions.push(glam::DVec3::new(0.0, 0.0, 0.5));
+    for i in 0..m {
+        let j = (i + 1) % m;
+        triangles.push([bottom, j, i]);
+        triangles.push([bottom + 1, layers * m + i, layers * m + j]);
+    }
+    TriMesh::new(positions, triangles)
+}
+
+#[test]
+fn protecting_the_rims_of_a_prism_costs_no_vertices_and_few_angles() {
+    let mesh = prism(8);
+    let features = detect_features(&mesh, &FeatureOptions::default());
+    assert_eq!(features.curves.len(), 2);
+    assert!(features.curves.iter().all(|c| c.closed));
+    let surface = MeshSurface::new(mesh.clone()).expect("mesh surface");
+    let plain = MeshingParams::new(
+        DelSmSurf1Params::default()
+            .with_uniform_size(Length::Relative(0.02))
+            .with_distance(Length::Relative(0.001)),
+    );
+    let (unprotected, _) = mesh_surface(&surface, &plain, &mut |_| {}).expect("meshes");
+    let (out, report) = remesh_protected(mesh, features, 0.02);
+    assert_protected(&out, &report, 0);
+    // The rims need no refinement once protected: the balls must not cost vertices (facets
+    // against a ball are not shape-refined, which would crowd points against it).
+    assert!(
+        out.num_vertices() <= unprotected.num_vertices(),
+        "{} protected against {} unprotected",
+        out.num_vertices(),
+        unprotected.num_vertices()
+    );
+    let p = report.protection.unwrap();
+    let share = p.triangles_below_angle as f64 / out.triangles.len() as f64;
+    assert!(share < 0.02, "{p:?}");
+}

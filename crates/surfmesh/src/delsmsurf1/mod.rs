@@ -37,6 +37,9 @@ const PROGRESS_EVERY: usize = 512;
 struct Settings {
     criteria: CriteriaSet,
     features: Option<std::sync::Arc<mesh::Features>>,
+    /// The distance bound, which also bounds how far feature curves stray from the output
+    /// edges that follow them.
+    distance: Option<f64>,
     angle_deg: f64,
     max_vertices: usize,
     seed: u64,
@@ -49,6 +52,7 @@ impl Settings {
         Settings {
             criteria: CriteriaSet::new(params),
             features: params.features.clone(),
+            distance: params.distance,
             angle_deg: params.angle_deg,
             max_vertices: params.max_vertices,
             seed: params.seed,
@@ -149,7 +153,8 @@ fn refine<S: Surface + ?Sized>(
     // Protecting balls first: the initial sample's points that fall inside one are hidden.
     let protection = settings.features.as_deref().map(|f| {
         let max_radius = BALL_PER_SIZE * spacing(surface.bbox().center());
-        crate::protect::place_balls(f, max_radius, 0.5 * min_size)
+        let chord_tolerance = settings.distance.map(|d| CHORD_PER_DISTANCE * d);
+        crate::protect::place_balls(f, max_radius, 0.5 * min_size, chord_tolerance)
     });
     if let Some(p) = &protection {
         let balls = crate::protect::insert_balls(&mut rd, p)?;
@@ -249,6 +254,10 @@ fn refine<S: Surface + ?Sized>(
 /// Largest protecting ball radius per unit of the size bound: consecutive ball centers are
 /// then about one size bound apart (CGAL's `edge_size`).
 const BALL_PER_SIZE: f64 = 0.55;
+/// How far a feature curve may stray from the output edge between two consecutive ball
+/// centers, as a share of the distance bound (the facets' own approximation error adds to
+/// it across the crease).
+const CHORD_PER_DISTANCE: f64 = 0.5;
 
 /// Spacing of the initial ring around each seed: the size bound there,
 /// capped at a twentieth of the bounding-box diagonal.

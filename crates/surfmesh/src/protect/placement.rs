@@ -84,12 +84,20 @@ fn arcs(features: &Features, step: f64) -> Vec<Arc> {
 
 /// Places protecting balls on `features`: radii at most `max_radius` and at least
 /// `min_radius` (features closer than that cannot all be separated; [`Protection::check`]
-/// then reports the balls that meet).
-pub(crate) fn place_balls(features: &Features, max_radius: f64, min_radius: f64) -> Protection {
+/// then reports the balls that meet). Consecutive centers are joined by an output edge, so
+/// where the curve bends they are close enough that the curve stays within
+/// `chord_tolerance` of that edge (`None`: no bound).
+pub(crate) fn place_balls(
+    features: &Features,
+    max_radius: f64,
+    min_radius: f64,
+    chord_tolerance: Option<f64>,
+) -> Protection {
     let setup = Setup {
         features,
         max_radius,
         min_radius,
+        chord_tolerance: chord_tolerance.unwrap_or(f64::INFINITY),
     };
     // Place, check, and where a condition fails, cap the radius function there and place
     // again (CGAL refines its protecting balls the same way). Caps only shrink radii, so the
@@ -140,6 +148,8 @@ struct Setup<'f> {
     features: &'f Features,
     max_radius: f64,
     min_radius: f64,
+    /// Largest distance of the curve from the chord between consecutive centers.
+    chord_tolerance: f64,
 }
 
 /// The smallest radius the caps allow at `p` (caps grow away from their point at the
@@ -215,7 +225,8 @@ impl Setup<'_> {
             for (r, &p) in rho.iter_mut().zip(&a.points) {
                 *r = capped(p, caps, *r);
             }
-            let chain = place_on_curve(k, a, &rho, self.min_radius, &mut protection);
+            let limits = (self.min_radius, self.chord_tolerance);
+            let chain = place_on_curve(k, a, &rho, limits, &mut protection);
             protection.chains.push(chain);
         }
         protection
@@ -366,15 +377,35 @@ fn covered(a: &Arc, (t0, c0, r0): (f64, DVec3, f64), (t1, c1, r1): (f64, DVec3, 
         .all(|(p, _)| p.distance(c0) < margin * r0 || p.distance(c1) < margin * r1)
 }
 
+/// Whether the samples of `a` strictly between indices `i < j` lie within `tolerance` of the
+/// chord from sample `i` to sample `j` (the output edge that will join two centers there).
+fn chord_ok(a: &Arc, i: usize, j: usize, tolerance: f64) -> bool {
+    if !tolerance.is_finite() {
+        return true;
+    }
+    let (p, q) = (a.points[i], a.points[j]);
+    let pq = q - p;
+    let len2 = pq.length_squared();
+    a.points[i + 1..j].iter().all(|&x| {
+        let t = if len2 > 0.0 {
+            ((x - p).dot(pq) / len2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        x.distance(p + t * pq) <= tolerance
+    })
+}
+
 /// Balls along one curve (its corner balls are already placed), marching from the start:
 /// each new center is the farthest curve sample that still makes a valid link with the last
-/// ball, with the radius function's value there as radius; near the end, the sample that
-/// links to both the last ball and the end ball closes the chain.
+/// ball (and keeps the curve within the chord tolerance of their edge), with the radius
+/// function's value there as radius; near the end, the sample that links to both the last
+/// ball and the end ball closes the chain. `limits` is (minimum radius, chord tolerance).
 fn place_on_curve(
     k: usize,
     a: &Arc,
     rho: &[f64],
-    min_radius: f64,
+    (min_radius, chord_tolerance): (f64, f64),
     protection: &mut Protection,
 ) -> Chain {
     let corner_radius = a
@@ -396,7 +427,10 @@ fn place_on_curve(
         let (t, c) = (a.arc[i], a.points[i]);
         let from = (t, c, r);
         let end_ball = (length, end, r_end);
-        if placed.len() > 1 && link_ok(c, r, end, r_end, corner_ends) && covered(a, from, end_ball)
+        if placed.len() > 1
+            && link_ok(c, r, end, r_end, corner_ends)
+            && covered(a, from, end_ball)
+            && chord_ok(a, i, n - 1, chord_tolerance)
         {
             break;
         }
@@ -416,7 +450,13 @@ fn place_on_curve(
             // (Only in the second half: the end of a loop is its start.)
             let clear_of_end = a.arc[j] < 0.5 * length || to_end > r_end;
             let rr = rho[j].min(RADIUS_CAP * d).max(min_radius);
+            let bends = !chord_ok(a, i, j, chord_tolerance);
+            if bends && farthest.is_some() {
+                // The chord only gets worse farther along a bend.
+                break;
+            }
             if clear_of_end
+                && !bends
                 && link_ok(c, r, p, rr, first && corner_ends)
                 && covered(a, from, (a.arc[j], p, rr))
             {
@@ -432,6 +472,8 @@ fn place_on_curve(
                 && link_ok(p, rc, end, r_end, corner_ends)
                 && covered(a, from, p_ball)
                 && covered(a, p_ball, end_ball)
+                && !bends
+                && chord_ok(a, j, n - 1, chord_tolerance)
             {
                 // Prefer the most balanced split of the remaining arc.
                 let margin = (r + rc - d).min(rc + r_end - to_end);

@@ -35,7 +35,7 @@ fn assert_valid(p: &Protection) {
 fn cube_balls_meet_every_condition_and_respect_the_size() {
     let features = detect_features(&cube(1.0), &FeatureOptions::default());
     for max_r in [0.5, 0.1, 0.013] {
-        let p = place_balls(&features, max_r, 1e-6);
+        let p = place_balls(&features, max_r, 1e-6, None);
         assert_valid(&p);
         assert_eq!(p.chains.len(), 12);
         assert!(p.max_radius() <= max_r * (1.0 + 1e-12));
@@ -48,7 +48,7 @@ fn cube_balls_meet_every_condition_and_respect_the_size() {
         }
     }
     // Finer size, more balls: consecutive centers about 2/1.1 radii apart.
-    let fine = place_balls(&features, 0.013, 1e-6);
+    let fine = place_balls(&features, 0.013, 1e-6, None);
     let per_edge = 1.0 / (2.0 * 0.013 / 1.1);
     let n = fine.balls.len() as f64;
     assert!(
@@ -70,7 +70,7 @@ fn a_sharp_wedge_shrinks_the_balls_toward_its_tip() {
         curves: vec![curve(DVec3::X), curve(DVec3::new(a.cos(), a.sin(), 0.0))],
         corners: vec![tip, DVec3::X, DVec3::new(a.cos(), a.sin(), 0.0)],
     };
-    let p = place_balls(&features, 0.05, 1e-9);
+    let p = place_balls(&features, 0.05, 1e-9, None);
     assert_valid(&p);
     let near_tip = p.balls[p.chains[0].balls[1] as usize];
     assert!(near_tip.radius < 0.05 * 0.5, "{near_tip:?}");
@@ -92,7 +92,7 @@ fn a_closed_loop_is_a_closed_chain() {
         }],
         corners: vec![],
     };
-    let p = place_balls(&features, 0.1, 1e-9);
+    let p = place_balls(&features, 0.1, 1e-9, None);
     assert_valid(&p);
     let chain = &p.chains[0];
     assert!(chain.closed);
@@ -108,7 +108,7 @@ fn a_closed_loop_is_a_closed_chain() {
 #[test]
 fn a_violation_is_found_when_a_ball_is_shrunk_or_grown() {
     let features = detect_features(&cube(1.0), &FeatureOptions::default());
-    let mut p = place_balls(&features, 0.1, 1e-6);
+    let mut p = place_balls(&features, 0.1, 1e-6, None);
     let mid = p.chains[0].balls[2] as usize;
     p.balls[mid].radius *= 0.2;
     assert!(p
@@ -133,7 +133,7 @@ fn fandisk_features_are_protected() {
         .merge_duplicate_positions();
     let features = detect_features(&mesh, &FeatureOptions::default());
     let diag = mesh.bbox().diagonal();
-    let p = place_balls(&features, 0.015 * diag, 1e-3 * diag);
+    let p = place_balls(&features, 0.015 * diag, 1e-3 * diag, None);
     assert_valid(&p);
     assert_eq!(p.chains.len(), features.curves.len());
 }
@@ -152,8 +152,48 @@ fn wedges_down_to_a_few_degrees_are_protected() {
             curves: vec![curve(DVec3::X), curve(far)],
             corners: vec![tip, DVec3::X, far],
         };
-        let p = place_balls(&features, 0.05, 1e-6);
+        let p = place_balls(&features, 0.05, 1e-6, None);
         let v = p.check();
         assert!(v.is_empty(), "{deg}°: {:?}", &v[..v.len().min(4)]);
     }
+}
+
+#[test]
+fn balls_on_a_bent_curve_keep_the_curve_within_the_chord_tolerance() {
+    // A closed circle of radius 1 (sampled finely): without a tolerance, centers are about
+    // 2/1.1 radii apart; with one, the sagitta of every chord between consecutive centers
+    // stays below it.
+    let points: Vec<DVec3> = (0..720)
+        .map(|i| {
+            let t = i as f64 * std::f64::consts::TAU / 720.0;
+            DVec3::new(t.cos(), t.sin(), 0.0)
+        })
+        .collect();
+    let features = Features {
+        curves: vec![FeatureCurve {
+            points: points.clone(),
+            closed: true,
+        }],
+        corners: vec![],
+    };
+    let tolerance = 1e-3;
+    let free = place_balls(&features, 0.2, 1e-6, None);
+    let bound = place_balls(&features, 0.2, 1e-6, Some(tolerance));
+    assert_valid(&free);
+    assert_valid(&bound);
+    let sagitta = |p: &Protection| {
+        let c = &p.chains[0];
+        let n = c.balls.len();
+        (0..n)
+            .map(|k| {
+                let a = p.balls[c.balls[k] as usize].center;
+                let b = p.balls[c.balls[(k + 1) % n] as usize].center;
+                // The circle's farthest point from a chord is its midpoint's projection.
+                1.0 - (0.5 * (a + b)).length()
+            })
+            .fold(0.0, f64::max)
+    };
+    assert!(sagitta(&free) > tolerance, "{}", sagitta(&free));
+    assert!(sagitta(&bound) <= tolerance * 1.01, "{}", sagitta(&bound));
+    assert!(bound.balls.len() > free.balls.len());
 }
