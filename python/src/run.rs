@@ -180,7 +180,8 @@ fn run_job<'py>(
 #[pyfunction]
 #[pyo3(signature = (vertices, faces, *, size=None, distance=None, angle=None, eps=None,
     algorithm="delsmsurf1", lam=None, min_size=None, max_vertices=None, input="exact",
-    threads=None, seed=0, allow_open=false, progress=None, label=None))]
+    features=None, features_out=None, threads=None, seed=0, allow_open=false, progress=None,
+    label=None))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn remesh<'py>(
     py: Python<'py>,
@@ -195,6 +196,8 @@ pub(crate) fn remesh<'py>(
     min_size: Option<&Bound<'py, PyAny>>,
     max_vertices: Option<usize>,
     input: &str,
+    features: Option<String>,
+    features_out: Option<std::path::PathBuf>,
     threads: Option<usize>,
     seed: u64,
     allow_open: bool,
@@ -223,13 +226,15 @@ pub(crate) fn remesh<'py>(
             )))
         }
     };
+    // `features` as the CLI's --features: an angle, "off" or a polylines file.
+    let features = features
+        .map(|f| f.parse::<surfmesh_cli::features::FeatureArg>())
+        .transpose()
+        .map_err(|e| PyValueError::new_err(format!("features: {e}")))?;
     let label = label.unwrap_or_else(|| ARRAYS_LABEL.to_string());
     let (mesh, read) = arrays_to_mesh(&vertices, &faces, Path::new(&label))?;
     let job = no_panic(|| {
         py.detach(|| {
-            // Feature protection is not wired into the Python options yet: off, as the
-            // module's `features` argument documents.
-            let off = surfmesh_cli::features::FeatureArg::Off;
             remesh_job(
                 mesh,
                 &read,
@@ -237,8 +242,8 @@ pub(crate) fn remesh<'py>(
                 &opts,
                 allow_open,
                 mode,
-                Some(&off),
-                None,
+                features.as_ref(),
+                features_out.as_deref(),
             )
         })
         .map_err(cli_err)

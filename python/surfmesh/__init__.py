@@ -45,6 +45,7 @@ BUILTIN_SURFACES: Tuple[str, ...] = tuple(_native.BUILTIN_SURFACES)
 
 Length = Union[float, int, str]
 Progress = Union[None, bool, Callable[[Dict[str, Any]], Any]]
+Features = Union[None, bool, float, int, str, "os.PathLike[str]"]
 
 
 def _vertices(vertices: Any, name: str = "vertices") -> np.ndarray:
@@ -93,15 +94,19 @@ def _length(name: str, value: Optional[Length]) -> Optional[Union[float, str]]:
     return float(value)
 
 
-def _check_features(features: Optional[str]) -> None:
-    # Sharp-crease protection is not in this build; the option is accepted so
-    # that scripts written for it keep working once it is.
-    if features is None or features == "off":
-        return
-    raise ValueError(
-        f"features={features!r}: feature (sharp crease) protection is not available in this "
-        'build of surfmesh; use features=None or "off"'
-    )
+def _features(features: Features) -> Optional[str]:
+    """``features`` as the command line's ``--features`` value."""
+    if features is None:
+        return None
+    if features is False:
+        return "off"
+    if isinstance(features, bool):
+        raise ValueError('features must be None, "off"/False, an angle in degrees, or a polylines file')
+    if isinstance(features, (int, float, np.integer, np.floating)):
+        return repr(float(features))
+    if isinstance(features, (str, os.PathLike)):
+        return os.fspath(features)
+    raise ValueError(f'features must be None, "off"/False, an angle in degrees, or a polylines file, got {features!r}')
 
 
 def _progress_callback(progress: Progress) -> Tuple[Optional[Callable[[Dict[str, Any]], Any]], Any]:
@@ -134,7 +139,9 @@ def _options(kw: Dict[str, Any]) -> Dict[str, Any]:
     """The native keyword arguments: the CLI's flags with the CLI's rule that an
     option the algorithm ignores is refused (angle/lam left at their defaults
     are simply not passed)."""
-    _check_features(kw.pop("features", None))
+    features = _features(kw.pop("features", None))
+    if features is not None:
+        kw["features"] = features
     algorithm = str(kw.get("algorithm", "delsmsurf1")).lower()
     angle, lam = kw.pop("angle", 30.0), kw.pop("lam", 0.3)
     out = dict(kw)
@@ -176,7 +183,8 @@ def remesh(
     lam: float = 0.3,
     min_size: Optional[Length] = None,
     max_vertices: Optional[int] = None,
-    features: Optional[str] = None,
+    features: Features = None,
+    features_out: Optional[Union[str, "os.PathLike[str]"]] = None,
     input: str = "exact",
     threads: Optional[int] = None,
     seed: int = 0,
@@ -189,7 +197,12 @@ def remesh(
     to float64/int64; other shapes or dtypes raise ValueError). Lengths
     (``size``, ``distance``, ``min_size``) are model units or strings such as
     ``"2%"`` of the bounding-box diagonal; without size and distance the
-    defaults are 2% and 0.1%. ``input``: ``"exact"`` (the default, as in the
+    defaults are 2% and 0.1%. ``features`` selects the sharp creases kept by
+    protecting balls, as ``--features``: None is the command line's default
+    (creases sharper than 60 degrees for ``delsmsurf1`` on the exact input),
+    ``"off"``/False none, a number another angle, a path a polylines file;
+    ``features_out`` writes the protected curves there (CGAL's polylines
+    format). ``input``: ``"exact"`` (the default, as in the
     CLI) refuses an open, non-manifold or self-intersecting mesh with its
     defects listed; ``"solid"`` meshes the boundary of its winding-number
     solid; ``"auto"`` does so only when the mesh is refused. ``threads``
@@ -206,6 +219,8 @@ def remesh(
                          threads=threads, seed=seed))
     callback, bar = _progress_callback(progress)
     try:
+        if features_out is not None:
+            opts["features_out"] = os.fspath(features_out)
         result = _native.remesh(V, F, input=input, allow_open=allow_open, progress=callback, **opts)
     except BaseException:
         if bar is not None:
@@ -226,7 +241,7 @@ def mesh_implicit(
     lam: float = 0.3,
     min_size: Optional[Length] = None,
     max_vertices: Optional[int] = None,
-    features: Optional[str] = None,
+    features: Features = None,
     threads: Optional[int] = None,
     seed: int = 0,
     progress: Progress = None,
@@ -245,6 +260,9 @@ def mesh_implicit(
     opts = _options(dict(size=size, distance=distance, angle=angle, eps=eps, algorithm=algorithm,
                          lam=lam, min_size=min_size, max_vertices=max_vertices, features=features,
                          threads=threads, seed=seed))
+    if opts.pop("features", "off") != "off":
+        raise ValueError("features: feature protection is not available for implicit surfaces in this "
+                         'build; use features=None or "off"')
     if bbox is not None:
         b = np.asarray(bbox, dtype=np.float64).reshape(-1)
         if b.shape != (6,):

@@ -8,6 +8,7 @@ Length = Union[float, int, str]
 Progress = Union[None, bool, Callable[[Dict[str, Any]], Any]]
 Mesh = Tuple[npt.NDArray[np.float64], npt.NDArray[np.int64], Dict[str, Any]]
 PathArg = Union[str, "PathLike[str]"]
+Features = Union[None, bool, float, int, str, "PathLike[str]"]
 
 __version__: str
 BUILTIN_SURFACES: Tuple[str, ...]
@@ -24,7 +25,8 @@ def remesh(
     lam: float = ...,
     min_size: Optional[Length] = ...,
     max_vertices: Optional[int] = ...,
-    features: Optional[str] = ...,
+    features: Features = ...,
+    features_out: Optional[PathArg] = ...,
     input: str = ...,
     threads: Optional[int] = ...,
     seed: int = ...,
@@ -43,7 +45,7 @@ def mesh_implicit(
     lam: float = ...,
     min_size: Optional[Length] = ...,
     max_vertices: Optional[int] = ...,
-    features: Optional[str] = ...,
+    features: Features = ...,
     threads: Optional[int] = ...,
     seed: int = ...,
     progress: Progress = ...,

@@ -82,8 +82,10 @@ def test_bad_options_raise_value_error(sphere):
         surfmesh.remesh(V, F, size="2 cm")
     with pytest.raises(ValueError, match="size must be a positive length"):
         surfmesh.remesh(V, F, size=-1.0)
-    with pytest.raises(ValueError, match="feature .* protection is not available"):
-        surfmesh.remesh(V, F, features="auto")
+    with pytest.raises(ValueError, match="cannot read the features file"):
+        surfmesh.remesh(V, F, features="no-such.polylines.txt")
+    with pytest.raises(ValueError, match="feature angle must be in"):
+        surfmesh.remesh(V, F, features=200)
     with pytest.raises(ValueError, match="input must be"):
         surfmesh.remesh(V, F, input="maybe")
     with pytest.raises(ValueError, match="threads must be at least 1"):
@@ -141,7 +143,15 @@ def test_read_write_round_trip(tmp_path, torus):
 def test_spot_remeshes_like_the_cli_promises():
     V, F = surfmesh.read(shared_mesh("spot.obj"))
     V2, F2, r = surfmesh.remesh(V, F, size="3%", distance="0.3%")
-    assert r["complete"] and r["closed"] and r["genus"] == 0 and r["min_angle_deg"] >= 30 - 1e-9
+    assert r["complete"] and r["closed"] and r["genus"] == 0
+    # Spot has a few creases sharper than 60 degrees (protected by default): the angle bound
+    # holds away from their balls.
+    p = r.get("protection")
+    if p is None:
+        assert r["min_angle_deg"] >= 30 - 1e-9
+    else:
+        assert p["min_angle_away_from_balls_deg"] >= 30 - 1e-9
+        assert p["links_missing"] == 0 and p["corners_missing"] == 0
 
 
 def test_remesh_trimesh_returns_a_trimesh(torus):
@@ -163,3 +173,38 @@ def test_no_warning_on_complete_runs(torus):
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         surfmesh.remesh(V, F, size="5%")
+
+
+def _box():
+    """A closed box made of 12 triangles: 12 sharp edges, 8 corners."""
+    V = np.array([[x, y, z] for x in (0.0, 2.0) for y in (0.0, 1.0) for z in (0.0, 0.7)])
+    quads = [(0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), (1, 5, 7, 3)]
+    F = np.array([t for a, b, c, d in quads for t in ((a, b, c), (a, c, d))])
+    return V, F
+
+
+def test_features_keep_the_corners_of_a_box_and_can_be_written(tmp_path):
+    V, F = _box()
+    out = tmp_path / "box.polylines.txt"
+    V2, F2, r = surfmesh.remesh(V, F, size="5%", features_out=out)
+    assert r["complete"] and r["closed"] and r["genus"] == 0
+    p = r["protection"]
+    assert (p["curves"], p["corners"], p["links_missing"], p["corners_missing"]) == (12, 8, 0, 0)
+    for corner in V:  # every input corner is an output vertex
+        assert np.any(np.all(V2 == corner, axis=1)), corner
+    lines = out.read_text().split("\n")
+    assert sum(1 for line in lines if line.strip()) == 12
+    # The written curves, given back as a file, protect the same edges.
+    _, _, again = surfmesh.remesh(V, F, size="5%", features=out)
+    assert again["params"]["features"]["curves"] == 12
+    assert again["protection"]["corners_missing"] == 0
+
+
+def test_features_off_protects_nothing_and_an_angle_is_passed_on():
+    V, F = _box()
+    _, _, r = surfmesh.remesh(V, F, size="5%", features="off")
+    assert r.get("protection") is None and r["params"]["features"]["source"] == "off"
+    _, _, r = surfmesh.remesh(V, F, size="5%", features=False)
+    assert r.get("protection") is None
+    _, _, r = surfmesh.remesh(V, F, size="5%", features=80)
+    assert r["params"]["features"]["source"] == "angle 80"

@@ -98,18 +98,20 @@ fn read_polylines(path: &Path) -> Result<Features, CliError> {
     Ok(Features::from_polylines(polylines))
 }
 
-/// Writes the protected features beside the output mesh as `<output>.polylines.txt`;
-/// returns that path.
+/// The polylines file written beside the output mesh: `<output>.polylines.txt`.
+pub fn path_beside(output: &Path) -> PathBuf {
+    let mut name = output.as_os_str().to_owned();
+    name.push(".polylines.txt");
+    PathBuf::from(name)
+}
+
+/// Writes the protected features to `path` (CGAL's polylines format).
 ///
 /// # Errors
 /// The file cannot be written (exit 1).
-pub fn write_beside(output: &Path, features: &Features) -> Result<PathBuf, CliError> {
-    let mut name = output.as_os_str().to_owned();
-    name.push(".polylines.txt");
-    let path = PathBuf::from(name);
+pub fn write_polylines_file(path: &Path, features: &Features) -> Result<(), CliError> {
     let mut text = Vec::new();
     mesh::features::write_polylines(features, &mut text)
-        .and_then(|_| std::fs::write(&path, &text))
-        .map_err(|e| CliError::failure(anyhow::anyhow!("cannot write {}: {e}", path.display())))?;
-    Ok(path)
+        .and_then(|_| std::fs::write(path, &text))
+        .map_err(|e| CliError::failure(anyhow::anyhow!("cannot write {}: {e}", path.display())))
 }

@@ -366,7 +366,10 @@ pub fn remesh(args: &RemeshArgs) -> Result<u8, CliError> {
         args.remesh.allow_open,
         args.remesh.input_mode,
         args.remesh.features.as_ref(),
-        args.remesh.write_features.then_some(args.output.as_path()),
+        args.remesh
+            .write_features
+            .then(|| crate::features::path_beside(&args.output))
+            .as_deref(),
     )?;
     mesh_and_write(&job, opts, &args.output)
 }
@@ -374,6 +377,8 @@ pub fn remesh(args: &RemeshArgs) -> Result<u8, CliError> {
 /// The remesh run of a mesh read (and welded) from `input`: the input's
 /// defects decide, with `mode`, whether the surface itself or its
 /// winding-number solid is meshed; the report gets the input's fields.
+/// `features` selects the protected features (`None`: the default for the input and
+/// algorithm) and `write_features`, when given, is the polylines file they are written to.
 ///
 /// # Errors
 /// A flag that does not apply, a refused input (with repair hints), an empty
@@ -419,8 +424,8 @@ pub fn remesh_job(
         solid_because.is_some(),
         &mut resolved,
     )?;
-    if let (Some(f), Some(output)) = (&protected, write_features) {
-        let path = crate::features::write_beside(output, f)?;
+    if let (Some(f), Some(path)) = (&protected, write_features) {
+        crate::features::write_polylines_file(path, f)?;
         if !opts.quiet && !opts.json {
             eprintln!("note: feature curves written to {}", path.display());
         }
