@@ -72,4 +72,8 @@ if ! grep -q "implicit" <<<"$HELP" || ! grep -q "remesh" <<<"$HELP"; then
   echo "validation: corpus skipped: $BIN has no implicit/remesh subcommands yet" >&2
   exit 0
 fi
-"$PY" "$HERE/run_corpus.py" --binary "$BIN" --out "$HERE/out"
+# The cases run through the Python module (py_driver.py) where it was installed above, the
+# cases marked driver = "cli" through the binary.
+DRIVER=python
+if [ "${SURFMESH_PYTHON:-1}" = "0" ]; then DRIVER=cli; fi
+"$PY" "$HERE/run_corpus.py" --binary "$BIN" --driver "$DRIVER" --out "$HERE/out"

@@ -1,11 +1,14 @@
 #!/usr/bin/env python3
-"""Run the `surfmesh` binary over the corpus and validate every output independently.
+"""Run surfmesh over the corpus and validate every output independently.
 
-    python run_corpus.py [--binary target/fast/surfmesh] [--corpus validation/corpus.toml]
-                         [--out validation/out] [--only NAME,...] [--list]
+    python run_corpus.py [--binary target/fast/surfmesh] [--driver python|cli]
+                         [--corpus validation/corpus.toml] [--out validation/out]
+                         [--only NAME,...] [--list]
 
 For each case of the corpus file: run `surfmesh implicit NAME` or `surfmesh
-remesh IN` with the case's arguments and `--json`, validate the output with
+remesh IN` with the case's arguments and `--json`, through the Python module
+(py_driver.py, the default driver: it takes the same arguments) or, for cases
+with `driver = "cli"` and with `--driver cli`, the binary; validate the output with
 validate.py against its input (the input mesh, or the built-in implicit
 surface), and check the case's expectations.  Writes summary.md, summary.csv,
 one NAME.report.json and one NAME_angles.png (angle histogram) per case into
@@ -206,7 +209,19 @@ def angle_histogram(angles: np.ndarray, bound: float, title: str, path: str) -> 
     plt.close(fig)
 
 
-def run_case(binary: str, case: dict, out_dir: str) -> dict:
+PY_DRIVER = os.path.join(HERE, "py_driver.py")
+
+
+def launcher(binary: str, case: dict, driver: str) -> tuple[list[str], str]:
+    """The program that runs a case and its name: the binary, or the module through
+    py_driver.py (same arguments, same exit codes, same JSON report)."""
+    chosen = case.get("driver", driver)
+    if chosen == "cli":
+        return [binary], "cli"
+    return [sys.executable, PY_DRIVER], "python"
+
+
+def run_case(binary: str, case: dict, out_dir: str, driver: str = "python") -> dict:
     name = case["name"]
     row = {"case": name, "kind": case["kind"], "input": case["input"], "failures": []}
     fail = row["failures"]
@@ -236,7 +251,8 @@ def run_case(binary: str, case: dict, out_dir: str) -> dict:
     for stale in (out_mesh, out_mesh + ".polylines.txt"):
         if os.path.exists(stale):
             os.remove(stale)
-    cmd = build_command(binary, case, out_mesh, ref_diag)
+    program, row["driver"] = launcher(binary, case, driver)
+    cmd = program + build_command(binary, case, out_mesh, ref_diag)[1:]
     row["command"] = " ".join(shlex.quote(c) for c in cmd)
     t0 = time.time()
     try:
@@ -343,7 +359,7 @@ def run_case(binary: str, case: dict, out_dir: str) -> dict:
 # ----------------------------------------------------------------------------- summary
 
 COLUMNS = [
-    ("case", "case"), ("kind", "kind"), ("V", "V"), ("F", "F"), ("cli_s", "CLI s"), ("complete", "complete"),
+    ("case", "case"), ("kind", "kind"), ("driver", "driver"), ("V", "V"), ("F", "F"), ("cli_s", "CLI s"), ("complete", "complete"),
     ("closed", "closed"), ("manifold", "manifold"), ("genus", "genus (exp)"), ("components", "comps (exp)"),
     ("min_angle", "min angle (bound)"), ("below30", "<30° share"), ("max_re", "max R/e"), ("si", "SI pairs"),
     ("hausdorff_rel", "Hausdorff/diag (bound)"), ("rms_rel", "RMS/diag"), ("result", "result"),
@@ -364,6 +380,7 @@ def summary_fields(row: dict) -> dict:
     return {
         "case": row["case"],
         "kind": row["kind"],
+        "driver": row.get("driver", ""),
         "V": rep.get("vertices", ""),
         "F": rep.get("faces", ""),
         "cli_s": fmt(cli.get("seconds"), "{:.2f}"),
@@ -423,6 +440,9 @@ def write_summary(rows: list[dict], out_dir: str, binary: str, seconds: float) -
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--binary", default=os.path.join(ROOT, "target", "fast", "surfmesh"))
+    ap.add_argument("--driver", choices=["python", "cli"], default="python",
+                    help="run cases through the Python module (py_driver.py; needs `import surfmesh`) "
+                         "or the binary; cases with driver = \"cli\" always use the binary")
     ap.add_argument("--corpus", default=os.path.join(HERE, "corpus.toml"))
     ap.add_argument("--out", default=os.path.join(HERE, "out"))
     ap.add_argument("--only", default=None, help="comma-separated case names")
@@ -450,13 +470,20 @@ def main(argv: list[str] | None = None) -> int:
         print(f"run_corpus: surfmesh binary {binary} not found or not executable "
               "(build it with: cargo build --profile fast -p surfmesh-cli)", file=sys.stderr)
         return 2
+    if args.driver == "python" and any(c.get("driver", "python") == "python" for c in cases):
+        try:
+            import surfmesh  # noqa: F401
+        except ImportError as e:
+            print(f"run_corpus: the Python driver needs the surfmesh module ({e}); install it "
+                  "(pip install ./python) or pass --driver cli", file=sys.stderr)
+            return 2
     os.makedirs(args.out, exist_ok=True)
     t0 = time.time()
     rows = []
     for c in cases:
         t = time.time()
         try:
-            row = run_case(binary, c, args.out)
+            row = run_case(binary, c, args.out, args.driver)
         except Exception as e:  # a crash of the validator on one case must not hide the others
             row = {"case": c["name"], "kind": c["kind"], "input": c["input"],
                    "failures": [f"validation crashed: {type(e).__name__}: {e}"]}

@@ -41,7 +41,8 @@ def write_corpus(tmp_path, torus_genus=1, torus_angle=20.0):
 
 def run(binary, corpus, out, env_mode="good"):
     env = dict(os.environ, FAKE_SURFMESH_MODE=env_mode)
-    return subprocess.run([sys.executable, RUN, "--binary", binary, "--corpus", corpus, "--out", str(out)],
+    return subprocess.run([sys.executable, RUN, "--binary", binary, "--driver", "cli", "--corpus", corpus,
+                           "--out", str(out)],
                           capture_output=True, text=True, env=env, timeout=300)
 
 
@@ -141,3 +142,27 @@ def test_repository_corpus_parses():
             assert os.path.exists(run_corpus.resolve_input(c)), c["input"]
         if "expect_exit" not in c:
             assert c["angle"] > 0 and c["hausdorff_rel"] > 0
+
+
+def test_the_python_driver_runs_the_module_with_the_cli_contract(tmp_path):
+    pytest.importorskip("surfmesh")
+    drv = os.path.join(os.path.dirname(HERE), "py_driver.py")
+    out = tmp_path / "s.obj"
+    res = subprocess.run([sys.executable, drv, "implicit", "sphere", "-o", str(out), "--size", "0.2",
+                          "--distance", "0.02", "--angle", "30", "--json"], capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    rep = json.loads(res.stdout)
+    assert rep["driver"] == "python" and rep["closed"] and rep["genus"] == 0 and out.exists()
+    bad = subprocess.run([sys.executable, drv, "remesh", str(tmp_path / "missing.obj"), "-o", str(out)],
+                         capture_output=True, text=True)
+    assert bad.returncode != 0 and "missing.obj" in bad.stderr
+
+
+def test_corpus_through_the_python_driver(tmp_path):
+    pytest.importorskip("surfmesh")
+    out = tmp_path / "out"
+    res = subprocess.run([sys.executable, RUN, "--driver", "python", "--corpus", write_corpus(tmp_path),
+                          "--out", str(out)], capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, res.stdout + res.stderr
+    rows = list(csv.DictReader(open(out / "summary.csv")))
+    assert [r["driver"] for r in rows] == ["python"] * 3 and all(r["result"] == "PASS" for r in rows)
