@@ -12,6 +12,7 @@ mod clearance_grid;
 pub mod implicit;
 pub mod lfs;
 pub mod mesh_surface;
+pub mod solid_creases;
 pub mod surface;
 pub mod topology;
 pub mod trimesh;
@@ -26,6 +27,7 @@ pub use mesh_surface::{
     InputDefect, InputRefusal, MeshInputReport, MeshSurface, MeshSurfaceError, MeshSurfaceParams,
     SelfIntersectionReport,
 };
+pub use solid_creases::{crease_features, CreaseOptions, CreaseReport};
 pub use surface::{Aabb, Crossing, CrossingKind, FeatureSize, Surface, TopologyOracle};
 pub use trimesh::{MeshDefect, QualityReport, TopologyReport, TriMesh};
 pub use winding_solid::WindingSolid;

@@ -98,6 +98,12 @@ impl WindingSolid {
         self.seeds.is_empty()
     }
 
+    /// Whether the soup has open edges, so that `w` also changes away from its triangles
+    /// (films spanning holes).
+    pub fn is_open(&self) -> bool {
+        self.open
+    }
+
     /// The mesh surface of the soup (its report says what it is made of).
     pub fn mesh_surface(&self) -> &MeshSurface {
         &self.surface

@@ -48,11 +48,21 @@ impl MeshSurface {
     /// Intersecting face pairs (no shared vertex), BVH-pruned, at most `budget` candidate
     /// pairs tested.
     pub(super) fn find_self_intersections(&self, budget: usize) -> SelfIntersectionReport {
+        let (found, tested_pairs) = self.intersecting_pairs(budget);
+        SelfIntersectionReport {
+            pairs: found.len(),
+            examples: found.iter().take(100).copied().collect(),
+            tested_pairs,
+            complete: tested_pairs < budget,
+        }
+    }
+
+    /// Every intersecting face pair (no shared vertex, not coplanar; smaller face first, in
+    /// face order) and the number of candidate pairs tested; the search stops once `budget`
+    /// candidates were tested (then the list is incomplete: `tested >= budget`).
+    pub fn intersecting_pairs(&self, budget: usize) -> (Vec<[u32; 2]>, usize) {
         if budget == 0 {
-            return SelfIntersectionReport {
-                complete: false,
-                ..Default::default()
-            };
+            return (Vec::new(), 0);
         }
         let tested = AtomicUsize::new(0);
         let nf = self.mesh.triangles.len();
@@ -91,12 +101,6 @@ impl MeshSurface {
                 local.into_iter()
             })
             .collect();
-        let tested_pairs = tested.load(Ordering::Relaxed);
-        SelfIntersectionReport {
-            pairs: found.len(),
-            examples: found.iter().take(100).copied().collect(),
-            tested_pairs,
-            complete: tested_pairs < budget,
-        }
+        (found, tested.load(Ordering::Relaxed))
     }
 }
