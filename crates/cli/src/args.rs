@@ -121,9 +121,11 @@ pub struct RemeshOpts {
     /// differ by more than ANGLE, chained into curves, plus the boundary with --allow-open;
     /// `off` rounds creases off at the size bound; FILE reads polylines (CGAL's
     /// .polylines.txt: per line a point count, then x y z per point). Protected curves come
-    /// out as chains of mesh edges and their corners as vertices. Default: 60 with
-    /// delsmsurf1 (off for the winding-number solid, whose creases are not input edges);
-    /// delsmsurf2 has no protection.
+    /// out as chains of mesh edges and their corners as vertices. For the winding-number
+    /// solid (--input solid, or auto on a dirty input) ANGLE selects the creases of the
+    /// solid's boundary instead: sharp input edges where they are on the boundary, and the
+    /// curves where crossing triangles make the boundary turn by more than ANGLE. Default:
+    /// 60 with delsmsurf1; delsmsurf2 has no protection.
     #[arg(long, value_name = "ANGLE|off|FILE")]
     pub features: Option<crate::features::FeatureArg>,
     /// Also write the protected feature curves beside the output, as

@@ -3,7 +3,10 @@
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
+use std::time::Instant;
+
 use mesh::{FeatureOptions, Features, TriMesh};
+use oracle::{CreaseOptions, WindingSolid};
 use serde_json::{json, Value};
 
 use crate::error::CliError;
@@ -62,25 +65,69 @@ impl FeatureArg {
         mesh: &TriMesh,
         boundary: bool,
     ) -> Result<(Option<Features>, Value), CliError> {
-        let (features, source) = match self {
+        self.resolve_with(|angle_deg| {
+            let options = FeatureOptions {
+                angle_deg,
+                boundary,
+            };
+            (mesh::detect_features(mesh, &options), json!({}))
+        })
+    }
+
+    /// The features of the winding-number solid's boundary this argument selects: for an
+    /// angle, its creases (see [`oracle::solid_creases`]), described with what the search
+    /// found and how long it took.
+    ///
+    /// # Errors
+    /// An unreadable or malformed polylines file (exit 2).
+    pub fn resolve_solid(
+        &self,
+        solid: &WindingSolid,
+    ) -> Result<(Option<Features>, Value), CliError> {
+        self.resolve_with(|angle_deg| {
+            let start = Instant::now();
+            let options = CreaseOptions {
+                angle_deg,
+                ..Default::default()
+            };
+            let (features, r) = oracle::crease_features(solid, &options);
+            let examples: Vec<[f64; 3]> = r.contact_examples.iter().map(|p| p.to_array()).collect();
+            let described = json!({
+                "creases_of": "winding_number_solid",
+                "edge_pieces": r.edge_pieces,
+                "crossing_pairs": r.crossing_pairs,
+                "crossing_pieces": r.crossing_pieces,
+                "contact_pieces": r.contact_pieces,
+                "contact_length": r.contact_length,
+                "contact_examples": examples,
+                "pairs_complete": r.pairs_complete,
+                "seconds": start.elapsed().as_secs_f64(),
+            });
+            (features, described)
+        })
+    }
+
+    /// Resolves the argument, `detect` giving the features of an angle and extra fields
+    /// of their description.
+    fn resolve_with(
+        &self,
+        detect: impl FnOnce(f64) -> (Features, Value),
+    ) -> Result<(Option<Features>, Value), CliError> {
+        let (features, source, mut described) = match self {
             FeatureArg::Off => return Ok((None, json!({ "source": "off" }))),
             FeatureArg::Angle(a) => {
-                let options = FeatureOptions {
-                    angle_deg: *a,
-                    boundary,
-                };
-                (
-                    mesh::detect_features(mesh, &options),
-                    json!(format!("angle {a}")),
-                )
+                let (features, extra) = detect(*a);
+                (features, json!(format!("angle {a}")), extra)
             }
-            FeatureArg::File(path) => (read_polylines(path)?, json!(path.display().to_string())),
+            FeatureArg::File(path) => (
+                read_polylines(path)?,
+                json!(path.display().to_string()),
+                json!({}),
+            ),
         };
-        let described = json!({
-            "source": source,
-            "curves": features.curves.len(),
-            "corners": features.corners.len(),
-        });
+        described["source"] = source;
+        described["curves"] = json!(features.curves.len());
+        described["corners"] = json!(features.corners.len());
         Ok(((!features.is_empty()).then_some(features), described))
     }
 }

@@ -319,21 +319,25 @@ fn mesh_and_write(job: &Job, opts: &MeshOpts, output: &Path) -> Result<u8, CliEr
     Ok(0)
 }
 
-/// Puts the features `--features` selects on `mesh` into the DelSmSurf1 parameters and the
-/// report; returns them.
+/// What the features are detected on: the input mesh, or its winding-number solid.
+enum FeatureSource<'a> {
+    /// The input's sharp edges (and its boundary with `--allow-open`).
+    Mesh(&'a mesh::TriMesh, bool),
+    /// The creases of the solid's boundary.
+    Solid(&'a WindingSolid),
+}
+
+/// Puts the features `--features` selects on `source` into the DelSmSurf1 parameters and
+/// the report; returns them.
 fn protect_features(
     requested: Option<&FeatureArg>,
     opts: &MeshOpts,
-    mesh: &mesh::TriMesh,
-    allow_open: bool,
-    solid: bool,
+    source: FeatureSource<'_>,
     resolved: &mut Resolved,
 ) -> Result<Option<mesh::Features>, CliError> {
-    // The winding-number solid's creases (where shells cross, around filled holes) are not
-    // edges of the input, so its creases are not detected from them: off unless asked.
     let default = match opts.algo {
-        AlgoArg::Delsmsurf1 if !solid => FeatureArg::Angle(crate::features::DEFAULT_FEATURE_ANGLE),
-        _ => FeatureArg::Off,
+        AlgoArg::Delsmsurf1 => FeatureArg::Angle(crate::features::DEFAULT_FEATURE_ANGLE),
+        AlgoArg::Delsmsurf2 => FeatureArg::Off,
     };
     if let (AlgoArg::Delsmsurf2, Some(f)) = (opts.algo, requested) {
         if *f != FeatureArg::Off {
@@ -342,7 +346,10 @@ fn protect_features(
         }
     }
     let arg = requested.cloned().unwrap_or(default);
-    let (features, described) = arg.resolve(mesh, allow_open)?;
+    let (features, described) = match source {
+        FeatureSource::Mesh(mesh, boundary) => arg.resolve(mesh, boundary)?,
+        FeatureSource::Solid(solid) => arg.resolve_solid(solid)?,
+    };
     resolved.json["features"] = described;
     if let (Some(f), AlgorithmParams::DelSmSurf1(p)) = (&features, &mut resolved.params.algorithm) {
         *p = std::mem::take(p).with_features(f.clone());
@@ -411,20 +418,6 @@ pub fn remesh_job(
         surfaces::mesh_feature_size(&surface)
     })?;
     resolved.json["allow_open"] = json!(allow_open);
-    let protected = protect_features(
-        features,
-        opts,
-        surface.mesh(),
-        allow_open,
-        solid_because.is_some(),
-        &mut resolved,
-    )?;
-    if let (Some(f), Some(output)) = (&protected, write_features) {
-        let path = crate::features::write_beside(output, f)?;
-        if !opts.quiet && !opts.json {
-            eprintln!("note: feature curves written to {}", path.display());
-        }
-    }
     let mut extra = BTreeMap::new();
     extra.insert("input", json!(input.display().to_string()));
     let mut input_report = input_report_json(report);
@@ -447,14 +440,17 @@ pub fn remesh_job(
             read.merged_within_tolerance, read.weld_distance
         );
     }
-    let job = |surface: Box<dyn Surface>| Job {
+    let job = |surface: Box<dyn Surface>, resolved: Resolved| Job {
         command: "remesh",
         surface,
         resolved,
         extra,
     };
     let Some(why) = solid_because else {
-        return Ok(job(Box::new(surface)));
+        let source = FeatureSource::Mesh(surface.mesh(), allow_open);
+        let protected = protect_features(features, opts, source, &mut resolved)?;
+        write_features_beside(protected.as_ref(), write_features, opts)?;
+        return Ok(job(Box::new(surface), resolved));
     };
     let solid = WindingSolid::from_mesh_surface(surface, WindingParams::default());
     if solid.is_empty() {
@@ -468,7 +464,24 @@ pub fn remesh_job(
     if !opts.quiet && !opts.json {
         eprintln!("note: meshing the boundary of the input's winding-number solid ({why})");
     }
-    Ok(job(Box::new(solid)))
+    let protected = protect_features(features, opts, FeatureSource::Solid(&solid), &mut resolved)?;
+    write_features_beside(protected.as_ref(), write_features, opts)?;
+    Ok(job(Box::new(solid), resolved))
+}
+
+/// `--write-features`: writes the protected curves beside the output.
+fn write_features_beside(
+    features: Option<&mesh::Features>,
+    output: Option<&Path>,
+    opts: &MeshOpts,
+) -> Result<(), CliError> {
+    if let (Some(f), Some(output)) = (features, output) {
+        let path = crate::features::write_beside(output, f)?;
+        if !opts.quiet && !opts.json {
+            eprintln!("note: feature curves written to {}", path.display());
+        }
+    }
+    Ok(())
 }
 
 /// Reads the input with the weld tolerance of the command line. A relative

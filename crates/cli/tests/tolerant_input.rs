@@ -119,3 +119,82 @@ fn an_open_sheet_has_no_solid_to_mesh() {
     );
     assert!(!out.exists(), "no output is written");
 }
+
+/// Two unit cubes overlapping at a corner, as one OBJ soup (12 triangles each).
+fn overlapping_cubes_obj() -> String {
+    let mut s = String::new();
+    for (k, lo) in [[0.0, 0.0, 0.0], [0.5, 0.3, 0.4]].iter().enumerate() {
+        for i in 0..8 {
+            let c = |axis: usize| lo[axis] + if i & (1 << axis) == 0 { 0.0 } else { 1.0 };
+            writeln!(s, "v {} {} {}", c(0), c(1), c(2)).unwrap();
+        }
+        let o = 8 * k + 1;
+        // Outward quads of the box with corner i at bit k = axis k high.
+        for q in [
+            [0, 2, 3, 1],
+            [4, 5, 7, 6],
+            [0, 1, 5, 4],
+            [2, 6, 7, 3],
+            [0, 4, 6, 2],
+            [1, 3, 7, 5],
+        ] {
+            writeln!(s, "f {} {} {}", q[0] + o, q[1] + o, q[2] + o).unwrap();
+            writeln!(s, "f {} {} {}", q[0] + o, q[2] + o, q[3] + o).unwrap();
+        }
+    }
+    s
+}
+
+#[test]
+fn the_solid_of_overlapping_cubes_protects_its_creases_by_default() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("cubes.obj");
+    std::fs::write(&input, overlapping_cubes_obj()).unwrap();
+    let out = dir.path().join("out.obj");
+    let run = |extra: &[&str]| {
+        let mut args: Vec<&std::ffi::OsStr> = vec![
+            "remesh".as_ref(),
+            input.as_os_str(),
+            "-o".as_ref(),
+            out.as_os_str(),
+            "--input".as_ref(),
+            "solid".as_ref(),
+            "--json".as_ref(),
+        ];
+        args.extend(extra.iter().map(std::ffi::OsStr::new));
+        surfmesh(args)
+    };
+    let o = run(&["--write-features"]);
+    let r = json_ok(&o, "protected solid of two cubes");
+    let f = &r["params"]["features"];
+    assert_eq!(f["creases_of"], "winding_number_solid", "{f}");
+    assert_eq!(f["source"], "angle 60");
+    // 12 + 12 cube edges less the 6 parts inside the other cube's box, split where they
+    // enter it, plus the crossing loop's pieces: many curves, 20 corners.
+    assert_eq!(f["corners"], 20, "{f}");
+    assert!(f["crossing_pieces"].as_u64().unwrap() > 0, "{f}");
+    assert_eq!(f["contact_pieces"], 0, "{f}");
+    assert!(
+        r["protection"]["balls"].as_u64().unwrap() > 0,
+        "{}",
+        r["protection"]
+    );
+    // The protected run itself completed (no fallback to an unprotected one).
+    assert!(
+        r["protection"]["abandoned"].is_null(),
+        "{}",
+        r["protection"]
+    );
+    assert_eq!(r["input_report"]["meshed_as"], "winding_number_solid");
+    assert!(
+        r["complete"].as_bool().unwrap() && r["closed"].as_bool().unwrap(),
+        "{r}"
+    );
+    let mut polylines = out.as_os_str().to_owned();
+    polylines.push(".polylines.txt");
+    assert!(std::path::Path::new(&polylines).exists());
+    // --features off is honoured.
+    let off = json_ok(&run(&["--features", "off"]), "unprotected solid");
+    assert_eq!(off["params"]["features"]["source"], "off");
+    assert!(off["protection"].is_null());
+}
