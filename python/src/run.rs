@@ -179,7 +179,7 @@ fn run_job<'py>(
 /// Remeshes `(V, F)`; see the Python `surfmesh.remesh` for the options.
 #[pyfunction]
 #[pyo3(signature = (vertices, faces, *, size=None, distance=None, angle=None, eps=None,
-    algorithm="delsmsurf1", lam=None, min_size=None, max_vertices=None, input="exact",
+    algorithm="delsmsurf1", lam=None, min_size=None, max_vertices=None, input="auto",
     threads=None, seed=0, allow_open=false, progress=None, label=None))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn remesh<'py>(

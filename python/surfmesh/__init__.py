@@ -177,7 +177,7 @@ def remesh(
     min_size: Optional[Length] = None,
     max_vertices: Optional[int] = None,
     features: Optional[str] = None,
-    input: str = "exact",
+    input: str = "auto",
     threads: Optional[int] = None,
     seed: int = 0,
     allow_open: bool = False,
@@ -189,10 +189,11 @@ def remesh(
     to float64/int64; other shapes or dtypes raise ValueError). Lengths
     (``size``, ``distance``, ``min_size``) are model units or strings such as
     ``"2%"`` of the bounding-box diagonal; without size and distance the
-    defaults are 2% and 0.1%. ``input``: ``"exact"`` (the default, as in the
-    CLI) refuses an open, non-manifold or self-intersecting mesh with its
-    defects listed; ``"solid"`` meshes the boundary of its winding-number
-    solid; ``"auto"`` does so only when the mesh is refused. ``threads``
+    defaults are 2% and 0.1%. ``input``: ``"auto"`` (the default, as in the
+    CLI) meshes a clean mesh itself and the boundary of the winding-number
+    solid of one that is open, non-manifold or self-intersecting (its creases
+    protected); ``"exact"`` refuses such a mesh with its defects listed;
+    ``"solid"`` always meshes the solid. ``threads``
     defaults to all cores. ``progress``: None shows a tqdm bar on a terminal
     when tqdm is installed, True always, False never; a callable receives a
     dict of counts a few times a second.

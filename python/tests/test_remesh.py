@@ -103,8 +103,9 @@ def test_an_open_mesh_is_refused_with_the_cli_hint_or_meshed_as_a_solid(sphere):
     V, F, _ = sphere
     holed = F[1:]
     with pytest.raises(ValueError, match="allow-open"):
-        surfmesh.remesh(V, holed)
-    _, _, r = surfmesh.remesh(V, holed, input="auto", size="10%")
+        surfmesh.remesh(V, holed, input="exact")
+    # The default, input="auto", meshes the solid.
+    _, _, r = surfmesh.remesh(V, holed, size="10%")
     assert r["input_report"]["meshed_as"] == "winding_number_solid" and r["closed"]
     _, _, r = surfmesh.remesh(V, holed, allow_open=True, size="10%")
     assert r["boundary_loops"] == 1

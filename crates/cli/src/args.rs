@@ -112,10 +112,12 @@ pub struct RemeshOpts {
     /// listed, unless it is closed, manifold and free of self-intersections, or open
     /// with --allow-open). `solid`: the boundary of the input's winding-number solid
     /// { w >= 1/2 }, closed whatever the input (overlapping shells, holes, flipped or
-    /// duplicate faces). `auto`: exact where the input allows it, the solid otherwise.
-    /// The default stays `exact` until sharp creases are protected: where shells
-    /// meet, the solid has creases that can leave a run incomplete.
-    #[arg(long = "input", value_enum, default_value_t = InputMode::Exact)]
+    /// duplicate faces), its creases protected like the input's sharp edges (see
+    /// --features). `auto` (the default): exact where the input allows it, the solid
+    /// otherwise; a clean input is meshed exactly as with `exact`. Where parts of the
+    /// solid come within about --min-size of each other (near-touching shells, an open
+    /// end lying on another part) the run can still stop incomplete (exit code 3).
+    #[arg(long = "input", value_enum, default_value_t = InputMode::Auto)]
     pub input_mode: InputMode,
     /// Sharp features to keep: ANGLE (degrees) protects every edge whose faces' normals
     /// differ by more than ANGLE, chained into curves, plus the boundary with --allow-open;

@@ -114,8 +114,8 @@ pub fn refusal_hints(refusal: &InputRefusal) -> String {
         hints.push("make face orientations consistent (MeshLab: Re-Orient all faces coherently)");
     }
     hints.push(
-        "or pass --input solid to mesh the boundary of the input's winding-number solid (closed \
-         whatever the defects; sharp creases where parts meet may leave it incomplete)",
+        "or mesh the boundary of the input's winding-number solid instead (--input auto, the \
+         default, or --input solid): closed whatever the defects, its creases protected",
     );
     hints.push("`surfmesh check` shows the full report");
     hints.join("; ")

@@ -190,12 +190,15 @@ fn open_and_non_manifold_inputs_are_explained() {
         ("cow.obj", "non-manifold vert"),
         ("teapot.obj", "boundary loops"),
     ];
+    // The default (auto) meshes their winding-number solid instead; exact mode refuses.
     for (name, expect) in cases {
         let o = surfmesh([
             "remesh".as_ref(),
             meshes().join(name).as_os_str(),
             "-o".as_ref(),
             d.join("out.obj").as_os_str(),
+            "--input".as_ref(),
+            "exact".as_ref(),
         ]);
         let err = assert_error(&o, 2, name);
         assert!(
@@ -211,6 +214,8 @@ fn open_and_non_manifold_inputs_are_explained() {
         meshes().join("stanford-bunny.obj").as_os_str(),
         "-o".as_ref(),
         d.join("out.obj").as_os_str(),
+        "--input".as_ref(),
+        "exact".as_ref(),
     ]);
     assert!(stderr(&o).contains("in 5 boundary loops"), "{}", stderr(&o));
     assert!(stderr(&o).contains("--allow-open"), "{}", stderr(&o));
@@ -222,6 +227,8 @@ fn open_and_non_manifold_inputs_are_explained() {
         "-o".as_ref(),
         d.join("out.obj").as_os_str(),
         "--allow-open".as_ref(),
+        "--input".as_ref(),
+        "exact".as_ref(),
     ]);
     let err = assert_error(&o, 2, "teapot --allow-open");
     assert!(err.contains("self-intersecting"), "{err}");

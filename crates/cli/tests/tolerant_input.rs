@@ -89,6 +89,8 @@ fn a_jittered_inconsistent_soup_is_welded_repaired_and_remeshed() {
         out.as_os_str(),
         "--weld-tolerance".as_ref(),
         "0".as_ref(),
+        "--input".as_ref(),
+        "exact".as_ref(),
     ]);
     let err = assert_error(&o, 2, "exact weld");
     assert!(err.contains("open") && err.contains("hint"), "{err}");
@@ -197,4 +199,40 @@ fn the_solid_of_overlapping_cubes_protects_its_creases_by_default() {
     let off = json_ok(&run(&["--features", "off"]), "unprotected solid");
     assert_eq!(off["params"]["features"]["source"], "off");
     assert!(off["protection"].is_null());
+}
+
+#[test]
+fn auto_is_the_default_clean_input_is_meshed_exactly_and_dirty_as_the_solid() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("cubes.obj");
+    std::fs::write(&input, overlapping_cubes_obj()).unwrap();
+    let out = dir.path().join("out.obj");
+    let remesh = |input: &std::path::Path| {
+        surfmesh([
+            "remesh".as_ref(),
+            input.as_os_str(),
+            "-o".as_ref(),
+            out.as_os_str(),
+            "--json".as_ref(),
+        ])
+    };
+    let dirty = json_ok(&remesh(&input), "overlapping cubes, default input mode");
+    assert_eq!(dirty["input_report"]["meshed_as"], "winding_number_solid");
+    assert!(dirty["input_report"]["solid_because"].is_string());
+    assert!(dirty["complete"].as_bool().unwrap() && dirty["closed"].as_bool().unwrap());
+    // One cube alone is clean: the surface itself, with its input edges as features.
+    let one = dir.path().join("cube.obj");
+    let text = overlapping_cubes_obj();
+    let first: String = text
+        .lines()
+        .filter(|l| l.starts_with('v'))
+        .take(8)
+        .chain(text.lines().filter(|l| l.starts_with('f')).take(12))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    std::fs::write(&one, first).unwrap();
+    let clean = json_ok(&remesh(&one), "one cube, default input mode");
+    assert_eq!(clean["input_report"]["meshed_as"], "surface");
+    assert!(clean["params"]["features"]["creases_of"].is_null());
+    assert_eq!(clean["params"]["features"]["curves"], 12);
 }
