@@ -64,7 +64,10 @@ impl Settings {
 /// With sharp-feature protection, a run that ends incomplete for a reason other than the
 /// budget or cancellation (a ball vertex whose facets cannot become a disk at the minimum
 /// size: protecting balls are not refined yet) is run again without protection, so the
-/// output keeps its guarantees; `report.protection.abandoned` says why.
+/// output keeps its guarantees; `report.protection.abandoned` says why. When that second run
+/// stops incomplete too, the protected output is kept if it has no more topological defects
+/// (boundary and non-manifold edges and vertices): it also keeps the features, and the first
+/// run's failure was then not the protection's doing.
 pub(crate) fn run<S: Surface + ?Sized>(
     surface: &S,
     params: &ResolvedDelSmSurf1,
@@ -79,7 +82,14 @@ pub(crate) fn run<S: Surface + ?Sized>(
         features: None,
         ..params.clone()
     };
-    let (mesh, mut second, _) = run_once(surface, &unprotected, progress, cancel)?;
+    let (second_mesh, mut second, second_limited) =
+        run_once(surface, &unprotected, progress, cancel)?;
+    if !second.complete && !second_limited && defects(&report) <= defects(&second) {
+        let mut first = report;
+        first.seconds += second.seconds;
+        return Ok((mesh, first));
+    }
+    let mesh = second_mesh;
     let mut protection = report.protection.unwrap_or_default();
     protection.abandoned = Some(format!(
         "the protected run stopped incomplete ({}); meshed again without protection",
@@ -88,6 +98,12 @@ pub(crate) fn run<S: Surface + ?Sized>(
     second.protection = Some(protection);
     second.seconds += report.seconds;
     Ok((mesh, second))
+}
+
+/// Boundary edges, non-manifold edges and non-manifold vertices of a run's output.
+fn defects(report: &Report) -> usize {
+    let t = &report.output.topology;
+    t.boundary_edges + t.non_manifold_edges + t.non_manifold_vertices
 }
 
 /// One DelSmSurf1 run (see [`run`]); also whether cancellation or the vertex budget cut it
