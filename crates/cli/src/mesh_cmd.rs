@@ -465,6 +465,14 @@ pub fn remesh_job(
         eprintln!("note: meshing the boundary of the input's winding-number solid ({why})");
     }
     let protected = protect_features(features, opts, FeatureSource::Solid(&solid), &mut resolved)?;
+    let contacts = &resolved.json["features"]["contact_pieces"];
+    if !opts.quiet && !opts.json && contacts.as_u64().is_some_and(|n| n > 0) {
+        let at = &resolved.json["features"]["contact_examples"][0];
+        eprintln!(
+            "note: parts of the solid touch along {contacts} curve pieces (e.g. at {at}): its \
+             boundary is not a manifold there, and the run may stop incomplete"
+        );
+    }
     write_features_beside(protected.as_ref(), write_features, opts)?;
     Ok(job(Box::new(solid), resolved))
 }

@@ -120,3 +120,39 @@ fn boxes_touching_along_an_edge_are_a_contact() {
     let (_, report) = crease_features(&solid, &CreaseOptions::default());
     assert!(report.contact_pieces > 0, "{report:?}");
 }
+
+#[test]
+fn an_open_box_has_its_rim_as_a_crease_where_the_film_leaves_it() {
+    // The unit cube without its top (z = 1) face: the solid's boundary spans the opening
+    // with the film w = 1/2, which leaves the rim at about a right angle.
+    let cube = TriMesh::cuboid(DVec3::ZERO, DVec3::ONE);
+    let top: Vec<[u32; 3]> = cube
+        .triangles
+        .iter()
+        .copied()
+        .filter(|t| !t.iter().all(|&v| cube.positions[v as usize].z == 1.0))
+        .collect();
+    assert_eq!(top.len(), 10);
+    let solid =
+        WindingSolid::new(TriMesh::new(cube.positions, top), WindingParams::default()).unwrap();
+    assert!(solid.is_open());
+    let (features, report) = crease_features(&solid, &CreaseOptions::default());
+    assert_eq!(report.contact_pieces, 0, "{report:?}");
+    assert_eq!(features.corners.len(), 8, "{features:?}");
+    assert_eq!(features.curves.len(), 12);
+    let rim = features
+        .curves
+        .iter()
+        .filter(|c| c.points.iter().all(|p| p.z == 1.0))
+        .count();
+    assert_eq!(rim, 4);
+    // Above 90° (the box's edges, and about the film's angle at the rim) nothing is a crease.
+    let blunt = crease_features(
+        &solid,
+        &CreaseOptions {
+            angle_deg: 120.0,
+            ..Default::default()
+        },
+    );
+    assert!(blunt.0.is_empty(), "{:?}", blunt.0);
+}
