@@ -123,6 +123,10 @@ pub fn crease_features(solid: &WindingSolid, options: &CreaseOptions) -> (Featur
         .par_iter()
         .map(|piece| {
             let len = (piece.b - piece.a).length();
+            // Split points can round onto each other: such a piece is no curve.
+            if !(len > 0.0 && len.is_finite()) {
+                return Around::Flat;
+            }
             let dir = (piece.b - piece.a) / len;
             let r = probe.min(0.1 * len);
             // Between two sheets w is constant without holes; with holes, only a lone sheet
