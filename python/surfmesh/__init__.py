@@ -185,7 +185,7 @@ def remesh(
     max_vertices: Optional[int] = None,
     features: Features = None,
     features_out: Optional[Union[str, "os.PathLike[str]"]] = None,
-    input: str = "exact",
+    input: str = "auto",
     threads: Optional[int] = None,
     seed: int = 0,
     allow_open: bool = False,
@@ -199,13 +199,14 @@ def remesh(
     ``"2%"`` of the bounding-box diagonal; without size and distance the
     defaults are 2% and 0.1%. ``features`` selects the sharp creases kept by
     protecting balls, as ``--features``: None is the command line's default
-    (creases sharper than 60 degrees for ``delsmsurf1`` on the exact input),
+    (creases sharper than 60 degrees are protected with ``delsmsurf1``),
     ``"off"``/False none, a number another angle, a path a polylines file;
     ``features_out`` writes the protected curves there (CGAL's polylines
-    format). ``input``: ``"exact"`` (the default, as in the
-    CLI) refuses an open, non-manifold or self-intersecting mesh with its
-    defects listed; ``"solid"`` meshes the boundary of its winding-number
-    solid; ``"auto"`` does so only when the mesh is refused. ``threads``
+    format). ``input``: ``"auto"`` (the default, as in the
+    CLI) meshes a clean mesh itself and the boundary of the winding-number
+    solid of one that is open, non-manifold or self-intersecting (its creases
+    protected); ``"exact"`` refuses such a mesh with its defects listed;
+    ``"solid"`` always meshes the solid. ``threads``
     defaults to all cores. ``progress``: None shows a tqdm bar on a terminal
     when tqdm is installed, True always, False never; a callable receives a
     dict of counts a few times a second.

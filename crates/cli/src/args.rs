@@ -112,18 +112,22 @@ pub struct RemeshOpts {
     /// listed, unless it is closed, manifold and free of self-intersections, or open
     /// with --allow-open). `solid`: the boundary of the input's winding-number solid
     /// { w >= 1/2 }, closed whatever the input (overlapping shells, holes, flipped or
-    /// duplicate faces). `auto`: exact where the input allows it, the solid otherwise.
-    /// The default stays `exact` until sharp creases are protected: where shells
-    /// meet, the solid has creases that can leave a run incomplete.
-    #[arg(long = "input", value_enum, default_value_t = InputMode::Exact)]
+    /// duplicate faces), its creases protected like the input's sharp edges (see
+    /// --features). `auto` (the default): exact where the input allows it, the solid
+    /// otherwise; a clean input is meshed exactly as with `exact`. Where parts of the
+    /// solid come within about --min-size of each other (near-touching shells, an open
+    /// end lying on another part) the run can still stop incomplete (exit code 3).
+    #[arg(long = "input", value_enum, default_value_t = InputMode::Auto)]
     pub input_mode: InputMode,
     /// Sharp features to keep: ANGLE (degrees) protects every edge whose faces' normals
     /// differ by more than ANGLE, chained into curves, plus the boundary with --allow-open;
     /// `off` rounds creases off at the size bound; FILE reads polylines (CGAL's
     /// .polylines.txt: per line a point count, then x y z per point). Protected curves come
-    /// out as chains of mesh edges and their corners as vertices. Default: 60 with
-    /// delsmsurf1 (off for the winding-number solid, whose creases are not input edges);
-    /// delsmsurf2 has no protection.
+    /// out as chains of mesh edges and their corners as vertices. For the winding-number
+    /// solid (--input solid, or auto on a dirty input) ANGLE selects the creases of the
+    /// solid's boundary instead: sharp input edges where they are on the boundary, and the
+    /// curves where crossing triangles make the boundary turn by more than ANGLE. Default:
+    /// 60 with delsmsurf1; delsmsurf2 has no protection.
     #[arg(long, value_name = "ANGLE|off|FILE")]
     pub features: Option<crate::features::FeatureArg>,
     /// Also write the protected feature curves beside the output, as
