@@ -152,6 +152,7 @@ pub fn run_json(
                 "corners": p.corners,
                 "balls": p.balls,
                 "ball_conditions_unmet": p.ball_conditions_unmet,
+                "curves_unprotected": p.curves_unprotected,
                 "links": p.links,
                 "links_missing": p.links_missing,
                 "corners_missing": p.corners_missing,

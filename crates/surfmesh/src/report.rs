@@ -56,6 +56,9 @@ pub struct ProtectionReport {
     /// ball) that placement could not meet at the minimum size: features closer together
     /// than that, or input angles below a few degrees.
     pub ball_conditions_unmet: usize,
+    /// Feature curves left unprotected (rounded like the rest of the surface) because their
+    /// balls could not meet those conditions at the minimum size; not counted in `curves`.
+    pub curves_unprotected: usize,
     /// Consecutive ball pairs along the curves: each should be an output edge.
     pub links: usize,
     /// Of those, the pairs that are not joined by an output edge.

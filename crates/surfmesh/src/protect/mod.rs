@@ -90,6 +90,9 @@ pub(crate) struct Protection {
     pub chains: Vec<Chain>,
     /// Ball conditions placement left broken ([`Protection::check`] of the final placement).
     pub unmet: usize,
+    /// Feature curves left unprotected: their balls could not meet the conditions at the
+    /// minimum radius.
+    pub curves_dropped: usize,
 }
 
 /// A broken ball condition (see [`placement`]).

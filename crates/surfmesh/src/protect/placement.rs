@@ -84,7 +84,9 @@ fn arcs(features: &Features, step: f64) -> Vec<Arc> {
 
 /// Places protecting balls on `features`: radii at most `max_radius` and at least
 /// `min_radius` (features closer than that cannot all be separated; [`Protection::check`]
-/// then reports the balls that meet). Consecutive centers are joined by an output edge, so
+/// then reports the balls that meet, and curves whose balls break a condition at the minimum
+/// radius are dropped, counted in [`Protection::curves_dropped`]). Consecutive centers are
+/// joined by an output edge, so
 /// where the curve bends they are close enough that the curve stays within
 /// `chord_tolerance` of that edge (`None`: no bound).
 pub(crate) fn place_balls(
@@ -93,51 +95,150 @@ pub(crate) fn place_balls(
     min_radius: f64,
     chord_tolerance: Option<f64>,
 ) -> Protection {
-    let setup = Setup {
-        features,
-        max_radius,
-        min_radius,
-        chord_tolerance: chord_tolerance.unwrap_or(f64::INFINITY),
-    };
-    // Place, check, and where a condition fails, cap the radius function there and place
-    // again (CGAL refines its protecting balls the same way). Caps only shrink radii, so the
-    // rounds end; what is left at the minimum radius is counted in `unmet`.
-    let mut caps: Vec<(DVec3, f64)> = Vec::new();
-    let mut protection = setup.place(&caps);
-    let mut violations = protection.check();
-    for _ in 0..MAX_ROUNDS {
-        if violations.is_empty() {
-            break;
-        }
-        let before = caps.len();
-        let mut cap_at = |b: &Ball, other: &Ball| {
-            let r = 0.5 * b.radius.min(other.radius);
-            if r >= min_radius {
-                caps.push((b.center, r));
-            }
+    let chord_tolerance = chord_tolerance.unwrap_or(f64::INFINITY);
+    // Curves whose balls cannot meet the conditions even at the minimum radius (features
+    // closer together than the minimum size allows, e.g. the noise of a scan) are left
+    // unprotected, and the others placed again without them: their protection would not
+    // hold, and a broken one can keep the whole run from completing.
+    let mut kept: Vec<usize> = (0..features.curves.len()).collect();
+    let mut current = std::borrow::Cow::Borrowed(features);
+    for round in 0..=DROP_ROUNDS {
+        let setup = Setup {
+            features: &current,
+            max_radius,
+            min_radius,
+            chord_tolerance,
         };
-        for v in &violations {
-            let (a, b) = match *v {
-                BallViolation::Gap { chain, link } => {
-                    let c = &protection.chains[chain];
-                    let n = c.balls.len();
-                    (c.balls[link], c.balls[(link + 1) % n])
-                }
-                BallViolation::Hides { ball, hidden } => (ball, hidden),
-                BallViolation::Overlap { a, b } => (a, b),
-            };
-            let (ba, bb) = (protection.balls[a as usize], protection.balls[b as usize]);
-            cap_at(&ba, &bb);
-            cap_at(&bb, &ba);
+        let (mut protection, violations) = setup.place_and_check();
+        let bad = if round < DROP_ROUNDS {
+            broken_curves(&protection, &violations, &current)
+        } else {
+            Vec::new()
+        };
+        if violations.is_empty() || bad.is_empty() {
+            protection.unmet = violations.len();
+            protection.curves_dropped = features.curves.len() - kept.len();
+            return protection;
         }
-        if caps.len() == before {
-            break;
-        }
-        protection = setup.place(&caps);
-        violations = protection.check();
+        let keep: Vec<usize> = (0..current.curves.len())
+            .filter(|k| !bad.contains(k))
+            .collect();
+        kept = keep.iter().map(|&k| kept[k]).collect();
+        current = std::borrow::Cow::Owned(without_curves(&current, &keep));
     }
-    protection.unmet = violations.len();
-    protection
+    unreachable!("the last round returns")
+}
+
+/// Rounds of dropping curves whose ball conditions cannot be met.
+const DROP_ROUNDS: usize = 2;
+
+/// The indices (into `features.curves`) of the curves that own a ball of a broken condition;
+/// for a condition between corner balls only, the curves ending at them.
+fn broken_curves(
+    protection: &Protection,
+    violations: &[BallViolation],
+    features: &Features,
+) -> Vec<usize> {
+    // Chain k protects the k-th curve with two points or more.
+    let curve_of_chain: Vec<usize> = (0..features.curves.len())
+        .filter(|&k| features.curves[k].points.len() >= 2)
+        .collect();
+    let mut bad = Vec::new();
+    let at_corner = |ball: u32, bad: &mut Vec<usize>| {
+        let c = protection.balls[ball as usize].center;
+        for (k, curve) in features.curves.iter().enumerate() {
+            let ends = [curve.points.first(), curve.points.last()];
+            if !curve.closed && ends.contains(&Some(&c)) {
+                bad.push(k);
+            }
+        }
+    };
+    for v in violations {
+        let balls = match *v {
+            BallViolation::Gap { chain, .. } => {
+                bad.push(curve_of_chain[chain]);
+                continue;
+            }
+            BallViolation::Hides { ball, hidden } => [ball, hidden],
+            BallViolation::Overlap { a, b } => [a, b],
+        };
+        let curves: Vec<usize> = balls
+            .iter()
+            .filter_map(|&b| match protection.balls[b as usize].kind {
+                BallKind::Curve(k) => Some(curve_of_chain[k as usize]),
+                BallKind::Corner => None,
+            })
+            .collect();
+        if curves.is_empty() {
+            for b in balls {
+                at_corner(b, &mut bad);
+            }
+        }
+        bad.extend(curves);
+    }
+    bad.sort_unstable();
+    bad.dedup();
+    bad
+}
+
+/// `features` with only the curves `keep`, and the corners that still end one of them.
+fn without_curves(features: &Features, keep: &[usize]) -> Features {
+    let curves: Vec<_> = keep.iter().map(|&k| features.curves[k].clone()).collect();
+    let corners = features
+        .corners
+        .iter()
+        .copied()
+        .filter(|c| {
+            curves.iter().any(|curve| {
+                !curve.closed && [curve.points.first(), curve.points.last()].contains(&Some(c))
+            })
+        })
+        .collect();
+    Features { curves, corners }
+}
+
+impl Setup<'_> {
+    /// Place, check, and where a condition fails, cap the radius function there and place
+    /// again (CGAL refines its protecting balls the same way). Caps only shrink radii, so
+    /// the rounds end; what is left at the minimum radius is returned.
+    fn place_and_check(&self) -> (Protection, Vec<BallViolation>) {
+        let min_radius = self.min_radius;
+        let mut caps: Vec<(DVec3, f64)> = Vec::new();
+        let mut protection = self.place(&caps);
+        let mut violations = protection.check();
+        for _ in 0..MAX_ROUNDS {
+            if violations.is_empty() {
+                break;
+            }
+            let before = caps.len();
+            let mut cap_at = |b: &Ball, other: &Ball| {
+                let r = 0.5 * b.radius.min(other.radius);
+                if r >= min_radius {
+                    caps.push((b.center, r));
+                }
+            };
+            for v in &violations {
+                let (a, b) = match *v {
+                    BallViolation::Gap { chain, link } => {
+                        let c = &protection.chains[chain];
+                        let n = c.balls.len();
+                        (c.balls[link], c.balls[(link + 1) % n])
+                    }
+                    BallViolation::Hides { ball, hidden } => (ball, hidden),
+                    BallViolation::Overlap { a, b } => (a, b),
+                };
+                let (ba, bb) = (protection.balls[a as usize], protection.balls[b as usize]);
+                cap_at(&ba, &bb);
+                cap_at(&bb, &ba);
+            }
+            if caps.len() == before {
+                break;
+            }
+            protection = self.place(&caps);
+            violations = protection.check();
+        }
+        (protection, violations)
+    }
 }
 
 /// Rounds of [`place_balls`]' place-check-cap loop.

@@ -93,6 +93,7 @@ pub(crate) fn describe(
         corners: corners.len(),
         balls: protection.balls.len(),
         ball_conditions_unmet: protection.unmet,
+        curves_unprotected: protection.curves_dropped,
         links,
         links_missing,
         corners_missing,

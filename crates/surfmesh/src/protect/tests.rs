@@ -197,3 +197,29 @@ fn balls_on_a_bent_curve_keep_the_curve_within_the_chord_tolerance() {
     assert!(sagitta(&bound) <= tolerance * 1.01, "{}", sagitta(&bound));
     assert!(bound.balls.len() > free.balls.len());
 }
+
+#[test]
+fn curves_too_close_for_the_minimum_radius_are_dropped_and_the_rest_protected() {
+    // Two parallel segments 1e-4 apart cannot get disjoint balls of radius >= 1e-3; a third
+    // segment far away can. Placement leaves the close pair unprotected instead of keeping
+    // broken conditions.
+    let segment = |y: f64, z: f64| FeatureCurve {
+        points: (0..=10)
+            .map(|i| DVec3::new(i as f64 / 10.0, y, z))
+            .collect(),
+        closed: false,
+    };
+    let curves = vec![segment(0.0, 0.0), segment(1e-4, 0.0), segment(0.0, 1.0)];
+    let corners = curves
+        .iter()
+        .flat_map(|c| [c.points[0], *c.points.last().unwrap()])
+        .collect();
+    let features = Features { curves, corners };
+    let p = place_balls(&features, 0.05, 1e-3, None);
+    assert_eq!(p.curves_dropped, 2, "{:?}", p.check());
+    assert_eq!(p.unmet, 0);
+    assert_eq!(p.chains.len(), 1);
+    assert_valid(&p);
+    // Every ball is on the far segment.
+    assert!(p.balls.iter().all(|b| (b.center.z - 1.0).abs() < 1e-12));
+}
