@@ -53,23 +53,31 @@ pub fn exact_lfs(name: &str) -> Option<f64> {
 
 /// A built-in surface by name (see [`NAMES`]).
 pub fn by_name(name: &str) -> Option<ImplicitSurface> {
+    if let Some(tree) = sdf_tree(name) {
+        return Some(tree.into_surface());
+    }
     Some(match name {
         "sphere" => sphere(),
         "torus" => torus(),
         "genus2" => genus2(),
         "tanglecube" => tanglecube(),
-        "sdf-sphere" => Sdf::sphere(1.0).into_surface(),
-        "sdf-torus" => Sdf::torus(TORUS_MAJOR, TORUS_MINOR).into_surface(),
-        "box" => Sdf::cuboid(DVec3::new(0.8, 0.6, 0.4)).into_surface(),
-        "rounded-box" => Sdf::rounded_box(DVec3::new(0.8, 0.6, 0.4), 0.15).into_surface(),
-        "capsule" => {
-            Sdf::capsule(DVec3::new(-0.7, 0.0, 0.0), DVec3::new(0.7, 0.0, 0.0), 0.3).into_surface()
-        }
-        "cylinder" => Sdf::cylinder(0.5, 0.8).into_surface(),
-        "cube-minus-sphere" => Sdf::cuboid(DVec3::splat(0.8))
-            .difference(Sdf::sphere(1.0))
-            .into_surface(),
-        "three-spheres" => three_spheres().into_surface(),
+        _ => return None,
+    })
+}
+
+/// The [`Sdf`] tree of a built-in that is one (`sdf-sphere`, `box`, `cube-minus-sphere`,
+/// ...; [`by_name`] meshes its [`Sdf::into_surface`]); `None` for the others and unknown
+/// names. Its sharp features are [`Sdf::features`].
+pub fn sdf_tree(name: &str) -> Option<Sdf> {
+    Some(match name {
+        "sdf-sphere" => Sdf::sphere(1.0),
+        "sdf-torus" => Sdf::torus(TORUS_MAJOR, TORUS_MINOR),
+        "box" => Sdf::cuboid(DVec3::new(0.8, 0.6, 0.4)),
+        "rounded-box" => Sdf::rounded_box(DVec3::new(0.8, 0.6, 0.4), 0.15),
+        "capsule" => Sdf::capsule(DVec3::new(-0.7, 0.0, 0.0), DVec3::new(0.7, 0.0, 0.0), 0.3),
+        "cylinder" => Sdf::cylinder(0.5, 0.8),
+        "cube-minus-sphere" => Sdf::cuboid(DVec3::splat(0.8)).difference(Sdf::sphere(1.0)),
+        "three-spheres" => three_spheres(),
         _ => return None,
     })
 }

@@ -47,6 +47,7 @@ pub mod builtin;
 pub mod expr;
 mod roots;
 pub mod sdf;
+pub mod sdf_features;
 mod seeds;
 
 use std::fmt;

@@ -1,0 +1,275 @@
+//! Keeping the parts of candidate curves that are creases of the tree's surface.
+//!
+//! A point of a candidate is kept when the tree's value there is zero (it is on the result's
+//! surface) and the primitives the candidate comes from are among the *deciding* leaves of
+//! the tree at that point: a min/max node is decided by the child with the smaller/larger
+//! value, or by both when they tie. That is the rule "a curve of A survives a union where
+//! b > 0, an intersection where b < 0, ..." for whole trees: `max(a, min(b, c))` at a point
+//! with `a = b = 0 > c` is zero, but c decides the inner min, so the crossing of A and B is
+//! not on the result's surface there (C fills it). Inside a smooth union's blend
+//! (`|a − b| < k`) nothing is kept: the blend rounds its children's creases off. Crossings
+//! are kept where both patches' domains hold and the result's normals on the two sides
+//! differ by more than the feature angle.
+//!
+//! Where a candidate stops being kept it is cut by bisection along it (projected back onto
+//! it at each step), so its pieces end exactly where the rule changes.
+
+use glam::DVec3;
+
+use super::{Ctx, Sdf};
+
+/// A curve that may hold creases, densely sampled.
+pub(super) struct Candidate {
+    /// Points on the curve, in order (a closed curve does not repeat its first point).
+    pub points: Vec<DVec3>,
+    /// Whether the last point joins the first.
+    pub closed: bool,
+    /// What the curve is.
+    pub on: On,
+}
+
+/// What a candidate curve is: how to project onto it, which leaves must decide.
+#[derive(Copy, Clone, Debug)]
+pub(super) enum On {
+    /// A straight crease (a box edge) of leaf `leaf`.
+    Line { leaf: usize },
+    /// A circular crease (a cylinder rim) of leaf `leaf`.
+    Circle {
+        leaf: usize,
+        center: DVec3,
+        axis: DVec3,
+        radius: f64,
+    },
+    /// The crossing of two patches of different leaves.
+    Crossing { p: usize, q: usize },
+}
+
+/// A kept part of a candidate.
+#[derive(Clone, Debug)]
+pub(super) struct Piece {
+    pub points: Vec<DVec3>,
+    pub closed: bool,
+}
+
+/// Bisection steps for a cut (the parameter ends up within 2^-60 of the change).
+const BISECTIONS: usize = 60;
+
+impl Ctx<'_> {
+    /// The tree's value at `p`, with the deciding leaves pushed onto `out`; `None` inside
+    /// a smooth union's blend.
+    fn decide(&self, p: DVec3, out: &mut Vec<usize>) -> Option<f64> {
+        let mut next = 0;
+        let (v, blended) = decide(self.tree, p, self.tol, &mut next, out);
+        (!blended).then_some(v)
+    }
+
+    /// Whether the point `x` of a candidate is kept (see the module docs).
+    fn keep(&self, on: &On, x: DVec3) -> bool {
+        let mut deciding = Vec::new();
+        match self.decide(x, &mut deciding) {
+            Some(v) if v.abs() <= self.tol => {}
+            _ => return false,
+        }
+        match *on {
+            On::Line { leaf } | On::Circle { leaf, .. } => deciding.contains(&leaf),
+            On::Crossing { p, q } => {
+                let (lp, lq) = (self.patches[p].leaf, self.patches[q].leaf);
+                deciding.contains(&lp)
+                    && deciding.contains(&lq)
+                    && self.in_domain(p, x)
+                    && self.in_domain(q, x)
+                    && self.sharp(p, q, x)
+            }
+        }
+    }
+
+    /// Whether the result's outward normals from patches `p` and `q` at `x` differ by more
+    /// than the feature angle. A leaf's outward normal is its gradient, reversed once per
+    /// difference it is subtracted in.
+    fn sharp(&self, p: usize, q: usize, x: DVec3) -> bool {
+        let sign = |patch: usize| self.leaf_sign(self.patches[patch].leaf);
+        let np = sign(p) * self.gradient(p, x).normalize_or_zero();
+        let nq = sign(q) * self.gradient(q, x).normalize_or_zero();
+        np.dot(nq) < self.cos_angle
+    }
+
+    /// +1, or −1 when leaf `leaf` is subtracted an odd number of times.
+    fn leaf_sign(&self, leaf: usize) -> f64 {
+        let mut next = 0;
+        leaf_sign(self.tree, leaf, &mut next, 1.0).unwrap_or(1.0)
+    }
+
+    /// The point of the candidate nearest to `x` (which is near it).
+    pub(super) fn project(&self, on: &On, x: DVec3) -> DVec3 {
+        match *on {
+            On::Line { .. } => x,
+            On::Circle {
+                center,
+                axis,
+                radius,
+                ..
+            } => {
+                let v = x - center;
+                let v = v - axis * v.dot(axis);
+                if v == DVec3::ZERO {
+                    x
+                } else {
+                    center + radius * v.normalize()
+                }
+            }
+            On::Crossing { p, q } => self.newton2(p, q, x).unwrap_or(x),
+        }
+    }
+
+    /// The kept pieces of a candidate, cut where they stop being kept.
+    pub(super) fn clip(&self, c: &Candidate) -> Vec<Piece> {
+        let n = c.points.len();
+        if n < 2 {
+            return Vec::new();
+        }
+        let kept: Vec<bool> = c.points.iter().map(|&x| self.keep(&c.on, x)).collect();
+        if kept.iter().all(|&k| k) {
+            return vec![Piece {
+                points: c.points.clone(),
+                closed: c.closed,
+            }];
+        }
+        if !kept.iter().any(|&k| k) {
+            return Vec::new();
+        }
+        // Walk from a dropped point (a closed curve: around once from there).
+        let start = if c.closed {
+            kept.iter()
+                .position(|&k| !k)
+                .expect("some point is dropped")
+        } else {
+            0
+        };
+        let steps = if c.closed { n } else { n - 1 };
+        let mut pieces = Vec::new();
+        let mut current: Option<Vec<DVec3>> = kept[start].then(|| vec![c.points[start]]);
+        for s in 0..steps {
+            let (i, j) = ((start + s) % n, (start + s + 1) % n);
+            let (a, b) = (c.points[i], c.points[j]);
+            match (kept[i], kept[j]) {
+                (true, true) => current.as_mut().expect("a piece is open").push(b),
+                (false, false) => {}
+                (true, false) => {
+                    let mut piece = current.take().expect("a piece is open");
+                    piece.push(self.cut(&c.on, a, b));
+                    pieces.push(piece);
+                }
+                (false, true) => current = Some(vec![self.cut(&c.on, b, a), b]),
+            }
+        }
+        pieces.extend(current);
+        pieces
+            .into_iter()
+            .map(|points| Piece {
+                points,
+                closed: false,
+            })
+            .collect()
+    }
+
+    /// The point between `inside` (kept) and `outside` (dropped) where the candidate stops
+    /// being kept, by bisection on the segment with each midpoint projected onto the curve.
+    fn cut(&self, on: &On, inside: DVec3, outside: DVec3) -> DVec3 {
+        let (mut lo, mut hi) = (0.0, 1.0);
+        let mut best = inside;
+        for _ in 0..BISECTIONS {
+            let mid = 0.5 * (lo + hi);
+            let x = self.project(on, inside.lerp(outside, mid));
+            if self.keep(on, x) {
+                lo = mid;
+                best = x;
+            } else {
+                hi = mid;
+            }
+        }
+        best
+    }
+}
+
+/// See [`Ctx::decide`]: returns the value and whether a blend decides it; `next` numbers the
+/// leaves depth first, as [`super::flatten`] does.
+fn decide(node: &Sdf, p: DVec3, tol: f64, next: &mut usize, out: &mut Vec<usize>) -> (f64, bool) {
+    match node {
+        Sdf::Union(a, b) | Sdf::Intersection(a, b) | Sdf::Difference(a, b) => {
+            let mark = out.len();
+            let (va, blend_a) = decide(a, p, tol, next, out);
+            let mid = out.len();
+            let (vb, blend_b) = decide(b, p, tol, next, out);
+            let vb = if matches!(node, Sdf::Difference(..)) {
+                -vb
+            } else {
+                vb
+            };
+            let smaller = matches!(node, Sdf::Union(..));
+            let (use_a, use_b) = if (va - vb).abs() <= tol {
+                (true, true)
+            } else {
+                let a_wins = (va < vb) == smaller;
+                (a_wins, !a_wins)
+            };
+            let from_b: Vec<usize> = out.drain(mid..).collect();
+            if !use_a {
+                out.truncate(mark);
+            }
+            if use_b {
+                out.extend(from_b);
+            }
+            let v = if smaller { va.min(vb) } else { va.max(vb) };
+            (v, (use_a && blend_a) || (use_b && blend_b))
+        }
+        Sdf::SmoothUnion(a, b, k) => {
+            let mark = out.len();
+            let (va, blend_a) = decide(a, p, tol, next, out);
+            let mid = out.len();
+            let (vb, blend_b) = decide(b, p, tol, next, out);
+            if (va - vb).abs() < *k {
+                out.truncate(mark);
+                return (node.eval(p), true);
+            }
+            let from_b: Vec<usize> = out.drain(mid..).collect();
+            if va < vb {
+                (va, blend_a)
+            } else {
+                out.truncate(mark);
+                out.extend(from_b);
+                (vb, blend_b)
+            }
+        }
+        Sdf::Translate(c, t) => decide(c, p - *t, tol, next, out),
+        Sdf::Rotate(c, q) => decide(c, q.inverse() * p, tol, next, out),
+        Sdf::Scale(c, s) => {
+            let (v, blend) = decide(c, p / *s, tol / *s, next, out);
+            (v * *s, blend)
+        }
+        _ => {
+            out.push(*next);
+            *next += 1;
+            (node.eval(p), false)
+        }
+    }
+}
+
+/// The sign of leaf `leaf` under `node` (see [`Ctx::leaf_sign`]), `None` when it is not there.
+fn leaf_sign(node: &Sdf, leaf: usize, next: &mut usize, sign: f64) -> Option<f64> {
+    match node {
+        Sdf::Union(a, b) | Sdf::Intersection(a, b) | Sdf::SmoothUnion(a, b, _) => {
+            leaf_sign(a, leaf, next, sign).or_else(|| leaf_sign(b, leaf, next, sign))
+        }
+        Sdf::Difference(a, b) => {
+            leaf_sign(a, leaf, next, sign).or_else(|| leaf_sign(b, leaf, next, -sign))
+        }
+        Sdf::Translate(c, _) | Sdf::Rotate(c, _) | Sdf::Scale(c, _) => {
+            leaf_sign(c, leaf, next, sign)
+        }
+        _ => {
+            let me = *next;
+            *next += 1;
+            (me == leaf).then_some(sign)
+        }
+    }
+}
