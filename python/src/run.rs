@@ -289,7 +289,7 @@ pub(crate) fn mesh_implicit<'py>(
         (Some(spec), None) => no_panic(|| {
             py.detach(|| {
                 let surface = surfaces::implicit(&spec, bbox_text.as_deref())?;
-                implicit_job(surface, &spec, &opts)
+                implicit_job(surface, &spec, &opts, &features_off())
             })
             .map_err(cli_err)
         })?,
@@ -305,7 +305,7 @@ pub(crate) fn mesh_implicit<'py>(
             let built = py.detach(|| {
                 let surface = ImplicitSurface::from_batch_field(field, aabb);
                 surfaces::check_closed_in_bbox(&surface, "function")?;
-                implicit_job(surface, &name, &opts)
+                implicit_job(surface, &name, &opts, &features_off())
             });
             if let Some(e) = state.take_error() {
                 return Err(e);
@@ -319,4 +319,13 @@ pub(crate) fn mesh_implicit<'py>(
         }
     };
     run_job(py, &job, threads, progress, &state)
+}
+
+/// Feature protection is not wired into the Python options yet: off, as the module's
+/// `features` argument documents.
+fn features_off() -> surfmesh_cli::features::ImplicitFeatures {
+    surfmesh_cli::features::ImplicitFeatures {
+        requested: Some(surfmesh_cli::features::FeatureArg::Off),
+        ..Default::default()
+    }
 }

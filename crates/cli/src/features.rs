@@ -85,6 +85,58 @@ impl FeatureArg {
     }
 }
 
+/// What `implicit` protects: the surface's SDF tree when it has one (the built-ins that are
+/// trees), what `--features` asked for, and where `--write-features` writes.
+#[derive(Clone, Debug, Default)]
+pub struct ImplicitFeatures {
+    /// The surface's SDF tree, whose creases `--features ANGLE` (the default) detects.
+    pub tree: Option<oracle::implicit::Sdf>,
+    /// `--features`, if given.
+    pub requested: Option<FeatureArg>,
+    /// The output path, with `--write-features`.
+    pub write_beside: Option<PathBuf>,
+}
+
+impl ImplicitFeatures {
+    /// The defaults for the surface `spec` names: its tree when it is a built-in SDF tree.
+    pub fn for_spec(spec: &str) -> Self {
+        ImplicitFeatures {
+            tree: oracle::implicit::builtin::sdf_tree(spec.trim()),
+            ..Default::default()
+        }
+    }
+
+    /// The features this selects (`None` for `off` or when there are none), and their JSON
+    /// description; `default` is what applies without `--features`.
+    ///
+    /// # Errors
+    /// An angle for a surface without an SDF tree, or an unreadable or malformed polylines
+    /// file (exit 2).
+    pub fn resolve(&self, default: &FeatureArg) -> Result<(Option<Features>, Value), CliError> {
+        let arg = self.requested.as_ref().unwrap_or(default);
+        let (features, source) = match arg {
+            FeatureArg::Off => return Ok((None, json!({ "source": "off" }))),
+            FeatureArg::Angle(a) => {
+                let Some(tree) = &self.tree else {
+                    return Err(CliError::input_msg(format!(
+                        "--features {a}: the creases of this surface are not known (only the \
+                         built-ins that are SDF trees have them)"
+                    ))
+                    .hint("give the creases as a polylines FILE, or drop --features"));
+                };
+                (tree.features(*a), json!(format!("angle {a}")))
+            }
+            FeatureArg::File(path) => (read_polylines(path)?, json!(path.display().to_string())),
+        };
+        let described = json!({
+            "source": source,
+            "curves": features.curves.len(),
+            "corners": features.corners.len(),
+        });
+        Ok(((!features.is_empty()).then_some(features), described))
+    }
+}
+
 fn read_polylines(path: &Path) -> Result<Features, CliError> {
     let text = std::fs::read_to_string(path).map_err(|e| {
         CliError::input_msg(format!(

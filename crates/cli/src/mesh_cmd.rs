@@ -15,7 +15,7 @@ use surfmesh::{
 };
 
 use crate::error::{CliError, EXIT_INCOMPLETE};
-use crate::features::FeatureArg;
+use crate::features::{FeatureArg, ImplicitFeatures};
 use crate::progress::Bar;
 use crate::report::{input_report_json, refusal_hints, run_json, run_summary};
 use crate::surfaces;
@@ -331,23 +331,62 @@ fn protect_features(
 ) -> Result<Option<mesh::Features>, CliError> {
     // The winding-number solid's creases (where shells cross, around filled holes) are not
     // edges of the input, so its creases are not detected from them: off unless asked.
-    let default = match opts.algo {
-        AlgoArg::Delsmsurf1 if !solid => FeatureArg::Angle(crate::features::DEFAULT_FEATURE_ANGLE),
+    let default = default_features(opts, !solid);
+    check_features_apply(opts, requested)?;
+    let arg = requested.cloned().unwrap_or(default);
+    let (features, described) = arg.resolve(mesh, allow_open)?;
+    Ok(use_features(features, described, resolved))
+}
+
+/// `--features` without the flag: the default angle with DelSmSurf1 when `detectable`, off
+/// otherwise.
+fn default_features(opts: &MeshOpts, detectable: bool) -> FeatureArg {
+    match opts.algo {
+        AlgoArg::Delsmsurf1 if detectable => {
+            FeatureArg::Angle(crate::features::DEFAULT_FEATURE_ANGLE)
+        }
         _ => FeatureArg::Off,
-    };
+    }
+}
+
+/// Refuses `--features` (other than `off`) with DelSmSurf2, which has no protection.
+fn check_features_apply(opts: &MeshOpts, requested: Option<&FeatureArg>) -> Result<(), CliError> {
     if let (AlgoArg::Delsmsurf2, Some(f)) = (opts.algo, requested) {
         if *f != FeatureArg::Off {
             return Err(CliError::input_msg("--features does not apply to --algo delsmsurf2")
                 .hint("DelSmSurf2 has no feature protection: drop --features, or use --algo delsmsurf1"));
         }
     }
-    let arg = requested.cloned().unwrap_or(default);
-    let (features, described) = arg.resolve(mesh, allow_open)?;
+    Ok(())
+}
+
+/// Puts resolved features into the DelSmSurf1 parameters and their description into the
+/// report's `params.features`; returns them.
+fn use_features(
+    features: Option<mesh::Features>,
+    described: Value,
+    resolved: &mut Resolved,
+) -> Option<mesh::Features> {
     resolved.json["features"] = described;
     if let (Some(f), AlgorithmParams::DelSmSurf1(p)) = (&features, &mut resolved.params.algorithm) {
         *p = std::mem::take(p).with_features(f.clone());
     }
-    Ok(features)
+    features
+}
+
+/// Writes `features` beside `output` (`--write-features`), with a note unless quiet.
+fn write_features_beside(
+    features: Option<&mesh::Features>,
+    output: Option<&Path>,
+    opts: &MeshOpts,
+) -> Result<(), CliError> {
+    if let (Some(f), Some(output)) = (features, output) {
+        let path = crate::features::write_beside(output, f)?;
+        if !opts.quiet && !opts.json {
+            eprintln!("note: feature curves written to {}", path.display());
+        }
+    }
+    Ok(())
 }
 
 /// `surfmesh remesh INPUT -o OUTPUT`.
@@ -419,12 +458,7 @@ pub fn remesh_job(
         solid_because.is_some(),
         &mut resolved,
     )?;
-    if let (Some(f), Some(output)) = (&protected, write_features) {
-        let path = crate::features::write_beside(output, f)?;
-        if !opts.quiet && !opts.json {
-            eprintln!("note: feature curves written to {}", path.display());
-        }
-    }
+    write_features_beside(protected.as_ref(), write_features, opts)?;
     let mut extra = BTreeMap::new();
     extra.insert("input", json!(input.display().to_string()));
     let mut input_report = input_report_json(report);
@@ -513,25 +547,38 @@ pub fn implicit(args: &ImplicitArgs) -> Result<u8, CliError> {
     check_output(output, None)?;
     set_threads(opts)?;
     let surface = surfaces::implicit(spec, args.bbox.as_deref())?;
-    let job = implicit_job(surface, spec, opts)?;
+    let features = ImplicitFeatures {
+        requested: args.features.clone(),
+        write_beside: args.write_features.then(|| output.to_path_buf()),
+        ..ImplicitFeatures::for_spec(spec)
+    };
+    let job = implicit_job(surface, spec, opts, &features)?;
     mesh_and_write(&job, opts, output)
 }
 
 /// The run of an implicit surface; `spec` is what the report names it
-/// (the built-in name or the expression).
+/// (the built-in name or the expression); `features` says which sharp features are
+/// protected (by default the creases of a built-in SDF tree, with DelSmSurf1).
 ///
 /// # Errors
-/// A flag that does not apply, or a bad parameter: bad input (exit code 2).
+/// A flag that does not apply, a bad parameter, `--features ANGLE` for a surface without an
+/// SDF tree or a bad features file: bad input (exit code 2).
 pub fn implicit_job(
     surface: ImplicitSurface,
     spec: &str,
     opts: &MeshOpts,
+    features: &ImplicitFeatures,
 ) -> Result<Job, CliError> {
     check_flags_apply(opts, false)?;
+    check_features_apply(opts, features.requested.as_ref())?;
     let diag = surface.bbox().diagonal();
-    let resolved = resolve(opts, diag, false, || {
+    let mut resolved = resolve(opts, diag, false, || {
         surfaces::implicit_feature_size(&surface)
     })?;
+    let default = default_features(opts, features.tree.is_some());
+    let (found, described) = features.resolve(&default)?;
+    let protected = use_features(found, described, &mut resolved);
+    write_features_beside(protected.as_ref(), features.write_beside.as_deref(), opts)?;
     let mut extra = BTreeMap::new();
     extra.insert("surface", json!(spec));
     let b = surface.bbox();
