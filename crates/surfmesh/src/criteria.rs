@@ -153,11 +153,15 @@ impl FacetCriterion for Shape {
         "shape"
     }
     fn badness(&self, f: &FacetView<'_>) -> Option<f64> {
-        // A facet between two protecting balls has a feature edge whose length the balls
-        // fix: its shape is the protection's business (counted in the report), and refining
-        // it only crowds points against the balls.
+        // A facet at a protecting ball whose surface Delaunay ball (power radius) is smaller
+        // than that protecting ball is shaped by the ball: its vertices off the ball sit
+        // just outside it, and its refinement point would too, crowding points against the
+        // ball without end where the surface folds back near the feature (a knife edge, a
+        // cavity meeting a face at 37°: meshes refined to the minimum size around every
+        // ball). Its shape is the protection's business (counted in the report, exempt from
+        // the angle bound like every triangle at a ball).
         let heaviest = f.weights.iter().copied().fold(0.0, f64::max);
-        if f.weights.iter().filter(|&&w| w > 0.0).count() >= 2 && f.ball.squared_radius < heaviest {
+        if heaviest > 0.0 && f.ball.squared_radius < heaviest {
             return None;
         }
         let [a, b, c] = f.corners;

@@ -70,3 +70,26 @@ fn a_box_keeps_its_twelve_edges_and_eight_corners() {
         assert!(d.abs() < 1e-9, "{p:?}");
     }
 }
+
+#[test]
+fn two_overlapping_boxes_as_an_sdf_tree_keep_every_corner() {
+    use glam::DVec3;
+    use oracle::implicit::Sdf;
+    let tree = Sdf::cuboid(DVec3::splat(0.5))
+        .union(Sdf::cuboid(DVec3::splat(0.5)).translate(DVec3::new(0.5, 0.3, 0.2)));
+    let features = tree.features(60.0);
+    assert!(!features.corners.is_empty());
+    let corners = features.corners.clone();
+    let params = MeshingParams::new(
+        DelSmSurf1Params::default()
+            .with_uniform_size(Length::Relative(0.03))
+            .with_features(features),
+    );
+    let (out, report) = mesh_surface(&tree.into_surface(), &params, &mut |_| {}).expect("meshes");
+    assert_protected(&out, &report, 0);
+    // Every corner (box corners, where edges enter the other box, where the crossings of
+    // the faces meet them) is an output vertex, exactly.
+    for c in &corners {
+        assert!(out.positions.contains(c), "{c:?}");
+    }
+}
