@@ -80,16 +80,18 @@ fn expected_topology(name: &str) -> Option<(i64, u64)> {
         "genus2" => (2, 1),
         "tanglecube" => (5, 1),
         "three-spheres" => (0, 3),
+        // The cube's 12 edges around one cavity open through the 6 faces.
+        "cube-minus-sphere" => (5, 1),
         _ => return None,
     })
 }
 
-/// Built-ins with sharp edges where the mesher (DelSmSurf1 without sharp-feature
-/// handling) may not meet every criterion within the vertex budget. For them the CLI
-/// contract is still checked: bounded time, and an incomplete run says so (exit code
-/// 3, `complete: false`, a `stop_reason`) instead of passing for a finished mesh.
-/// Remove a name from this list once the mesher handles it.
-const SHARP: &[&str] = &["cube-minus-sphere"];
+/// Built-ins with sharp edges where the mesher may not meet every criterion within the
+/// vertex budget. For them the CLI contract is still checked: bounded time, and an
+/// incomplete run says so (exit code 3, `complete: false`, a `stop_reason`) instead of
+/// passing for a finished mesh. Empty since the creases of the SDF built-ins are
+/// protected (cube-minus-sphere was here).
+const SHARP: &[&str] = &[];
 
 #[test]
 fn every_built_in_surface() {
@@ -122,11 +124,13 @@ fn every_built_in_surface() {
         ] {
             assert!(run.get(k).is_some(), "{name}: {k} missing: {run}");
         }
+        // Triangles at protecting balls are exempt from the angle bound.
+        let min_angle = match run.get("protection") {
+            Some(p) if p.is_object() => &p["min_angle_away_from_balls_deg"],
+            _ => &run["min_angle_deg"],
+        };
         if run["skipped_below_min_size"] == 0 {
-            assert!(
-                run["min_angle_deg"].as_f64().unwrap() >= 29.9,
-                "{name}: {run}"
-            );
+            assert!(min_angle.as_f64().unwrap() >= 29.9, "{name}: {run}");
         }
         let chk = check(&out);
         assert_good_mesh(&chk, &name);

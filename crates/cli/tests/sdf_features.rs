@@ -1,0 +1,121 @@
+//! `implicit` protects the creases of the built-ins that are SDF trees: cube-minus-sphere
+//! completes at the default settings with its edges and circles kept; `--features` and
+//! `--write-features` behave as for `remesh`.
+
+mod common;
+
+use std::path::Path;
+
+use common::{assert_error, json_ok, surfmesh};
+use serde_json::Value;
+
+fn implicit(surface: &str, out: &Path, extra: &[&str]) -> std::process::Output {
+    let mut args = vec!["implicit", surface, "-o", out.to_str().unwrap(), "--json"];
+    args.extend_from_slice(extra);
+    surfmesh(args)
+}
+
+/// Complete, closed, manifold, with every feature link and corner in the output and the
+/// angle bound away from the protecting balls.
+fn assert_protected(run: &Value, what: &str) {
+    assert_eq!(run["complete"], true, "{what}: {run}");
+    assert_eq!(run["closed"], true, "{what}: {run}");
+    assert_eq!(run["manifold"], true, "{what}: {run}");
+    let p = &run["protection"];
+    assert!(p.is_object(), "{what}: {run}");
+    assert_eq!(p["abandoned"], Value::Null, "{what}: {p}");
+    assert_eq!(p["links_missing"], 0, "{what}: {p}");
+    assert_eq!(p["corners_missing"], 0, "{what}: {p}");
+    let away = p["min_angle_away_from_balls_deg"].as_f64().unwrap();
+    assert!(away >= 30.0 - 1e-6, "{what}: {p}");
+}
+
+#[test]
+fn cube_minus_sphere_completes_with_its_creases_at_the_defaults() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("cms.obj");
+    let run = json_ok(
+        &implicit("cube-minus-sphere", &out, &["--write-features"]),
+        "cube-minus-sphere",
+    );
+    assert_protected(&run, "cube-minus-sphere");
+    // One component: the cube's 12 edges are a frame around the cavity, which opens
+    // through the 6 faces; a thickened graph of 8 vertices and 12 edges has genus
+    // 12 − 8 + 1 = 5.
+    assert_eq!(run["components"], 1, "{run}");
+    assert_eq!(run["genus"], 5, "{run}");
+    let f = &run["params"]["features"];
+    assert_eq!(f["source"], "angle 60", "{f}");
+    // The 12 edges and 6 circles, 8 corners (see Sdf::features).
+    assert_eq!(
+        (f["curves"].as_u64(), f["corners"].as_u64()),
+        (Some(18), Some(8))
+    );
+    assert_eq!(run["protection"]["curves"], 18);
+    // --write-features wrote the same curves beside the output.
+    let text = std::fs::read_to_string(dir.path().join("cms.obj.polylines.txt")).unwrap();
+    assert_eq!(text.lines().count(), 18);
+    let check = common::check(&out);
+    assert_eq!(check["genus"], 5, "{check}");
+}
+
+#[test]
+fn features_off_and_features_from_a_file() {
+    let dir = tempfile::tempdir().unwrap();
+    // Off: no protection (a box's edges are rounded at the size bound).
+    let out = dir.path().join("box.obj");
+    let run = json_ok(
+        &implicit("box", &out, &["--features", "off", "--size", "5%"]),
+        "box off",
+    );
+    assert_eq!(run["params"]["features"]["source"], "off");
+    assert!(run["protection"].is_null(), "{run}");
+    // The box's own features, written, then given to the same box as an expression: a
+    // file works for any implicit surface.
+    let run = json_ok(
+        &implicit("box", &out, &["--size", "5%", "--write-features"]),
+        "box",
+    );
+    assert_protected(&run, "box");
+    let file = dir.path().join("box.obj.polylines.txt");
+    let expr = "max(abs(x) - 0.8, max(abs(y) - 0.6, abs(z) - 0.4))";
+    let args = [
+        "--bbox",
+        "-1,-1,-1,1,1,1",
+        "--size",
+        "5%",
+        "--features",
+        file.to_str().unwrap(),
+    ];
+    let run = json_ok(&implicit(expr, &out, &args), "box expression");
+    assert_protected(&run, "box expression");
+    assert_eq!(run["protection"]["corners"], 8, "{run}");
+    // Without a file an expression has no features, by default.
+    let args = ["--bbox", "-1,-1,-1,1,1,1", "--size", "5%"];
+    let run = json_ok(&implicit(expr, &out, &args), "expression");
+    assert_eq!(run["params"]["features"]["source"], "off");
+}
+
+#[test]
+fn an_angle_needs_a_tree_and_delsmsurf2_has_no_protection() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("x.obj");
+    let args = ["--bbox", "-2,-2,-2,2,2,2", "--features", "60"];
+    let err = assert_error(
+        &implicit("x^2 + y^2 + z^2 - 1", &out, &args),
+        2,
+        "expression with an angle",
+    );
+    assert!(err.contains("--features"), "{err}");
+    let err = assert_error(
+        &implicit(
+            "cube-minus-sphere",
+            &out,
+            &["--algo", "delsmsurf2", "--features", "60"],
+        ),
+        2,
+        "delsmsurf2 with features",
+    );
+    assert!(err.contains("delsmsurf2"), "{err}");
+    assert!(!out.exists());
+}
