@@ -14,6 +14,11 @@ use mesh::{FeatureCurve, Features, UnionFind};
 use super::clip::Piece;
 use super::trace::segment_distance;
 
+/// Pieces with the same ends closer than this many weld distances everywhere are one curve
+/// found twice (coplanar faces: a box edge and the crossing of the two faces that meet
+/// there, sampled differently).
+const DUPLICATE: f64 = 100.0;
+
 /// See the module docs; `weld` is the distance below which points are the same.
 pub(super) fn assemble(pieces: Vec<Piece>, weld: f64, angle_deg: f64) -> Features {
     let mut pieces: Vec<Piece> = pieces
@@ -24,10 +29,11 @@ pub(super) fn assemble(pieces: Vec<Piece>, weld: f64, angle_deg: f64) -> Feature
     weld_ends(&mut pieces, weld);
     let corners = ends(&pieces);
     split_at_corners(&mut pieces, &corners, weld);
+    let pieces: Vec<Piece> = pieces.into_iter().map(|p| clean(p, weld)).collect();
+    let pieces = drop_duplicates(pieces, DUPLICATE * weld);
     let cos_turn = angle_deg.to_radians().cos();
     let pieces: Vec<Piece> = pieces
         .into_iter()
-        .map(|p| clean(p, weld))
         .flat_map(|p| split_at_turns(p, cos_turn))
         .filter(|p| long_enough(p, weld))
         .collect();
@@ -210,4 +216,35 @@ fn split_at_turns(p: Piece, cos_turn: f64) -> Vec<Piece> {
         from = to;
     }
     out
+}
+
+/// `pieces` without the ones that repeat an earlier piece: the same ends (both closed, or
+/// the same two corners) and every point of each within `tol` of the other.
+fn drop_duplicates(pieces: Vec<Piece>, tol: f64) -> Vec<Piece> {
+    let ends = |p: &Piece| {
+        let (a, b) = (p.points[0], *p.points.last().expect("pieces have points"));
+        (!p.closed).then_some([a, b])
+    };
+    let near = |p: &Piece, q: &Piece| {
+        let n = q.points.len();
+        let segments = if q.closed { n } else { n - 1 };
+        p.points.iter().all(|&x| {
+            (0..segments).any(|k| segment_distance(q.points[k], q.points[(k + 1) % n], x) < tol)
+        })
+    };
+    let mut kept: Vec<Piece> = Vec::new();
+    for p in pieces {
+        let repeats = kept.iter().any(|q| {
+            let same_ends = match (ends(&p), ends(q)) {
+                (None, None) => true,
+                (Some([a, b]), Some([c, d])) => (a == c && b == d) || (a == d && b == c),
+                _ => false,
+            };
+            same_ends && near(&p, q) && near(q, &p)
+        });
+        if !repeats {
+            kept.push(p);
+        }
+    }
+    kept
 }

@@ -11,6 +11,12 @@
 //! are kept where both patches' domains hold and the result's normals on the two sides
 //! differ by more than the feature angle.
 //!
+//! Coplanar faces (boxes side by side, bars of a cross) tie everywhere on their common
+//! plane, so the rule above would keep a box edge lying inside the flat union of two faces.
+//! The crease's sheets are therefore probed a hair ([`Ctx::keep_sheets`]) away from the
+//! point: a primitive edge needs both of its faces on the surface there, a crossing one
+//! side of each of its two patches.
+//!
 //! Where a candidate stops being kept it is cut by bisection along it (projected back onto
 //! it at each step), so its pieces end exactly where the rule changes.
 
@@ -31,14 +37,17 @@ pub(super) struct Candidate {
 /// What a candidate curve is: how to project onto it, which leaves must decide.
 #[derive(Copy, Clone, Debug)]
 pub(super) enum On {
-    /// A straight crease (a box edge) of leaf `leaf`.
-    Line { leaf: usize },
-    /// A circular crease (a cylinder rim) of leaf `leaf`.
+    /// A straight crease (a box edge) of leaf `leaf`; its two faces run from it along
+    /// `sheets`.
+    Line { leaf: usize, sheets: [DVec3; 2] },
+    /// A circular crease (a cylinder rim) of leaf `leaf`, on the cap at `side` (±1) along
+    /// `axis` (the cap runs inwards, the side towards −side·axis).
     Circle {
         leaf: usize,
         center: DVec3,
         axis: DVec3,
         radius: f64,
+        side: f64,
     },
     /// The crossing of two patches of different leaves.
     Crossing { p: usize, q: usize },
@@ -65,13 +74,20 @@ impl Ctx<'_> {
 
     /// Whether the point `x` of a candidate is kept (see the module docs).
     fn keep(&self, on: &On, x: DVec3) -> bool {
+        self.keep_point(on, x) && self.keep_sheets(on, x)
+    }
+
+    /// The part of [`Ctx::keep`] at `x` itself: on the surface, the candidate's leaves
+    /// deciding, in the patches' domains, sharp enough. Where it changes along a candidate
+    /// the cut is exact (it is what bisection tests).
+    fn keep_point(&self, on: &On, x: DVec3) -> bool {
         let mut deciding = Vec::new();
         match self.decide(x, &mut deciding) {
             Some(v) if v.abs() <= self.tol => {}
             _ => return false,
         }
         match *on {
-            On::Line { leaf } | On::Circle { leaf, .. } => deciding.contains(&leaf),
+            On::Line { leaf, .. } | On::Circle { leaf, .. } => deciding.contains(&leaf),
             On::Crossing { p, q } => {
                 let (lp, lq) = (self.patches[p].leaf, self.patches[q].leaf);
                 deciding.contains(&lp)
@@ -81,6 +97,66 @@ impl Ctx<'_> {
                     && self.sharp(p, q, x)
             }
         }
+    }
+
+    /// The part of [`Ctx::keep`] next to `x`: the crease's sheets, probed a hair away from
+    /// it, are where a crease needs them (a primitive's two faces both on the surface; one
+    /// side of each patch of a crossing, see [`Ctx::one_side`]). Only coplanar faces make
+    /// this differ from [`Ctx::keep_point`]; cuts where it alone changes are good to the
+    /// probe distance.
+    fn keep_sheets(&self, on: &On, x: DVec3) -> bool {
+        let d = self.probe;
+        match *on {
+            On::Line { leaf, sheets } => sheets
+                .iter()
+                .all(|&u| self.sheet_kept(leaf, None, x + d * u)),
+            On::Circle {
+                leaf,
+                center,
+                axis,
+                side,
+                ..
+            } => {
+                let v = x - center;
+                let inwards = -(v - axis * v.dot(axis)).normalize_or_zero();
+                self.sheet_kept(leaf, None, x + d * inwards)
+                    && self.sheet_kept(leaf, None, x - d * side * axis)
+            }
+            On::Crossing { p, q } => self.one_side(p, q, x) && self.one_side(q, p, x),
+        }
+    }
+
+    /// Whether the point `y` of a sheet of leaf `leaf` (of patch `patch`, if given) is on
+    /// the result's surface, with the leaf deciding there.
+    fn sheet_kept(&self, leaf: usize, patch: Option<usize>, y: DVec3) -> bool {
+        let mut deciding = Vec::new();
+        match self.decide(y, &mut deciding) {
+            Some(v) if v.abs() <= self.tol => {
+                deciding.contains(&leaf) && patch.is_none_or(|p| self.in_domain(p, y))
+            }
+            _ => false,
+        }
+    }
+
+    /// Whether patch `p`'s sheet is on the result's surface on exactly one side of its
+    /// crossing with patch `q` at `x`: a crease has one sheet of each; a sheet kept on both
+    /// sides (or none) is a seam or nothing, and where faces are coplanar, crossings and
+    /// primitive edges inside the flat part are dropped this way.
+    fn one_side(&self, p: usize, q: usize, x: DVec3) -> bool {
+        let np = self.gradient(p, x);
+        let along = np.cross(self.gradient(q, x)).cross(np).normalize_or_zero();
+        let leaf = self.patches[p].leaf;
+        let kept = [1.0, -1.0]
+            .into_iter()
+            .filter(|s| {
+                let y = x + s * self.probe * along;
+                // Back onto the patch (a curved sheet leaves its tangent plane).
+                let g = self.gradient(p, y);
+                let y = y - self.value(p, y) * g / g.length_squared().max(f64::MIN_POSITIVE);
+                self.sheet_kept(leaf, Some(p), y)
+            })
+            .count();
+        kept == 1
     }
 
     /// Whether the result's outward normals from patches `p` and `q` at `x` differ by more
@@ -173,14 +249,24 @@ impl Ctx<'_> {
     }
 
     /// The point between `inside` (kept) and `outside` (dropped) where the candidate stops
-    /// being kept, by bisection on the segment with each midpoint projected onto the curve.
+    /// being kept, by bisection on the segment with each midpoint projected onto the curve:
+    /// on [`Ctx::keep_point`] when that changes between the two (an exact cut), else on
+    /// [`Ctx::keep`].
     fn cut(&self, on: &On, inside: DVec3, outside: DVec3) -> DVec3 {
+        let exact = !self.keep_point(on, outside);
+        let test = |x: DVec3| {
+            if exact {
+                self.keep_point(on, x)
+            } else {
+                self.keep(on, x)
+            }
+        };
         let (mut lo, mut hi) = (0.0, 1.0);
         let mut best = inside;
         for _ in 0..BISECTIONS {
             let mid = 0.5 * (lo + hi);
             let x = self.project(on, inside.lerp(outside, mid));
-            if self.keep(on, x) {
+            if test(x) {
                 lo = mid;
                 best = x;
             } else {

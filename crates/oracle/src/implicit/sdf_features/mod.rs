@@ -151,6 +151,8 @@ struct Ctx<'a> {
     diag: f64,
     /// |value| below which a point is on a surface (and two values tie).
     tol: f64,
+    /// How far from a curve its sheets are probed (see [`clip`]).
+    probe: f64,
     /// Distance below which curve ends are the same corner.
     weld: f64,
     /// cos of the feature angle: crossings whose normals' cosine is above it are flat.
@@ -181,6 +183,7 @@ impl<'a> Ctx<'a> {
             bbox,
             diag,
             tol: 1e-11 * diag,
+            probe: 1e-7 * diag,
             weld: 1e-6 * diag,
             cos_angle: angle_deg.to_radians().cos(),
             right_angles: angle_deg < 90.0,
@@ -245,13 +248,18 @@ impl<'a> Ctx<'a> {
                             let mut b = a;
                             a[axis] = -half[axis];
                             b[axis] = half[axis];
+                            // The u-face runs from the edge towards −v, the v-face towards −u.
+                            let (mut du, mut dv) = (DVec3::ZERO, DVec3::ZERO);
+                            du[v] = -sv;
+                            dv[u] = -su;
+                            let sheets = [l.xf.q * du, l.xf.q * dv];
                             let (a, b) = (l.xf.to_world(a), l.xf.to_world(b));
                             let n = ((a - b).length() / step).ceil().max(1.0) as usize;
                             let points = (0..=n).map(|k| a.lerp(b, k as f64 / n as f64)).collect();
                             out.push(clip::Candidate {
                                 points,
                                 closed: false,
-                                on: clip::On::Line { leaf: i },
+                                on: clip::On::Line { leaf: i, sheets },
                             });
                         }
                     }
@@ -277,6 +285,7 @@ impl<'a> Ctx<'a> {
                                 center: l.xf.to_world(DVec3::new(0.0, 0.0, side * h)),
                                 axis: l.xf.q * DVec3::Z,
                                 radius: r * l.xf.s,
+                                side,
                             },
                         });
                     }

@@ -219,3 +219,45 @@ fn a_hole_through_a_box_has_two_circles() {
         assert!((c.length() - std::f64::consts::TAU * 0.3).abs() < 1e-3);
     }
 }
+
+#[test]
+fn coplanar_faces_make_no_creases_and_no_duplicates() {
+    // Two boxes side by side sharing their bottom, back and top planes, overlapping in x:
+    // one box [−0.5, 1] × [−0.5, 0.5]², 12 edges, 8 corners (plus the corners where the
+    // boxes' edges join along the shared edges, which do not turn).
+    let tree = Sdf::cuboid(DVec3::splat(0.5))
+        .union(Sdf::cuboid(DVec3::splat(0.5)).translate(DVec3::X * 0.5));
+    let f = tree.features(60.0);
+    assert_valid(&tree, &f);
+    let length: f64 = f.curves.iter().map(|c| c.length()).sum();
+    assert!((length - (4.0 * 1.5 + 8.0 * 1.0)).abs() < 1e-6, "{length}");
+    for c in &f.curves {
+        for &p in &c.points {
+            let on_edge = [p.y.abs(), p.z.abs()]
+                .iter()
+                .all(|&v| (v - 0.5).abs() < 1e-9)
+                || ((p.x + 0.5).abs() < 1e-9 || (p.x - 1.0).abs() < 1e-9)
+                    && [p.y.abs(), p.z.abs()]
+                        .iter()
+                        .any(|&v| (v - 0.5).abs() < 1e-9);
+            assert!(on_edge, "{p:?}");
+        }
+    }
+    // A 3D cross of three bars through one cube [−0.3, 0.3]³: each of the 6 arms has 4
+    // convex edges of 0.7 along it and 4 of 0.6 around its end; the 12 edges of the
+    // central cube are concave creases between neighbouring arms, found once each (a bar's
+    // edge there is also the crossing of the other two bars' faces).
+    let bar = |h: DVec3| Sdf::cuboid(h);
+    let cross = bar(DVec3::new(1.0, 0.3, 0.3))
+        .union(bar(DVec3::new(0.3, 1.0, 0.3)))
+        .union(bar(DVec3::new(0.3, 0.3, 1.0)));
+    let f = cross.features(60.0);
+    assert_valid(&cross, &f);
+    let length: f64 = f.curves.iter().map(|c| c.length()).sum();
+    assert!(
+        (length - (6.0 * (4.0 * 0.7 + 4.0 * 0.6) + 12.0 * 0.6)).abs() < 1e-6,
+        "{length}"
+    );
+    // Corners: 4 at each arm's end, and the 8 corners of the central cube.
+    assert_eq!(f.corners.len(), 6 * 4 + 8);
+}
