@@ -26,8 +26,8 @@
 //!
 //! # Limits
 //!
-//! Crossings are seeded on a grid of [`SEED_CELLS`] cells along the tree's bbox: a crossing
-//! loop that fits in one cell may be missed. Tangential meetings (parallel normals) stop a
+//! Crossings are seeded on a grid of [`SEED_CELLS`] cells along the overlap of the two
+//! primitives' boxes: a crossing loop that fits in one cell may be missed. Tangential meetings (parallel normals) stop a
 //! trace. Smooth unions keep no crease inside their blend (see [`clip`]).
 
 mod assemble;
@@ -40,7 +40,8 @@ use mesh::Features;
 use super::sdf::Sdf;
 use crate::surface::Aabb;
 
-/// Grid cells along the longest side of the tree's bbox for seeding crossings.
+/// Grid cells along the longest side of the overlap of two primitives' boxes, for seeding
+/// their crossings.
 pub const SEED_CELLS: usize = 48;
 
 impl Sdf {
@@ -210,6 +211,23 @@ impl<'a> Ctx<'a> {
         let d =
             |e: DVec3| (self.value(patch, p + h * e) - self.value(patch, p - h * e)) / (2.0 * h);
         DVec3::new(d(DVec3::X), d(DVec3::Y), d(DVec3::Z))
+    }
+
+    /// A box around leaf `leaf`'s surface, in world space.
+    fn leaf_box(&self, leaf: usize) -> Aabb {
+        let l = &self.leaves[leaf];
+        let b = l.sdf.bbox();
+        let corners = (0..8).map(|k| {
+            let pick = |bit: usize, axis: usize| {
+                if k & bit != 0 {
+                    b.max[axis]
+                } else {
+                    b.min[axis]
+                }
+            };
+            l.xf.to_world(DVec3::new(pick(1, 0), pick(2, 1), pick(4, 2)))
+        });
+        Aabb::from_points(corners).unwrap_or(b)
     }
 
     /// Whether `p` (on the patch's extended surface) lies in the patch's domain.

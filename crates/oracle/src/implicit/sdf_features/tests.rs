@@ -261,3 +261,16 @@ fn coplanar_faces_make_no_creases_and_no_duplicates() {
     // Corners: 4 at each arm's end, and the 8 corners of the central cube.
     assert_eq!(f.corners.len(), 6 * 4 + 8);
 }
+
+#[test]
+fn a_small_dimple_is_seeded_at_its_own_size() {
+    // A sphere of radius 0.02 carved into a face of a box of side 2: far below the cells of
+    // a grid over the whole tree, but the seeding grid covers the two primitives' overlap.
+    let tree =
+        Sdf::cuboid(DVec3::ONE).difference(Sdf::sphere(0.02).translate(DVec3::new(1.0, 0.3, 0.2)));
+    let f = tree.features(60.0);
+    assert_valid(&tree, &f);
+    let closed: Vec<_> = f.curves.iter().filter(|c| c.closed).collect();
+    assert_eq!((f.curves.len(), closed.len()), (13, 1));
+    assert!((closed[0].length() - std::f64::consts::TAU * 0.02).abs() < 1e-4);
+}

@@ -1,6 +1,7 @@
 //! Crossing curves of two patches: seeded on a grid, traced by predictor–corrector.
 //!
-//! Seeds: a grid of [`SEED_CELLS`] cells along the longest side of the tree's bbox; a cell
+//! Seeds: for each pair of leaves whose boxes overlap, a grid of [`SEED_CELLS`] cells along
+//! the longest side of the overlap; a cell
 //! where both patches' (extended) functions change sign at its corners may hold their
 //! crossing, and its center is projected onto both zero sets by Gauss–Newton. Tracing from
 //! a seed steps along the tangent `∇p × ∇q`, projects back onto both zero sets, and shortens
@@ -23,50 +24,72 @@ const MAX_STEP: f64 = 1.0 / 300.0;
 /// Steps of one trace at most (a safeguard: a trace across the bbox takes ~300 at full step).
 const MAX_STEPS: usize = 200_000;
 
-/// The crossing curves of every pair of patches of different leaves (unclipped).
+/// The crossing curves of every pair of patches of different leaves (unclipped). Each pair
+/// of leaves whose boxes overlap is seeded on a grid over the overlap, so a small primitive
+/// gets cells of its own size.
 pub(super) fn crossings(ctx: &Ctx<'_>) -> Vec<Candidate> {
-    let grid = Grid::new(ctx);
-    let cells: Vec<Vec<u32>> = (0..ctx.patches.len())
-        .map(|p| grid.sign_change_cells(ctx, p))
-        .collect();
+    let boxes: Vec<Aabb> = (0..ctx.leaves.len()).map(|i| ctx.leaf_box(i)).collect();
     let mut out = Vec::new();
-    for p in 0..ctx.patches.len() {
-        for q in p + 1..ctx.patches.len() {
-            if ctx.patches[p].leaf == ctx.patches[q].leaf {
+    for i in 0..ctx.leaves.len() {
+        for j in i + 1..ctx.leaves.len() {
+            let (a, b) = (&boxes[i], &boxes[j]);
+            let (lo, hi) = (a.min.max(b.min), a.max.min(b.max));
+            if !lo.cmple(hi).all() {
                 continue;
             }
-            let mut traced: Vec<Vec<DVec3>> = Vec::new();
-            for cell in common(&cells[p], &cells[q]) {
-                let Some(seed) = ctx.newton2(p, q, grid.center(cell)) else {
-                    continue;
-                };
-                // A seed far from its cell belongs to another cell's search.
-                if seed.distance(grid.center(cell)) > 2.0 * grid.cell.max_element() {
-                    continue;
+            let grid = Grid::new(&Aabb { min: lo, max: hi }.expanded(0.02 * ctx.diag));
+            let of = |leaf: usize| -> Vec<(usize, Vec<u32>)> {
+                (0..ctx.patches.len())
+                    .filter(|&p| ctx.patches[p].leaf == leaf)
+                    .map(|p| (p, grid.sign_change_cells(ctx, p)))
+                    .collect()
+            };
+            let (ps, qs) = (of(i), of(j));
+            for (p, cells_p) in &ps {
+                for (q, cells_q) in &qs {
+                    trace_pair(ctx, &grid, (*p, *q), &common(cells_p, cells_q), &mut out);
                 }
-                if traced
-                    .iter()
-                    .any(|t| near_polyline(t, seed, 1e-4 * ctx.diag))
-                {
-                    continue;
-                }
-                let (points, closed) = trace(ctx, p, q, seed);
-                if points.len() < 2 {
-                    continue;
-                }
-                traced.push(points.clone());
-                out.push(Candidate {
-                    points,
-                    closed,
-                    on: On::Crossing { p, q },
-                });
             }
         }
     }
     out
 }
 
-/// The seeding grid over the tree's bbox.
+/// Traces the crossings of patches `p` and `q` from the seed cells `cells` of `grid`.
+fn trace_pair(
+    ctx: &Ctx<'_>,
+    grid: &Grid,
+    (p, q): (usize, usize),
+    cells: &[u32],
+    out: &mut Vec<Candidate>,
+) {
+    let mut traced: Vec<Vec<DVec3>> = Vec::new();
+    for &cell in cells {
+        let Some(seed) = ctx.newton2(p, q, grid.center(cell)) else {
+            continue;
+        };
+        // A seed far from its cell belongs to another cell's search.
+        if seed.distance(grid.center(cell)) > 2.0 * grid.cell.max_element() {
+            continue;
+        }
+        let near = 1e-4 * ctx.diag;
+        if traced.iter().any(|t| near_polyline(t, seed, near)) {
+            continue;
+        }
+        let (points, closed) = trace(ctx, p, q, seed);
+        if points.len() < 2 {
+            continue;
+        }
+        traced.push(points.clone());
+        out.push(Candidate {
+            points,
+            closed,
+            on: On::Crossing { p, q },
+        });
+    }
+}
+
+/// A seeding grid over a box: [`SEED_CELLS`] cells along its longest side.
 struct Grid {
     min: DVec3,
     cell: DVec3,
@@ -74,10 +97,9 @@ struct Grid {
 }
 
 impl Grid {
-    fn new(ctx: &Ctx<'_>) -> Self {
-        let b = ctx.bbox.expanded(0.02 * ctx.diag);
+    fn new(b: &Aabb) -> Self {
         let ext = b.max - b.min;
-        let h = ext.max_element() / SEED_CELLS as f64;
+        let h = ext.max_element().max(f64::MIN_POSITIVE) / SEED_CELLS as f64;
         let n = [ext.x, ext.y, ext.z].map(|e| ((e / h).ceil() as usize).max(1));
         Grid {
             min: b.min,
