@@ -103,6 +103,38 @@ def _two_spheres_g(p):
     return 2.0 * np.where(first[:, None], p, q)
 
 
+def _box_parts(p, h):
+    """The box SDF (half extents h, at the origin) and its gradient."""
+    q = np.abs(p) - h
+    outside = np.maximum(q, 0.0)
+    norm = np.linalg.norm(outside, axis=1)
+    inside = np.minimum(q.max(axis=1), 0.0)
+    g_out = np.sign(p) * outside / np.where(norm > 0, norm, 1.0)[:, None]
+    axis = np.argmax(q, axis=1)
+    g_in = np.zeros_like(p)
+    g_in[np.arange(len(p)), axis] = np.sign(p[np.arange(len(p)), axis])
+    return norm + inside, np.where((norm > 0)[:, None], g_out, g_in)
+
+
+def _cube_minus_sphere_parts(p):
+    """max(box(p, 0.8), 1 - |p|): the CLI built-in cube-minus-sphere (Sdf::cuboid(0.8) minus
+    Sdf::sphere(1.0)), value and gradient."""
+    b, gb = _box_parts(p, 0.8)
+    r = np.linalg.norm(p, axis=1)
+    s = 1.0 - r
+    gs = -p / np.where(r > 0, r, 1.0)[:, None]
+    first = b >= s
+    return np.where(first, b, s), np.where(first[:, None], gb, gs)
+
+
+def _cube_minus_sphere_f(p):
+    return _cube_minus_sphere_parts(p)[0]
+
+
+def _cube_minus_sphere_g(p):
+    return _cube_minus_sphere_parts(p)[1]
+
+
 BUILTINS: dict[str, Implicit] = {
     "sphere": Implicit("sphere", _sphere_f, _sphere_g, ((-1.0,) * 3, (1.0,) * 3), 0, 1),
     "torus": Implicit("torus", _torus_f, _torus_g, ((-1.35, -1.35, -0.35), (1.35, 1.35, 0.35)), 1, 1),
@@ -115,6 +147,9 @@ BUILTINS: dict[str, Implicit] = {
 EXTRA: dict[str, Implicit] = {
     # min(x^2+y^2+z^2-1, (x-3)^2+y^2+z^2-1): two unit spheres, 2 components
     "two_spheres": Implicit("two_spheres", _two_spheres_f, _two_spheres_g, ((-1.0, -1.0, -1.0), (4.0, 1.0, 1.0)), 0, 2),
+    # The CLI built-in cube-minus-sphere (an SDF tree, its creases protected): the cube's 12
+    # edges around one cavity that opens through the 6 faces, genus 5.
+    "cube_minus_sphere": Implicit("cube_minus_sphere", _cube_minus_sphere_f, _cube_minus_sphere_g, ((-0.8,) * 3, (0.8,) * 3), 5, 1),
 }
 ALL: dict[str, Implicit] = {**BUILTINS, **EXTRA}
 

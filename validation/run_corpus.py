@@ -153,8 +153,9 @@ def build_command(binary: str, case: dict, out_mesh: str, ref_diag: float | None
         args += ["--bbox", ",".join(f"{float(x):g}" for x in case["bbox"])]
     if "--angle" not in args:
         args += ["--angle", f"{float(case['angle']):g}"]
-    if case["kind"] == "remesh" and "--write-features" not in args:
-        # The protected feature curves, so the angle check can tell feature triangles apart.
+    if "--write-features" not in args:
+        # The protected feature curves, so the angle check can tell feature triangles apart
+        # (remesh inputs' creases, implicit SDF built-ins' creases; none for expressions).
         args.append("--write-features")
     cmd += args
     cmd.append("--json")
