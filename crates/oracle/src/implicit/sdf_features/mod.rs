@@ -8,7 +8,7 @@
 //!   (union, intersection, difference), the curves `{a = 0, b = 0}`;
 //!
 //! each kept only where it lies on the tree's surface *and* both sides of it belong to the
-//! surface (see [`clip`]).
+//! surface (see the `clip` module).
 //!
 //! # Method: smooth patches
 //!
@@ -27,8 +27,10 @@
 //! # Limits
 //!
 //! Crossings are seeded on a grid of [`SEED_CELLS`] cells along the overlap of the two
-//! primitives' boxes: a crossing loop that fits in one cell may be missed. Tangential meetings (parallel normals) stop a
-//! trace. Smooth unions keep no crease inside their blend (see [`clip`]).
+//! primitives' boxes: a crossing loop that fits in one cell may be missed. Tangential
+//! meetings (parallel normals) stop a trace. Smooth unions keep no crease inside their blend
+//! (see the `clip` module). Curves that cross without either ending at the crossing get no
+//! corner there (CSG makes none: where two creases meet, a third surface ends a crossing).
 
 mod assemble;
 mod clip;
