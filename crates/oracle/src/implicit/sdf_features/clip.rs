@@ -8,8 +8,8 @@
 //! with `a = b = 0 > c` is zero, but c decides the inner min, so the crossing of A and B is
 //! not on the result's surface there (C fills it). Inside a smooth union's blend
 //! (`|a − b| < k`) nothing is kept: the blend rounds its children's creases off. Crossings
-//! are kept where both patches' domains hold and the result's normals on the two sides
-//! differ by more than the feature angle.
+//! are kept where both patches' domains hold, in pieces whose two sides' normals differ by
+//! more than the feature angle somewhere (see [`Ctx::clip`]).
 //!
 //! Coplanar faces (boxes side by side, bars of a cross) tie everywhere on their common
 //! plane, so the rule above would keep a box edge lying inside the flat union of two faces.
@@ -60,6 +60,11 @@ pub(super) struct Piece {
     pub closed: bool,
 }
 
+/// Spacing of the points where candidates are tested, as a fraction of the bbox diagonal: a
+/// kept piece shorter than that may be missed (the default minimum size of a run is the same
+/// fraction: protection could not resolve it anyway).
+const SAMPLING: f64 = 1e-3;
+
 /// Bisection steps for a cut (the parameter ends up within 2^-60 of the change).
 const BISECTIONS: usize = 60;
 
@@ -78,7 +83,8 @@ impl Ctx<'_> {
     }
 
     /// The part of [`Ctx::keep`] at `x` itself: on the surface, the candidate's leaves
-    /// deciding, in the patches' domains, sharp enough. Where it changes along a candidate
+    /// deciding, in the patches' domains, not nearly flat (sharper than a quarter of the
+    /// feature angle: see [`Ctx::clip`]). Where it changes along a candidate
     /// the cut is exact (it is what bisection tests).
     fn keep_point(&self, on: &On, x: DVec3) -> bool {
         let mut deciding = Vec::new();
@@ -94,7 +100,7 @@ impl Ctx<'_> {
                     && deciding.contains(&lq)
                     && self.in_domain(p, x)
                     && self.in_domain(q, x)
-                    && self.sharp(p, q, x)
+                    && self.sharp(p, q, x, self.cos_floor)
             }
         }
     }
@@ -160,13 +166,13 @@ impl Ctx<'_> {
     }
 
     /// Whether the result's outward normals from patches `p` and `q` at `x` differ by more
-    /// than the feature angle. A leaf's outward normal is its gradient, reversed once per
-    /// difference it is subtracted in.
-    fn sharp(&self, p: usize, q: usize, x: DVec3) -> bool {
+    /// than the angle whose cosine is `cos`. A leaf's outward normal is its gradient,
+    /// reversed once per difference it is subtracted in.
+    fn sharp(&self, p: usize, q: usize, x: DVec3, cos: f64) -> bool {
         let sign = |patch: usize| self.leaf_sign(self.patches[patch].leaf);
         let np = sign(p) * self.gradient(p, x).normalize_or_zero();
         let nq = sign(q) * self.gradient(q, x).normalize_or_zero();
-        np.dot(nq) < self.cos_angle
+        np.dot(nq) < cos
     }
 
     /// +1, or −1 when leaf `leaf` is subtracted an odd number of times.
@@ -197,8 +203,32 @@ impl Ctx<'_> {
         }
     }
 
-    /// The kept pieces of a candidate, cut where they stop being kept.
+    /// The kept pieces of a candidate, cut where they stop being kept; of a crossing, the
+    /// pieces that are sharper than the feature angle somewhere. A crossing's sharpness
+    /// varies along it: cutting it where it drops below the feature angle would leave a
+    /// free end in the middle of a crease, a corner where nothing turns and the crease goes
+    /// on unprotected next to a ball (the mesher stalls there), so a sharp piece is kept
+    /// whole, cut only where its sides are nearly flat ([`Ctx::keep_point`]'s floor).
     pub(super) fn clip(&self, c: &Candidate) -> Vec<Piece> {
+        let pieces = self.pieces(c);
+        match c.on {
+            On::Crossing { p, q } => pieces
+                .into_iter()
+                .filter(|piece| {
+                    piece
+                        .points
+                        .iter()
+                        .any(|&x| self.sharp(p, q, x, self.cos_angle))
+                })
+                .collect(),
+            _ => pieces,
+        }
+    }
+
+    /// The pieces of a candidate where [`Ctx::keep`] holds, tested at points at most
+    /// [`SAMPLING`] × the bbox diagonal apart.
+    fn pieces(&self, c: &Candidate) -> Vec<Piece> {
+        let c = &self.densified(c);
         let n = c.points.len();
         if n < 2 {
             return Vec::new();
@@ -246,6 +276,31 @@ impl Ctx<'_> {
                 closed: false,
             })
             .collect()
+    }
+
+    /// `c` with points added (projected onto it) so that none is more than [`SAMPLING`] ×
+    /// the bbox diagonal from the next.
+    fn densified(&self, c: &Candidate) -> Candidate {
+        let step = SAMPLING * self.diag;
+        let n = c.points.len();
+        let segments = if c.closed { n } else { n.saturating_sub(1) };
+        let mut points = Vec::with_capacity(n);
+        for k in 0..segments {
+            let (a, b) = (c.points[k], c.points[(k + 1) % n]);
+            points.push(a);
+            let m = (a.distance(b) / step).ceil().clamp(1.0, 1e5) as usize;
+            for i in 1..m {
+                points.push(self.project(&c.on, a.lerp(b, i as f64 / m as f64)));
+            }
+        }
+        if !c.closed {
+            points.extend(c.points.last());
+        }
+        Candidate {
+            points,
+            closed: c.closed,
+            on: c.on,
+        }
     }
 
     /// The point between `inside` (kept) and `outside` (dropped) where the candidate stops

@@ -48,10 +48,10 @@ pub const SEED_CELLS: usize = 48;
 
 impl Sdf {
     /// The sharp features of the tree's zero set: primitive creases and the crossings of
-    /// primitives' surfaces, kept where they lie on the result's surface and where its
-    /// normals on the two sides differ by more than `angle_deg` (0° flat, 180° a knife
-    /// edge: the convention of [`mesh::detect_features`]; box edges and cylinder rims are
-    /// 90°). Ends of curves are corners, shared bitwise by every curve that ends there, as
+    /// primitives' surfaces, kept where they lie on the result's surface, a crossing in
+    /// pieces (between corners) where the result's normals on its two sides differ by more
+    /// than `angle_deg` somewhere (0° flat, 180° a knife edge: the convention of
+    /// [`mesh::detect_features`]; box edges and cylinder rims are 90°, kept below 90°). Ends of curves are corners, shared bitwise by every curve that ends there, as
     /// [`mesh::Features`] requires; see the module docs for the method and its limits.
     ///
     /// ```
@@ -158,8 +158,10 @@ struct Ctx<'a> {
     probe: f64,
     /// Distance below which curve ends are the same corner.
     weld: f64,
-    /// cos of the feature angle: crossings whose normals' cosine is above it are flat.
+    /// cos of the feature angle: a crossing is kept where it is sharper somewhere.
     cos_angle: f64,
+    /// cos of a quarter of the feature angle: crossings are cut where they are flatter.
+    cos_floor: f64,
     /// Whether 90° creases (box edges, rims) are sharp enough.
     right_angles: bool,
 }
@@ -189,6 +191,7 @@ impl<'a> Ctx<'a> {
             probe: 1e-7 * diag,
             weld: 1e-6 * diag,
             cos_angle: angle_deg.to_radians().cos(),
+            cos_floor: (0.25 * angle_deg).to_radians().cos(),
             right_angles: angle_deg < 90.0,
         }
     }
