@@ -70,6 +70,8 @@ def options(a: argparse.Namespace) -> dict:
     }
     kw = {k: v for k, v in kw.items() if v is not None}
     kw["progress"] = False
+    if a.write_features:
+        kw["features_out"] = a.output + ".polylines.txt"
     if a.command == "implicit":
         if a.bbox:
             kw["bbox"] = [float(x) for x in a.bbox.split(",")]
@@ -78,8 +80,6 @@ def options(a: argparse.Namespace) -> dict:
             kw["input"] = a.input_mode
         if a.allow_open:
             kw["allow_open"] = True
-        if a.write_features:
-            kw["features_out"] = a.output + ".polylines.txt"
     return kw
 
 

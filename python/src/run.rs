@@ -18,6 +18,7 @@ use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use surfmesh::{Length, Progress};
+use surfmesh_cli::features::{FeatureArg, ImplicitFeatures};
 use surfmesh_cli::mesh_cmd::{implicit_job, remesh_job, Job};
 use surfmesh_cli::{surfaces, AlgoArg, InputMode, MeshOpts};
 
@@ -226,11 +227,7 @@ pub(crate) fn remesh<'py>(
             )))
         }
     };
-    // `features` as the CLI's --features: an angle, "off" or a polylines file.
-    let features = features
-        .map(|f| f.parse::<surfmesh_cli::features::FeatureArg>())
-        .transpose()
-        .map_err(|e| PyValueError::new_err(format!("features: {e}")))?;
+    let features = feature_arg(features)?;
     let label = label.unwrap_or_else(|| ARRAYS_LABEL.to_string());
     let (mesh, read) = arrays_to_mesh(&vertices, &faces, Path::new(&label))?;
     let job = no_panic(|| {
@@ -256,7 +253,7 @@ pub(crate) fn remesh<'py>(
 #[pyfunction]
 #[pyo3(signature = (spec=None, function=None, *, bbox=None, size=None, distance=None,
     angle=None, eps=None, algorithm="delsmsurf1", lam=None, min_size=None, max_vertices=None,
-    threads=None, seed=0, progress=None, name=None))]
+    features=None, features_out=None, threads=None, seed=0, progress=None, name=None))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn mesh_implicit<'py>(
     py: Python<'py>,
@@ -271,6 +268,8 @@ pub(crate) fn mesh_implicit<'py>(
     lam: Option<f64>,
     min_size: Option<&Bound<'py, PyAny>>,
     max_vertices: Option<usize>,
+    features: Option<String>,
+    features_out: Option<std::path::PathBuf>,
     threads: Option<usize>,
     seed: u64,
     progress: Option<Py<PyAny>>,
@@ -288,13 +287,19 @@ pub(crate) fn mesh_implicit<'py>(
         threads,
         seed,
     )?;
+    let requested = feature_arg(features)?;
     let bbox_text = bbox.map(|b| b.map(|x| x.to_string()).join(","));
     let state = Arc::new(FieldState::default());
     let job = match (spec, function) {
         (Some(spec), None) => no_panic(|| {
             py.detach(|| {
                 let surface = surfaces::implicit(&spec, bbox_text.as_deref())?;
-                implicit_job(surface, &spec, &opts)
+                let features = ImplicitFeatures {
+                    requested,
+                    write_to: features_out,
+                    ..ImplicitFeatures::for_spec(&spec)
+                };
+                implicit_job(surface, &spec, &opts, &features)
             })
             .map_err(cli_err)
         })?,
@@ -310,7 +315,12 @@ pub(crate) fn mesh_implicit<'py>(
             let built = py.detach(|| {
                 let surface = ImplicitSurface::from_batch_field(field, aabb);
                 surfaces::check_closed_in_bbox(&surface, "function")?;
-                implicit_job(surface, &name, &opts)
+                let features = ImplicitFeatures {
+                    requested,
+                    write_to: features_out,
+                    tree: None,
+                };
+                implicit_job(surface, &name, &opts, &features)
             });
             if let Some(e) = state.take_error() {
                 return Err(e);
@@ -324,4 +334,12 @@ pub(crate) fn mesh_implicit<'py>(
         }
     };
     run_job(py, &job, threads, progress, &state)
+}
+
+/// `features` as the CLI's `--features`: an angle, "off" or a polylines file.
+fn feature_arg(features: Option<String>) -> PyResult<Option<FeatureArg>> {
+    features
+        .map(|f| f.parse::<FeatureArg>())
+        .transpose()
+        .map_err(|e| PyValueError::new_err(format!("features: {e}")))
 }

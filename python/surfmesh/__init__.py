@@ -243,6 +243,7 @@ def mesh_implicit(
     min_size: Optional[Length] = None,
     max_vertices: Optional[int] = None,
     features: Features = None,
+    features_out: Optional[Union[str, "os.PathLike[str]"]] = None,
     threads: Optional[int] = None,
     seed: int = 0,
     progress: Progress = None,
@@ -256,14 +257,16 @@ def mesh_implicit(
     grids at once, both ends of each interval together), so the function is
     called far fewer times than there are evaluations; an exception it raises
     stops the run and is re-raised here. ``bbox`` is
-    ``(xmin, ymin, zmin, xmax, ymax, zmax)``. Other options as in :func:`remesh`.
+    ``(xmin, ymin, zmin, xmax, ymax, zmax)``. ``features``: None protects the
+    creases of the built-ins that are SDF/CSG trees (``cube-minus-sphere``) at
+    60 degrees, nothing otherwise; a polylines file works for any surface, an
+    angle only for a tree. Other options as in :func:`remesh`.
     """
     opts = _options(dict(size=size, distance=distance, angle=angle, eps=eps, algorithm=algorithm,
                          lam=lam, min_size=min_size, max_vertices=max_vertices, features=features,
                          threads=threads, seed=seed))
-    if opts.pop("features", "off") != "off":
-        raise ValueError("features: feature protection is not available for implicit surfaces in this "
-                         'build; use features=None or "off"')
+    if features_out is not None:
+        opts["features_out"] = os.fspath(features_out)
     if bbox is not None:
         b = np.asarray(bbox, dtype=np.float64).reshape(-1)
         if b.shape != (6,):

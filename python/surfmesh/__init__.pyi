@@ -46,6 +46,7 @@ def mesh_implicit(
     min_size: Optional[Length] = ...,
     max_vertices: Optional[int] = ...,
     features: Features = ...,
+    features_out: Optional[PathArg] = ...,
     threads: Optional[int] = ...,
     seed: int = ...,
     progress: Progress = ...,

@@ -100,3 +100,17 @@ def test_ctrl_c_interrupts_a_long_run():
     with pytest.raises(KeyboardInterrupt):
         surfmesh.mesh_implicit("tanglecube", size=0.004, distance=0.0004, progress=False)
     assert time.perf_counter() - start < 10
+
+
+def test_csg_built_ins_keep_their_creases(tmp_path):
+    out = tmp_path / "cms.polylines.txt"
+    V, F, r = surfmesh.mesh_implicit("cube-minus-sphere", features_out=out)
+    assert r["complete"] and r["closed"] and r["genus"] == 5 and r["components"] == 1
+    p = r["protection"]
+    assert p["links_missing"] == 0 and p["corners_missing"] == 0 and p["curves"] > 0
+    assert p["min_angle_away_from_balls_deg"] >= 30 - 1e-9
+    assert out.exists()
+    _, _, off = surfmesh.mesh_implicit("sphere", size=0.2, distance=0.02)
+    assert off.get("protection") is None
+    with pytest.raises(ValueError, match="features"):
+        surfmesh.mesh_implicit("sphere", size=0.2, features=60)

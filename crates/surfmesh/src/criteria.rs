@@ -153,12 +153,13 @@ impl FacetCriterion for Shape {
         "shape"
     }
     fn badness(&self, f: &FacetView<'_>) -> Option<f64> {
-        // A facet at a protecting ball whose surface ball is smaller than the ball is the
-        // protection's business (counted in the report). Its refinement point is its power
-        // center's surface point, which lies against the ball: inserting it makes the
-        // angle at the ball's vertex smaller still, and the next facet there is worse — a
-        // cascade down to the minimum size (on an octagonal prism: 15449 vertices with
-        // 3667 triangles under 30°, against 3830 and 81 once these facets are left alone).
+        // A facet at a protecting ball whose surface Delaunay ball (power radius) is smaller
+        // than that protecting ball is shaped by the ball: its vertices off the ball sit
+        // just outside it, and its refinement point would too, crowding points against the
+        // ball without end where the surface folds back near the feature (a knife edge, a
+        // cavity meeting a face at 37°: meshes refined to the minimum size around every
+        // ball). Its shape is the protection's business (counted in the report, exempt from
+        // the angle bound like every triangle at a ball).
         let heaviest = f.weights.iter().copied().fold(0.0, f64::max);
         if heaviest > 0.0 && f.ball.squared_radius < heaviest {
             return None;
