@@ -13,7 +13,7 @@
 //! Every such curve is cut into *pieces* (input edges split where other triangles cross
 //! them, chords of crossing triangle pairs split where a third triangle crosses them); on a
 //! piece the solid's cross-section is one wedge, so one small circle of probes of `w`
-//! around its midpoint classifies it (see [`geometry::classify`]). The crease pieces are
+//! around its midpoint classifies it (see `geometry::classify`). The crease pieces are
 //! welded and chained into curves between corners with [`mesh::features::chain_edges`].
 
 mod geometry;
