@@ -95,11 +95,20 @@ def test_ctrl_c_interrupts_a_long_run():
     import threading
     import time
 
+    # The interrupt is sent once the run has started (its first progress report), so a slow
+    # start on a loaded machine cannot make it arrive before or after the run.
+    timers = []
+
+    def started(_):
+        if not timers:
+            timers.append(threading.Timer(0.2, lambda: os.kill(os.getpid(), signal.SIGINT)))
+            timers[0].start()
+
     start = time.perf_counter()
-    threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
     with pytest.raises(KeyboardInterrupt):
-        surfmesh.mesh_implicit("tanglecube", size=0.004, distance=0.0004, progress=False)
-    assert time.perf_counter() - start < 10
+        surfmesh.mesh_implicit("tanglecube", size=0.004, distance=0.0004, progress=started)
+    assert timers, "the run never reported progress"
+    assert time.perf_counter() - start < 30
 
 
 def test_csg_built_ins_keep_their_creases(tmp_path):

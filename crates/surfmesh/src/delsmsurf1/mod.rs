@@ -40,6 +40,8 @@ struct Settings {
     /// The distance bound, which also bounds how far feature curves stray from the output
     /// edges that follow them.
     distance: Option<f64>,
+    /// Radius caps of protecting balls (center, radius) from failed protected runs.
+    ball_caps: Vec<(DVec3, f64)>,
     angle_deg: f64,
     max_vertices: usize,
     seed: u64,
@@ -53,6 +55,7 @@ impl Settings {
             criteria: CriteriaSet::new(params),
             features: params.features.clone(),
             distance: params.distance,
+            ball_caps: Vec::new(),
             angle_deg: params.angle_deg,
             max_vertices: params.max_vertices,
             seed: params.seed,
@@ -67,8 +70,9 @@ impl Settings {
 ///
 /// With sharp-feature protection, a run that ends incomplete for a reason other than the
 /// budget or cancellation (a ball vertex whose facets cannot become a disk at the minimum
-/// size: protecting balls are not refined yet) is run again without protection, so the
-/// output keeps its guarantees; `report.protection.abandoned` says why. When that second run
+/// size, a missing link) is run again with the balls there halved, up to [`BALL_RETRIES`]
+/// times, and then, if it still fails, without protection, so the output keeps its
+/// guarantees; `report.protection.abandoned` says why. When that second run
 /// stops incomplete too, the protected output is kept if it has no more topological defects
 /// (boundary and non-manifold edges and vertices): it also keeps the features, and the first
 /// run's failure was then not the protection's doing.
@@ -78,7 +82,51 @@ pub(crate) fn run<S: Surface + ?Sized>(
     progress: &mut dyn FnMut(Progress),
     cancel: Option<&AtomicBool>,
 ) -> Result<(TriMesh, Report), MeshingError> {
-    let (mesh, report, limited) = run_once(surface, params, progress, cancel)?;
+    let mut caps: Vec<(DVec3, f64)> = Vec::new();
+    let mut attempt = run_once(surface, params, &caps, progress, cancel)?;
+    let mut seconds = attempt.report.seconds;
+    // Refine the balls where the protected run failed: shrink those next to the output's
+    // defects and to missing links (a sliver of the solid thinner than a ball, two sheets
+    // closer than the ball's radius) and run again. Of the failed attempts, the one with
+    // the fewest defects is kept.
+    let mut best_failed: Option<Attempt> = None;
+    for _ in 0..BALL_RETRIES {
+        if attempt.report.complete || attempt.limited {
+            break;
+        }
+        let Some(protection) = &attempt.protection else {
+            break;
+        };
+        let shrink =
+            crate::protect::balls_to_shrink(protection, &attempt.mesh, 0.5 * params.min_size);
+        if shrink.is_empty() {
+            break;
+        }
+        caps.extend(shrink);
+        let next = run_once(surface, params, &caps, progress, cancel)?;
+        seconds += next.report.seconds;
+        let failed = std::mem::replace(&mut attempt, next);
+        if best_failed
+            .as_ref()
+            .is_none_or(|b| defects(&failed.report) < defects(&b.report))
+        {
+            best_failed = Some(failed);
+        }
+    }
+    if !attempt.report.complete && !attempt.limited {
+        if let Some(best) = best_failed {
+            if defects(&best.report) < defects(&attempt.report) {
+                attempt = best;
+            }
+        }
+    }
+    let Attempt {
+        mesh,
+        mut report,
+        limited,
+        ..
+    } = attempt;
+    report.seconds = seconds;
     if report.complete || params.features.is_none() || limited {
         return Ok((mesh, report));
     }
@@ -86,14 +134,12 @@ pub(crate) fn run<S: Surface + ?Sized>(
         features: None,
         ..params.clone()
     };
-    let (second_mesh, mut second, second_limited) =
-        run_once(surface, &unprotected, progress, cancel)?;
+    let second = run_once(surface, &unprotected, &[], progress, cancel)?;
+    let (second_mesh, mut second, second_limited) = (second.mesh, second.report, second.limited);
     if !second.complete && !second_limited && defects(&report) <= defects(&second) {
-        let mut first = report;
-        first.seconds += second.seconds;
-        return Ok((mesh, first));
+        report.seconds += second.seconds;
+        return Ok((mesh, report));
     }
-    let mesh = second_mesh;
     let mut protection = report.protection.unwrap_or_default();
     protection.abandoned = Some(format!(
         "the protected run stopped incomplete ({}); meshed again without protection",
@@ -101,7 +147,19 @@ pub(crate) fn run<S: Surface + ?Sized>(
     ));
     second.protection = Some(protection);
     second.seconds += report.seconds;
-    Ok((mesh, second))
+    Ok((second_mesh, second))
+}
+
+/// Protected runs after the first one, each with the balls at the failures shrunk.
+const BALL_RETRIES: usize = 2;
+
+/// One run's output: the mesh, its report, whether cancellation or the vertex budget cut it
+/// short, and the protecting balls it used.
+struct Attempt {
+    mesh: TriMesh,
+    report: Report,
+    limited: bool,
+    protection: Option<crate::protect::Protection>,
 }
 
 /// Boundary edges, non-manifold edges and non-manifold vertices of a run's output.
@@ -110,16 +168,18 @@ fn defects(report: &Report) -> usize {
     t.boundary_edges + t.non_manifold_edges + t.non_manifold_vertices
 }
 
-/// One DelSmSurf1 run (see [`run`]); also whether cancellation or the vertex budget cut it
-/// short.
+/// One DelSmSurf1 run (see [`run`]), protecting balls capped by `ball_caps` (center,
+/// radius: radii grow away from a cap at the placement's grading slope).
 fn run_once<S: Surface + ?Sized>(
     surface: &S,
     params: &ResolvedDelSmSurf1,
+    ball_caps: &[(DVec3, f64)],
     progress: &mut dyn FnMut(Progress),
     cancel: Option<&AtomicBool>,
-) -> Result<(TriMesh, Report, bool), MeshingError> {
+) -> Result<Attempt, MeshingError> {
     let start = Instant::now();
-    let settings = Settings::new(params);
+    let mut settings = Settings::new(params);
+    settings.ball_caps = ball_caps.to_vec();
     // The coverage witnesses are only needed once the criteria hold: sample
     // them in a background task while refinement runs — unless the caller
     // asked for one thread (a rayon pool of one), then at the point of use.
@@ -160,7 +220,7 @@ fn refine<S: Surface + ?Sized>(
     cancel: Option<&AtomicBool>,
     coverage: Option<Coverage<'_>>,
     start: Instant,
-) -> Result<(TriMesh, Report, bool), MeshingError> {
+) -> Result<Attempt, MeshingError> {
     let mut report = Report::default();
     let mut rd = RestrictedDelaunay::new(surface);
     let min_size = settings.criteria.min_size;
@@ -170,7 +230,8 @@ fn refine<S: Surface + ?Sized>(
     let protection = settings.features.as_deref().map(|f| {
         let max_radius = BALL_PER_SIZE * spacing(surface.bbox().center());
         let chord_tolerance = settings.distance.map(|d| CHORD_PER_DISTANCE * d);
-        crate::protect::place_balls(f, max_radius, 0.5 * min_size, chord_tolerance)
+        let radii = (max_radius, 0.5 * min_size);
+        crate::protect::place_balls(f, radii, chord_tolerance, &settings.ball_caps)
     });
     if let Some(p) = &protection {
         let balls = crate::protect::insert_balls(&mut rd, p)?;
@@ -264,7 +325,12 @@ fn refine<S: Surface + ?Sized>(
         }
         report.protection = Some(described);
     }
-    Ok((mesh, report, driver.limited()))
+    Ok(Attempt {
+        mesh,
+        report,
+        limited: driver.limited(),
+        protection,
+    })
 }
 
 /// Largest protecting ball radius per unit of the size bound: consecutive ball centers are

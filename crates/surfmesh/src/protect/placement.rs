@@ -82,8 +82,9 @@ fn arcs(features: &Features, step: f64) -> Vec<Arc> {
         .collect()
 }
 
-/// Places protecting balls on `features`: radii at most `max_radius` and at least
-/// `min_radius` (features closer than that cannot all be separated; [`Protection::check`]
+/// Places protecting balls on `features`: radii at most `max_radius`, at most `caps` (center,
+/// radius, growing away from the center at the grading slope) and at least `min_radius`
+/// (features closer than that cannot all be separated; [`Protection::check`]
 /// then reports the balls that meet, and curves whose balls break a condition at the minimum
 /// radius are dropped, counted in [`Protection::curves_dropped`]). Consecutive centers are
 /// joined by an output edge, so
@@ -91,9 +92,9 @@ fn arcs(features: &Features, step: f64) -> Vec<Arc> {
 /// `chord_tolerance` of that edge (`None`: no bound).
 pub(crate) fn place_balls(
     features: &Features,
-    max_radius: f64,
-    min_radius: f64,
+    (max_radius, min_radius): (f64, f64),
     chord_tolerance: Option<f64>,
+    caps: &[(DVec3, f64)],
 ) -> Protection {
     let chord_tolerance = chord_tolerance.unwrap_or(f64::INFINITY);
     // Curves whose balls cannot meet the conditions even at the minimum radius (features
@@ -109,7 +110,7 @@ pub(crate) fn place_balls(
             min_radius,
             chord_tolerance,
         };
-        let (mut protection, violations) = setup.place_and_check();
+        let (mut protection, violations) = setup.place_and_check(caps);
         let bad = if round < DROP_ROUNDS {
             broken_curves(&protection, &violations, &current)
         } else {
@@ -201,9 +202,9 @@ impl Setup<'_> {
     /// Place, check, and where a condition fails, cap the radius function there and place
     /// again (CGAL refines its protecting balls the same way). Caps only shrink radii, so
     /// the rounds end; what is left at the minimum radius is returned.
-    fn place_and_check(&self) -> (Protection, Vec<BallViolation>) {
+    fn place_and_check(&self, initial_caps: &[(DVec3, f64)]) -> (Protection, Vec<BallViolation>) {
         let min_radius = self.min_radius;
-        let mut caps: Vec<(DVec3, f64)> = Vec::new();
+        let mut caps: Vec<(DVec3, f64)> = initial_caps.to_vec();
         let mut protection = self.place(&caps);
         let mut violations = protection.check();
         for _ in 0..MAX_ROUNDS {

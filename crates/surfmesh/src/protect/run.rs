@@ -107,3 +107,62 @@ pub(crate) fn describe(
         abandoned: None,
     }
 }
+
+/// Where a protected run failed, the radius caps for the next one: half the radius of every
+/// ball next to a defect of the output (a vertex of a boundary or non-manifold edge, within
+/// two radii of its center) or at the end of a missing link. Balls already at `min_radius`
+/// cannot shrink and give none.
+pub(crate) fn balls_to_shrink(
+    protection: &Protection,
+    mesh: &TriMesh,
+    min_radius: f64,
+) -> Vec<(DVec3, f64)> {
+    let edges = mesh::EdgeTable::new(mesh.num_vertices(), &mesh.triangles);
+    let mut bad_vertices: Vec<DVec3> = Vec::new();
+    for e in 0..edges.len() as u32 {
+        if edges.uses(e).len() != 2 {
+            bad_vertices.extend(edges.edge(e).map(|v| mesh.positions[v as usize]));
+        }
+    }
+    let key = |p: DVec3| [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()];
+    let index: HashMap<[u64; 3], u32> = mesh
+        .positions
+        .iter()
+        .enumerate()
+        .map(|(i, &p)| (key(p), i as u32))
+        .collect();
+    let vertex_of = |ball: u32| {
+        index
+            .get(&key(protection.balls[ball as usize].center))
+            .copied()
+    };
+    let mut shrink: HashSet<u32> = HashSet::new();
+    for chain in &protection.chains {
+        for (_, [a, b]) in chain.links() {
+            let linked = match (vertex_of(a), vertex_of(b)) {
+                (Some(x), Some(y)) => edges.edges().binary_search(&[x.min(y), x.max(y)]).is_ok(),
+                _ => false,
+            };
+            if !linked {
+                shrink.extend([a, b]);
+            }
+        }
+    }
+    for (i, ball) in protection.balls.iter().enumerate() {
+        let reach = 2.0 * ball.radius;
+        if bad_vertices
+            .iter()
+            .any(|p| p.distance(ball.center) <= reach)
+        {
+            shrink.insert(i as u32);
+        }
+    }
+    let mut caps: Vec<(DVec3, f64)> = shrink
+        .into_iter()
+        .map(|b| protection.balls[b as usize])
+        .filter(|b| 0.5 * b.radius >= min_radius)
+        .map(|b| (b.center, 0.5 * b.radius))
+        .collect();
+    caps.sort_by(|a, b| a.1.total_cmp(&b.1));
+    caps
+}

@@ -35,7 +35,7 @@ fn assert_valid(p: &Protection) {
 fn cube_balls_meet_every_condition_and_respect_the_size() {
     let features = detect_features(&cube(1.0), &FeatureOptions::default());
     for max_r in [0.5, 0.1, 0.013] {
-        let p = place_balls(&features, max_r, 1e-6, None);
+        let p = place_balls(&features, (max_r, 1e-6), None, &[]);
         assert_valid(&p);
         assert_eq!(p.chains.len(), 12);
         assert!(p.max_radius() <= max_r * (1.0 + 1e-12));
@@ -48,7 +48,7 @@ fn cube_balls_meet_every_condition_and_respect_the_size() {
         }
     }
     // Finer size, more balls: consecutive centers about 2/1.1 radii apart.
-    let fine = place_balls(&features, 0.013, 1e-6, None);
+    let fine = place_balls(&features, (0.013, 1e-6), None, &[]);
     let per_edge = 1.0 / (2.0 * 0.013 / 1.1);
     let n = fine.balls.len() as f64;
     assert!(
@@ -70,7 +70,7 @@ fn a_sharp_wedge_shrinks_the_balls_toward_its_tip() {
         curves: vec![curve(DVec3::X), curve(DVec3::new(a.cos(), a.sin(), 0.0))],
         corners: vec![tip, DVec3::X, DVec3::new(a.cos(), a.sin(), 0.0)],
     };
-    let p = place_balls(&features, 0.05, 1e-9, None);
+    let p = place_balls(&features, (0.05, 1e-9), None, &[]);
     assert_valid(&p);
     let near_tip = p.balls[p.chains[0].balls[1] as usize];
     assert!(near_tip.radius < 0.05 * 0.5, "{near_tip:?}");
@@ -92,7 +92,7 @@ fn a_closed_loop_is_a_closed_chain() {
         }],
         corners: vec![],
     };
-    let p = place_balls(&features, 0.1, 1e-9, None);
+    let p = place_balls(&features, (0.1, 1e-9), None, &[]);
     assert_valid(&p);
     let chain = &p.chains[0];
     assert!(chain.closed);
@@ -108,7 +108,7 @@ fn a_closed_loop_is_a_closed_chain() {
 #[test]
 fn a_violation_is_found_when_a_ball_is_shrunk_or_grown() {
     let features = detect_features(&cube(1.0), &FeatureOptions::default());
-    let mut p = place_balls(&features, 0.1, 1e-6, None);
+    let mut p = place_balls(&features, (0.1, 1e-6), None, &[]);
     let mid = p.chains[0].balls[2] as usize;
     p.balls[mid].radius *= 0.2;
     assert!(p
@@ -133,7 +133,7 @@ fn fandisk_features_are_protected() {
         .merge_duplicate_positions();
     let features = detect_features(&mesh, &FeatureOptions::default());
     let diag = mesh.bbox().diagonal();
-    let p = place_balls(&features, 0.015 * diag, 1e-3 * diag, None);
+    let p = place_balls(&features, (0.015 * diag, 1e-3 * diag), None, &[]);
     assert_valid(&p);
     assert_eq!(p.chains.len(), features.curves.len());
 }
@@ -152,7 +152,7 @@ fn wedges_down_to_a_few_degrees_are_protected() {
             curves: vec![curve(DVec3::X), curve(far)],
             corners: vec![tip, DVec3::X, far],
         };
-        let p = place_balls(&features, 0.05, 1e-6, None);
+        let p = place_balls(&features, (0.05, 1e-6), None, &[]);
         let v = p.check();
         assert!(v.is_empty(), "{deg}°: {:?}", &v[..v.len().min(4)]);
     }
@@ -177,8 +177,8 @@ fn balls_on_a_bent_curve_keep_the_curve_within_the_chord_tolerance() {
         corners: vec![],
     };
     let tolerance = 1e-3;
-    let free = place_balls(&features, 0.2, 1e-6, None);
-    let bound = place_balls(&features, 0.2, 1e-6, Some(tolerance));
+    let free = place_balls(&features, (0.2, 1e-6), None, &[]);
+    let bound = place_balls(&features, (0.2, 1e-6), Some(tolerance), &[]);
     assert_valid(&free);
     assert_valid(&bound);
     let sagitta = |p: &Protection| {
@@ -215,11 +215,32 @@ fn curves_too_close_for_the_minimum_radius_are_dropped_and_the_rest_protected() 
         .flat_map(|c| [c.points[0], *c.points.last().unwrap()])
         .collect();
     let features = Features { curves, corners };
-    let p = place_balls(&features, 0.05, 1e-3, None);
+    let p = place_balls(&features, (0.05, 1e-3), None, &[]);
     assert_eq!(p.curves_dropped, 2, "{:?}", p.check());
     assert_eq!(p.unmet, 0);
     assert_eq!(p.chains.len(), 1);
     assert_valid(&p);
     // Every ball is on the far segment.
     assert!(p.balls.iter().all(|b| (b.center.z - 1.0).abs() < 1e-12));
+}
+
+#[test]
+fn balls_at_missing_links_and_defects_are_halved_for_the_next_run() {
+    let mesh = cube(1.0);
+    let features = detect_features(&mesh, &FeatureOptions::default());
+    let p = place_balls(&features, (0.2, 1e-6), None, &[]);
+    // The 12 triangles of the box join corners only: every link between balls is missing.
+    let caps = balls_to_shrink(&p, &mesh, 1e-6);
+    assert_eq!(caps.len(), p.balls.len());
+    for (c, r) in &caps {
+        let ball = p.balls.iter().find(|b| b.center == *c).unwrap();
+        assert_eq!(*r, 0.5 * ball.radius);
+    }
+    // Balls that would shrink below the minimum radius give no cap: nothing left to try.
+    assert!(balls_to_shrink(&p, &mesh, 1.0).is_empty());
+    // Placed again under the caps: smaller balls, more of them, every condition met.
+    let again = place_balls(&features, (0.2, 1e-6), None, &caps);
+    assert_valid(&again);
+    assert!(again.max_radius() < 0.9 * p.max_radius());
+    assert!(again.balls.len() > p.balls.len());
 }
