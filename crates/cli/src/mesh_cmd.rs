@@ -295,6 +295,19 @@ fn mesh_and_write(job: &Job, opts: &MeshOpts, output: &Path) -> Result<u8, CliEr
     let bar = Bar::new(!opts.quiet);
     bar.message("meshing");
     let (mesh, report) = job.run(&mut |p| bar.update(&p), None)?;
+    if mesh.triangles.is_empty() {
+        // Nothing to write: say why rather than fail in the writer.
+        let why = report.stop_reason.as_deref().unwrap_or("no reason given");
+        return Err(CliError::failure(anyhow::anyhow!(
+            "the mesher produced no triangles ({why}); {} was not written",
+            output.display()
+        ))
+        .hint(
+            "with --algo delsmsurf2: it needs a smooth surface; for sharp edges and corners use \
+             delsmsurf1 (the default), which protects them. Otherwise a smaller --size lets the \
+             sample find a thin surface",
+        ));
+    }
     bar.message(format!("writing {}", output.display()));
     meshio::write_mesh(output, &mesh).map_err(|e| {
         let mut e = CliError::from(e);
