@@ -89,26 +89,42 @@ def test_threads_and_seed_are_accepted():
     assert a["params"]["seed"] == 3 and a["complete"] and b["complete"]
 
 
+CTRL_C_CHILD = """
+import signal, sys, surfmesh
+# A process started in the background by a non-interactive shell inherits SIGINT ignored;
+# Ctrl-C must raise KeyboardInterrupt here whatever the parent did.
+signal.signal(signal.SIGINT, signal.default_int_handler)
+def started(_):
+    print("running", flush=True)
+try:
+    surfmesh.mesh_implicit("tanglecube", size=0.004, distance=0.0004, progress=started)
+except KeyboardInterrupt:
+    print("interrupted", flush=True)
+    sys.exit(0)
+print("finished", flush=True)
+sys.exit(1)
+"""
+
+
 def test_ctrl_c_interrupts_a_long_run():
-    import os
+    # In a child process, so the signal reaches a run whatever the test process's own signal
+    # handling is (pytest plugins, earlier tests); sent once the run reports progress.
     import signal
-    import threading
+    import subprocess
+    import sys
     import time
 
-    # The interrupt is sent once the run has started (its first progress report), so a slow
-    # start on a loaded machine cannot make it arrive before or after the run.
-    timers = []
-
-    def started(_):
-        if not timers:
-            timers.append(threading.Timer(0.2, lambda: os.kill(os.getpid(), signal.SIGINT)))
-            timers[0].start()
-
-    start = time.perf_counter()
-    with pytest.raises(KeyboardInterrupt):
-        surfmesh.mesh_implicit("tanglecube", size=0.004, distance=0.0004, progress=started)
-    assert timers, "the run never reported progress"
-    assert time.perf_counter() - start < 30
+    child = subprocess.Popen([sys.executable, "-c", CTRL_C_CHILD], stdout=subprocess.PIPE, text=True)
+    try:
+        assert child.stdout.readline().strip() == "running"
+        start = time.perf_counter()
+        child.send_signal(signal.SIGINT)
+        out, _ = child.communicate(timeout=60)
+        assert child.returncode == 0 and "interrupted" in out, out
+        assert time.perf_counter() - start < 10
+    finally:
+        if child.poll() is None:
+            child.kill()
 
 
 def test_csg_built_ins_keep_their_creases(tmp_path):
