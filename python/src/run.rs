@@ -127,18 +127,26 @@ fn run_job<'py>(
     let mut interrupt: Option<PyErr> = None;
     let result = py.detach(|| {
         std::thread::scope(|scope| {
-            let worker = scope.spawn(|| {
+            // The worker says when it is done, so the wait ends then, not at the next poll.
+            let (done, finished) = std::sync::mpsc::channel::<()>();
+            let (latest, pool) = (&latest, &pool);
+            let worker = scope.spawn(move || {
                 let mut on_progress = |p: Progress| {
                     *latest.lock().unwrap_or_else(|e| e.into_inner()) = Some(p);
                 };
                 let mut go = || job.run(&mut on_progress, Some(cancel));
-                std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| match &pool {
-                    Some(pool) => pool.install(go),
-                    None => go(),
-                }))
+                let outcome =
+                    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| match pool {
+                        Some(pool) => pool.install(go),
+                        None => go(),
+                    }));
+                // The receiver only goes away after the join below.
+                let _ = done.send(());
+                outcome
             });
-            while !worker.is_finished() {
-                std::thread::sleep(Duration::from_millis(50));
+            while let Err(std::sync::mpsc::RecvTimeoutError::Timeout) =
+                finished.recv_timeout(Duration::from_millis(50))
+            {
                 Python::attach(|py| {
                     if interrupt.is_none() {
                         if let Err(e) = py.check_signals() {
