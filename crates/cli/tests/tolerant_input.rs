@@ -122,36 +122,34 @@ fn an_open_sheet_has_no_solid_to_mesh() {
     assert!(!out.exists(), "no output is written");
 }
 
-/// Two unit cubes overlapping at a corner, as one OBJ soup (12 triangles each).
-fn overlapping_cubes_obj() -> String {
-    let mut s = String::new();
-    for (k, lo) in [[0.0, 0.0, 0.0], [0.5, 0.3, 0.4]].iter().enumerate() {
-        for i in 0..8 {
-            let c = |axis: usize| lo[axis] + if i & (1 << axis) == 0 { 0.0 } else { 1.0 };
-            writeln!(s, "v {} {} {}", c(0), c(1), c(2)).unwrap();
-        }
-        let o = 8 * k + 1;
-        // Outward quads of the box with corner i at bit k = axis k high.
-        for q in [
-            [0, 2, 3, 1],
-            [4, 5, 7, 6],
-            [0, 1, 5, 4],
-            [2, 6, 7, 3],
-            [0, 4, 6, 2],
-            [1, 3, 7, 5],
-        ] {
-            writeln!(s, "f {} {} {}", q[0] + o, q[1] + o, q[2] + o).unwrap();
-            writeln!(s, "f {} {} {}", q[0] + o, q[2] + o, q[3] + o).unwrap();
-        }
+/// A unit cube with its low corner at `lo` (12 triangles, outward).
+fn unit_cube(lo: [f64; 3]) -> mesh::TriMesh {
+    let lo = glam::DVec3::from_array(lo);
+    mesh::TriMesh::cuboid(lo, lo + glam::DVec3::ONE)
+}
+
+/// Writes `parts` to `path` as one soup (the cubes are not merged).
+fn write_soup(path: &std::path::Path, parts: &[mesh::TriMesh]) {
+    let mut soup = mesh::TriMesh::new(Vec::new(), Vec::new());
+    for part in parts {
+        let o = soup.positions.len() as u32;
+        soup.positions.extend(&part.positions);
+        soup.triangles
+            .extend(part.triangles.iter().map(|t| t.map(|v| v + o)));
     }
-    s
+    meshio::write_mesh(path, &soup).unwrap();
+}
+
+/// Two unit cubes overlapping at a corner.
+fn overlapping_cubes() -> [mesh::TriMesh; 2] {
+    [unit_cube([0.0, 0.0, 0.0]), unit_cube([0.5, 0.3, 0.4])]
 }
 
 #[test]
 fn the_solid_of_overlapping_cubes_protects_its_creases_by_default() {
     let dir = tempfile::tempdir().unwrap();
     let input = dir.path().join("cubes.obj");
-    std::fs::write(&input, overlapping_cubes_obj()).unwrap();
+    write_soup(&input, &overlapping_cubes());
     let out = dir.path().join("out.obj");
     let run = |extra: &[&str]| {
         let mut args: Vec<&std::ffi::OsStr> = vec![
@@ -205,7 +203,7 @@ fn the_solid_of_overlapping_cubes_protects_its_creases_by_default() {
 fn auto_is_the_default_clean_input_is_meshed_exactly_and_dirty_as_the_solid() {
     let dir = tempfile::tempdir().unwrap();
     let input = dir.path().join("cubes.obj");
-    std::fs::write(&input, overlapping_cubes_obj()).unwrap();
+    write_soup(&input, &overlapping_cubes());
     let out = dir.path().join("out.obj");
     let remesh = |input: &std::path::Path| {
         surfmesh([
@@ -222,15 +220,7 @@ fn auto_is_the_default_clean_input_is_meshed_exactly_and_dirty_as_the_solid() {
     assert!(dirty["complete"].as_bool().unwrap() && dirty["closed"].as_bool().unwrap());
     // One cube alone is clean: the surface itself, with its input edges as features.
     let one = dir.path().join("cube.obj");
-    let text = overlapping_cubes_obj();
-    let first: String = text
-        .lines()
-        .filter(|l| l.starts_with('v'))
-        .take(8)
-        .chain(text.lines().filter(|l| l.starts_with('f')).take(12))
-        .map(|l| format!("{l}\n"))
-        .collect();
-    std::fs::write(&one, first).unwrap();
+    write_soup(&one, &overlapping_cubes()[..1]);
     let clean = json_ok(&remesh(&one), "one cube, default input mode");
     assert_eq!(clean["input_report"]["meshed_as"], "surface");
     assert!(clean["params"]["features"]["creases_of"].is_null());

@@ -39,29 +39,13 @@ pub(crate) fn describe(
     mesh: &TriMesh,
     angle_deg: f64,
 ) -> ProtectionReport {
-    let key = |p: DVec3| [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()];
-    let index: HashMap<[u64; 3], u32> = mesh
-        .positions
-        .iter()
-        .enumerate()
-        .map(|(i, &p)| (key(p), i as u32))
-        .collect();
-    // The table lists edges sorted by (smaller, larger) vertex: a link is a binary search.
-    let edges = mesh::EdgeTable::new(mesh.num_vertices(), &mesh.triangles);
-    let vertex_of = |ball: u32| {
-        index
-            .get(&key(protection.balls[ball as usize].center))
-            .copied()
-    };
+    let output = BallsInOutput::new(protection, mesh);
+    let vertex_of = |ball: u32| output.vertex_of(ball);
     let (mut links, mut links_missing) = (0, 0);
     for chain in &protection.chains {
         for (_, [a, b]) in chain.links() {
             links += 1;
-            let present = match (vertex_of(a), vertex_of(b)) {
-                (Some(x), Some(y)) => edges.edges().binary_search(&[x.min(y), x.max(y)]).is_ok(),
-                _ => false,
-            };
-            if !present {
+            if !output.linked(a, b) {
                 links_missing += 1;
             }
         }
@@ -117,33 +101,18 @@ pub(crate) fn balls_to_shrink(
     mesh: &TriMesh,
     min_radius: f64,
 ) -> Vec<(DVec3, f64)> {
-    let edges = mesh::EdgeTable::new(mesh.num_vertices(), &mesh.triangles);
+    let output = BallsInOutput::new(protection, mesh);
+    let edges = &output.edges;
     let mut bad_vertices: Vec<DVec3> = Vec::new();
     for e in 0..edges.len() as u32 {
         if edges.uses(e).len() != 2 {
             bad_vertices.extend(edges.edge(e).map(|v| mesh.positions[v as usize]));
         }
     }
-    let key = |p: DVec3| [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()];
-    let index: HashMap<[u64; 3], u32> = mesh
-        .positions
-        .iter()
-        .enumerate()
-        .map(|(i, &p)| (key(p), i as u32))
-        .collect();
-    let vertex_of = |ball: u32| {
-        index
-            .get(&key(protection.balls[ball as usize].center))
-            .copied()
-    };
     let mut shrink: HashSet<u32> = HashSet::new();
     for chain in &protection.chains {
         for (_, [a, b]) in chain.links() {
-            let linked = match (vertex_of(a), vertex_of(b)) {
-                (Some(x), Some(y)) => edges.edges().binary_search(&[x.min(y), x.max(y)]).is_ok(),
-                _ => false,
-            };
-            if !linked {
+            if !output.linked(a, b) {
                 shrink.extend([a, b]);
             }
         }
@@ -165,4 +134,52 @@ pub(crate) fn balls_to_shrink(
         .collect();
     caps.sort_by(|a, b| a.1.total_cmp(&b.1));
     caps
+}
+
+/// Where the balls ended up in an output mesh: the vertex at each ball's center (bitwise),
+/// and whether two balls are joined by an edge.
+struct BallsInOutput<'a> {
+    protection: &'a Protection,
+    index: HashMap<[u64; 3], u32>,
+    /// Sorted by (smaller, larger) vertex: a link is a binary search.
+    edges: mesh::EdgeTable,
+}
+
+impl<'a> BallsInOutput<'a> {
+    fn new(protection: &'a Protection, mesh: &TriMesh) -> Self {
+        let index = mesh
+            .positions
+            .iter()
+            .enumerate()
+            .map(|(i, &p)| (bits(p), i as u32))
+            .collect();
+        BallsInOutput {
+            protection,
+            index,
+            edges: mesh::EdgeTable::new(mesh.num_vertices(), &mesh.triangles),
+        }
+    }
+
+    /// The output vertex at ball `b`'s center, if there is one.
+    fn vertex_of(&self, b: u32) -> Option<u32> {
+        let center = self.protection.balls[b as usize].center;
+        self.index.get(&bits(center)).copied()
+    }
+
+    /// Whether balls `a` and `b` are joined by an output edge.
+    fn linked(&self, a: u32, b: u32) -> bool {
+        match (self.vertex_of(a), self.vertex_of(b)) {
+            (Some(x), Some(y)) => self
+                .edges
+                .edges()
+                .binary_search(&[x.min(y), x.max(y)])
+                .is_ok(),
+            _ => false,
+        }
+    }
+}
+
+/// A point's coordinates as bits, for exact lookups.
+fn bits(p: DVec3) -> [u64; 3] {
+    [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()]
 }
