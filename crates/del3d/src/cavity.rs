@@ -125,17 +125,32 @@ impl Triangulation {
 
     #[inline(never)]
     fn in_conflict_infinite(&self, t: u32, q: DVec3, qi: u32) -> bool {
-        let tv = self.tets[t as usize].v;
-        let i = tv.iter().position(|&v| v == INF).unwrap_or(3);
-        let fi = FACET[i].map(|k| tv[k]);
-        let fp = fi.map(|v| self.points[v as usize]);
+        let (i, fi, fp) = self.hull_facet(t);
         let o = orient3d(fp[0], fp[1], fp[2], q);
         if o != 0.0 {
             return o > 0.0;
         }
+        coplanar_incircle_sos(fp, fi, q, qi, self.behind_hull_facet(t, i))
+    }
+
+    /// The finite facet of infinite tet `t`: the infinite vertex's slot, the facet's vertex
+    /// ids and their points, ordered so that `orient3d` of the facet and a point beyond the
+    /// hull there is positive.
+    #[inline]
+    pub(crate) fn hull_facet(&self, t: u32) -> (usize, [u32; 3], [DVec3; 3]) {
+        let tv = self.tets[t as usize].v;
+        let i = tv.iter().position(|&v| v == INF).unwrap_or(3);
+        let fi = FACET[i].map(|k| tv[k]);
+        (i, fi, fi.map(|v| self.points[v as usize]))
+    }
+
+    /// The vertex of the finite tet across the hull facet of infinite tet `t` (slot `i`):
+    /// a point off that facet's plane, for the coplanar tests.
+    #[inline]
+    pub(crate) fn behind_hull_facet(&self, t: u32, i: usize) -> DVec3 {
         let n = self.tets[t as usize].n[i];
         let off = self.tets[(n >> 2) as usize].v[(n & 3) as usize];
-        coplanar_incircle_sos(fp, fi, q, qi, self.points[off as usize])
+        self.points[off as usize]
     }
 
     /// Bowyer–Watson insertion of the existing vertex `v` whose location tet is `t0`

@@ -340,7 +340,7 @@ pub fn circumcenter(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> DVec3 {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     const PERM_EVEN: [[usize; 4]; 12] = [
@@ -387,7 +387,9 @@ mod tests {
         }
     }
 
-    fn cube_corner_tet() -> ([DVec3; 4], [u32; 4]) {
+    /// Four corners of the unit cube, positively oriented, with their indices: a tet whose
+    /// in-sphere test with the fifth corner (1, 1, 1) is exactly degenerate.
+    pub(crate) fn cube_corner_tet() -> ([DVec3; 4], [u32; 4]) {
         let mut p = [
             DVec3::new(0.0, 0.0, 0.0),
             DVec3::new(1.0, 0.0, 0.0),

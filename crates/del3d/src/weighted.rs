@@ -15,7 +15,7 @@ use glam::DVec3;
 
 use crate::insert::{Changes, InsertOutcome};
 use crate::predicates::{self, coplanar_power_sos, orient3d, power_test_sos};
-use crate::storage::{point_key, FACET, INF, NONE};
+use crate::storage::{point_key, INF, NONE};
 use crate::{Del3dError, TetId, Triangulation, VertexId};
 
 impl Triangulation {
@@ -159,18 +159,13 @@ impl Triangulation {
     /// Infinite tet: in conflict when `q` is strictly beyond the hull facet, or in its plane
     /// and in conflict with the facet's orthocircle (the weighted in-circle test).
     fn in_conflict_infinite_w(&self, t: u32, q: DVec3, wq: f64, qi: u32) -> bool {
-        let tv = self.tets[t as usize].v;
-        let i = tv.iter().position(|&v| v == INF).unwrap_or(3);
-        let fi = FACET[i].map(|k| tv[k]);
-        let fp = fi.map(|v| self.points[v as usize]);
+        let (i, fi, fp) = self.hull_facet(t);
         let o = orient3d(fp[0], fp[1], fp[2], q);
         if o != 0.0 {
             return o > 0.0;
         }
-        let n = self.tets[t as usize].n[i];
-        let off = self.tets[(n >> 2) as usize].v[(n & 3) as usize];
         let fw = fi.map(|v| self.weights[v as usize]);
-        coplanar_power_sos(fp, fw, fi, q, wq, qi, self.points[off as usize])
+        coplanar_power_sos(fp, fw, fi, q, wq, qi, self.behind_hull_facet(t, i))
     }
 
     /// Inserts the existing vertex `v` (not in any tet) whose location tet is `t0`. Returns

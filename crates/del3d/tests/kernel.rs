@@ -6,6 +6,9 @@ use glam::DVec3;
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
 
+// Shared with the other test binaries; this one uses only part of it (not the proptest
+// settings).
+#[allow(dead_code)]
 mod common;
 use common::{integer_sphere, tet_set};
 

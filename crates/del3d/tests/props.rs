@@ -9,14 +9,7 @@ use common::{integer_sphere, tet_set};
 use del3d::rng::SplitMix64;
 
 fn cfg() -> ProptestConfig {
-    ProptestConfig {
-        cases: std::env::var("PROPTEST_CASES")
-            .ok()
-            .and_then(|s| s.parse().ok())
-            .unwrap_or(12),
-        max_shrink_iters: 200,
-        ..ProptestConfig::default()
-    }
+    common::proptest_config(200)
 }
 
 fn build_both(pts: &[DVec3]) -> (Triangulation, Triangulation) {

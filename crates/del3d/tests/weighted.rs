@@ -15,14 +15,7 @@ mod common;
 use common::tet_set;
 
 fn cfg() -> ProptestConfig {
-    ProptestConfig {
-        cases: std::env::var("PROPTEST_CASES")
-            .ok()
-            .and_then(|s| s.parse().ok())
-            .unwrap_or(12),
-        max_shrink_iters: 100,
-        ..ProptestConfig::default()
-    }
+    common::proptest_config(100)
 }
 
 fn key(p: DVec3) -> [u64; 3] {

@@ -162,17 +162,7 @@ fn swapping_two_vertices_flips_the_sign() {
 fn perturbed_test_is_consistent_on_co_power_configurations() {
     // Equal weights on grid points: every test on the cube corners is exactly zero and the
     // perturbation must answer as the unweighted one, for every vertex order.
-    let mut p = [
-        DVec3::new(0.0, 0.0, 0.0),
-        DVec3::new(1.0, 0.0, 0.0),
-        DVec3::new(0.0, 1.0, 0.0),
-        DVec3::new(0.0, 0.0, 1.0),
-    ];
-    let mut idx = [0u32, 1, 2, 3];
-    if orient3d(p[0], p[1], p[2], p[3]) < 0.0 {
-        p.swap(0, 1);
-        idx.swap(0, 1);
-    }
+    let (p, idx) = crate::predicates::tests::cube_corner_tet();
     let q = DVec3::new(1.0, 1.0, 1.0);
     assert_eq!(power_test(p, [0.5; 4], q, 0.5), 0.0);
     for qi in [4u32, 2, 0] {

@@ -48,3 +48,16 @@ pub fn tet_set(dt: &del3d::Triangulation) -> Vec<TetKey> {
     v.sort_unstable();
     v
 }
+
+/// Proptest settings of the del3d property tests: `PROPTEST_CASES` cases (default 12),
+/// shrinking bounded by `max_shrink_iters`.
+pub fn proptest_config(max_shrink_iters: u32) -> proptest::prelude::ProptestConfig {
+    proptest::prelude::ProptestConfig {
+        cases: std::env::var("PROPTEST_CASES")
+            .ok()
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(12),
+        max_shrink_iters,
+        ..proptest::prelude::ProptestConfig::default()
+    }
+}

@@ -341,29 +341,7 @@ mod tests {
 
     /// An axis-aligned cube [-1, 1]³ split into triangles (2 per face).
     fn cube() -> MeshSurface {
-        let p: Vec<DVec3> = (0..8)
-            .map(|i| {
-                DVec3::new(
-                    if i & 1 == 0 { -1.0 } else { 1.0 },
-                    if i & 2 == 0 { -1.0 } else { 1.0 },
-                    if i & 4 == 0 { -1.0 } else { 1.0 },
-                )
-            })
-            .collect();
-        let quads = [
-            [0, 2, 3, 1],
-            [4, 5, 7, 6],
-            [0, 1, 5, 4],
-            [2, 6, 7, 3],
-            [0, 4, 6, 2],
-            [1, 3, 7, 5],
-        ];
-        let mut t = Vec::new();
-        for q in quads {
-            t.push([q[0], q[1], q[2]]);
-            t.push([q[0], q[2], q[3]]);
-        }
-        MeshSurface::new(TriMesh::new(p, t)).unwrap()
+        MeshSurface::new(TriMesh::cuboid(DVec3::splat(-1.0), DVec3::ONE)).unwrap()
     }
 
     #[test]
