@@ -330,7 +330,19 @@ def run_case(binary: str, case: dict, out_dir: str, driver: str = "python") -> d
         rest = face_min[~at_feature]
         min_angle = float(rest.min()) if rest.size else None
         row["min_angle_away_from_features"] = min_angle
-    if min_angle is None or min_angle < bound - ANGLE_SLACK:
+    # A sealed output (parts of the solid closer than the minimum size) may have a few triangles
+    # under the bound where it was sealed: `below_bound_share` allows that share of the
+    # triangles away from features, and every other case keeps the strict minimum.
+    share = float(case.get("below_bound_share", 0.0))
+    if share > 0.0 and len(F):
+        face_min = np.nanmin(validate.angles_deg(V, F), axis=1)
+        if os.path.exists(polylines):
+            face_min = face_min[~at_feature]
+        below = int((face_min < bound - ANGLE_SLACK).sum())
+        row["faces_below_bound_away_from_features"] = below
+        if below > share * max(len(face_min), 1):
+            fail.append(f"{below} of {len(face_min)} triangles under the bound {bound:g}, allowed share {share:g}")
+    elif min_angle is None or min_angle < bound - ANGLE_SLACK:
         got = "none" if min_angle is None else f"{min_angle:.3f}"
         fail.append(f"min angle {got} < bound {bound:g} (- {ANGLE_SLACK})")
     hb = case.get("hausdorff_rel")

@@ -163,6 +163,19 @@ pub fn run_json(
             }),
         );
     }
+    if let Some(s) = &report.sealed {
+        m.insert(
+            "sealed".into(),
+            json!({
+                "reason": s.reason,
+                "pinched_vertices": s.pinched_vertices,
+                "tets_relabeled": s.tets_relabeled,
+                "filled": s.filled,
+                "triangles_changed": s.triangles_changed,
+                "max_distance_changed": s.max_distance_changed,
+            }),
+        );
+    }
     for (k, v) in extra {
         m.insert(k.into(), v);
     }
@@ -191,6 +204,14 @@ pub fn run_summary(output: &std::path::Path, report: &surfmesh::Report) -> Strin
         s.push_str(&format!(
             "\n  note: {} facets were below the minimum size and left unrefined (angles there may be below the bound; see --min-size)",
             report.skipped_below_min_size
+        ));
+    }
+    if let Some(sealed) = &report.sealed {
+        s.push_str(&format!(
+            "\n  warning: sealed from the tetrahedra ({}): {} triangles differ from the restricted \
+             facets, up to {:.3e} from the surface; parts closer than the minimum size may be \
+             joined or separated there",
+            sealed.reason, sealed.triangles_changed, sealed.max_distance_changed
         ));
     }
     if !report.complete {

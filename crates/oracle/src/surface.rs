@@ -77,6 +77,15 @@ pub trait Surface: Send + Sync {
     /// Whether `p` lies strictly inside the volume the surface bounds.
     fn is_inside(&self, p: DVec3) -> bool;
 
+    /// Whether [`Surface::is_inside`] describes a solid whose boundary this surface is: true
+    /// for implicit surfaces and winding-number solids, false for a mesh surface that is open,
+    /// non-manifold or self-intersecting (its inside test is then a ray parity with no
+    /// meaning). A mesher may build its output from the inside test (sealing) only when true.
+    /// The default is true.
+    fn bounds_a_solid(&self) -> bool {
+        true
+    }
+
     /// Points on the surface, at least one on every connected component.
     fn seed_points(&self) -> Vec<DVec3>;
 

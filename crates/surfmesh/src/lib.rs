@@ -35,6 +35,7 @@ mod protect;
 mod refine;
 pub mod report;
 mod restricted;
+mod seal;
 
 pub use criteria::{FacetCriterion, FacetView, SurfaceBall};
 pub use oracle::TriMesh;
@@ -42,7 +43,7 @@ pub use params::{
     Algorithm, AlgorithmParams, DelSmSurf1Params, DelSmSurf2Params, Length, MeshingParams,
     ResolvedParams, SizeBound, SizeSpec,
 };
-pub use report::{Progress, ProtectionReport, Report};
+pub use report::{Progress, ProtectionReport, Report, SealReport};
 
 use std::sync::atomic::AtomicBool;
 

@@ -41,6 +41,34 @@ pub struct Report {
     pub output: MeshSummary,
     /// What sharp-feature protection did, when features were given.
     pub protection: Option<ProtectionReport>,
+    /// Set when the restricted facets at the minimum size were not a closed 2-manifold and
+    /// the output was sealed from the tetrahedra instead (see [`SealReport`]).
+    pub sealed: Option<SealReport>,
+}
+
+/// What sealing did: where parts of the surface come closer than the minimum size (features
+/// the sampling cannot resolve), the restricted facets can be non-manifold or open, and the
+/// output is then the boundary of the Delaunay tetrahedra labelled inside, made manifold. The
+/// output is closed, manifold, outward and free of self-intersections; at the changed places
+/// the parts may be joined or separated (the topology there is the sampling's, not
+/// necessarily the input's), and the distance and angle bounds need not hold.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SealReport {
+    /// Why the restricted facets were not used as they were (the refinement's stop reason).
+    pub reason: String,
+    /// Vertices where the labelled boundary was pinched (an edge with four facets, two fans
+    /// at a vertex) before relabelling.
+    pub pinched_vertices: usize,
+    /// Tetrahedra whose label was changed to resolve the pinches.
+    pub tets_relabeled: usize,
+    /// Whether the pinches had to be filled (tets turned inside only) after the two-way
+    /// relabelling did not settle.
+    pub filled: bool,
+    /// Output triangles that are not restricted facets plus restricted facets left out.
+    pub triangles_changed: usize,
+    /// Largest distance from the centroid of an output triangle that is not a restricted
+    /// facet to the surface.
+    pub max_distance_changed: f64,
 }
 
 /// What the protection of sharp features did in a run.

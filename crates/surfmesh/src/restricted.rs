@@ -149,6 +149,20 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
         &self.dt
     }
 
+    /// The underlying Delaunay triangulation, and the restricted facets' vertices (each
+    /// sorted), when the restricted triangulation is no longer needed.
+    pub fn into_parts(self) -> (Triangulation, Vec<[VertexId; 3]>) {
+        let facets = self
+            .facets()
+            .map(|(_, f)| {
+                let mut v = f.vertices;
+                v.sort_unstable();
+                v
+            })
+            .collect();
+        (self.dt, facets)
+    }
+
     /// Number of restricted facets.
     pub fn num_restricted_facets(&self) -> usize {
         self.num_restricted

@@ -396,6 +396,11 @@ impl Surface for MeshSurface {
         Some(self)
     }
 
+    /// Only a closed, manifold mesh without self-intersections bounds a solid.
+    fn bounds_a_solid(&self) -> bool {
+        self.report.check_meshable(false).is_ok()
+    }
+
     /// A lower bound of the distance from `p` to the triangles, from a grid of Chebyshev
     /// cell distances (about 1/96 of the longest bbox side per cell): exact enough to
     /// let a mesher skip segments far from the surface, one array read per query.

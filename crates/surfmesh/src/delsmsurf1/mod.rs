@@ -71,25 +71,44 @@ impl Settings {
 /// With sharp-feature protection, a run that ends incomplete for a reason other than the
 /// budget or cancellation (a ball vertex whose facets cannot become a disk at the minimum
 /// size, a missing link) is run again with the balls there halved, up to [`BALL_RETRIES`]
-/// times, and then, if it still fails, without protection, so the output keeps its
-/// guarantees; `report.protection.abandoned` says why. When that second run
-/// stops incomplete too, the protected output is kept if it has no more topological defects
-/// (boundary and non-manifold edges and vertices): it also keeps the features, and the first
-/// run's failure was then not the protection's doing.
+/// times while each retry has fewer topological defects (boundary and non-manifold edges and
+/// vertices) than the one before. If the retries made progress but still fail, the surface is
+/// meshed once more without protection; `report.protection.abandoned` says why. When that run
+/// stops incomplete too, the protected output is kept if it has no more defects: it also keeps
+/// the features, and the failure was then not the protection's doing.
+///
+/// A run whose restricted facets are still not a closed manifold (parts of the surface closer
+/// than the minimum size) is then sealed ([`crate::seal`]): the output is the manifold boundary
+/// of the tets labelled inside, and `report.sealed` says how much that changed.
 pub(crate) fn run<S: Surface + ?Sized>(
     surface: &S,
     params: &ResolvedDelSmSurf1,
     progress: &mut dyn FnMut(Progress),
     cancel: Option<&AtomicBool>,
 ) -> Result<(TriMesh, Report), MeshingError> {
+    let attempt = run_attempts(surface, params, progress, cancel)?;
+    Ok(seal_if_needed(surface, attempt, params.angle_deg))
+}
+
+/// The protected attempts, then the unprotected one if they all fail (see [`run`]): the
+/// output to keep, before sealing.
+fn run_attempts<S: Surface + ?Sized>(
+    surface: &S,
+    params: &ResolvedDelSmSurf1,
+    progress: &mut dyn FnMut(Progress),
+    cancel: Option<&AtomicBool>,
+) -> Result<Attempt, MeshingError> {
     let mut caps: Vec<(DVec3, f64)> = Vec::new();
     let mut attempt = run_once(surface, params, &caps, progress, cancel)?;
     let mut seconds = attempt.report.seconds;
     // Refine the balls where the protected run failed: shrink those next to the output's
     // defects and to missing links (a sliver of the solid thinner than a ball, two sheets
     // closer than the ball's radius) and run again. Of the failed attempts, the one with
-    // the fewest defects is kept.
+    // the fewest defects is kept. A retry with no fewer defects shows that the balls are not
+    // what fails (parts of the surface closer than the minimum size): no more retries, and no
+    // unprotected run either — sealing the best attempt then keeps its features.
     let mut best_failed: Option<Attempt> = None;
+    let mut balls_fail = true;
     for _ in 0..BALL_RETRIES {
         if attempt.report.complete || attempt.limited {
             break;
@@ -105,12 +124,17 @@ pub(crate) fn run<S: Surface + ?Sized>(
         caps.extend(shrink);
         let next = run_once(surface, params, &caps, progress, cancel)?;
         seconds += next.report.seconds;
+        let progressed = defects(&next.report) < defects(&attempt.report);
         let failed = std::mem::replace(&mut attempt, next);
         if best_failed
             .as_ref()
             .is_none_or(|b| defects(&failed.report) < defects(&b.report))
         {
             best_failed = Some(failed);
+        }
+        if !progressed && !attempt.report.complete {
+            balls_fail = false;
+            break;
         }
     }
     if !attempt.report.complete && !attempt.limited {
@@ -120,34 +144,83 @@ pub(crate) fn run<S: Surface + ?Sized>(
             }
         }
     }
-    let Attempt {
-        mesh,
-        mut report,
-        limited,
-        ..
-    } = attempt;
-    report.seconds = seconds;
-    if report.complete || params.features.is_none() || limited {
-        return Ok((mesh, report));
+    attempt.report.seconds = seconds;
+    if attempt.report.complete || params.features.is_none() || attempt.limited || !balls_fail {
+        return Ok(attempt);
     }
     let unprotected = ResolvedDelSmSurf1 {
         features: None,
         ..params.clone()
     };
-    let second = run_once(surface, &unprotected, &[], progress, cancel)?;
-    let (second_mesh, mut second, second_limited) = (second.mesh, second.report, second.limited);
-    if !second.complete && !second_limited && defects(&report) <= defects(&second) {
-        report.seconds += second.seconds;
-        return Ok((mesh, report));
+    let mut second = run_once(surface, &unprotected, &[], progress, cancel)?;
+    if !second.report.complete
+        && !second.limited
+        && defects(&attempt.report) <= defects(&second.report)
+    {
+        attempt.report.seconds += second.report.seconds;
+        return Ok(attempt);
     }
-    let mut protection = report.protection.unwrap_or_default();
+    let mut protection = attempt.report.protection.take().unwrap_or_default();
     protection.abandoned = Some(format!(
         "the protected run stopped incomplete ({}); meshed again without protection",
-        report.stop_reason.as_deref().unwrap_or("no reason given")
+        attempt
+            .report
+            .stop_reason
+            .as_deref()
+            .unwrap_or("no reason given")
     ));
-    second.protection = Some(protection);
-    second.seconds += report.seconds;
-    Ok((second_mesh, second))
+    second.report.protection = Some(protection);
+    second.report.seconds += attempt.report.seconds;
+    Ok(second)
+}
+
+/// The attempt's output, sealed from its tetrahedra ([`crate::seal`]) when its restricted
+/// facets are not a closed 2-manifold: the output is then closed and manifold, and the report
+/// says where and how much it departs from the restricted facets. A run cut short by the
+/// budget or cancellation is returned as it is.
+fn seal_if_needed<S: Surface + ?Sized>(
+    surface: &S,
+    attempt: Attempt,
+    angle_deg: f64,
+) -> (TriMesh, Report) {
+    let Attempt {
+        mesh,
+        mut report,
+        protection,
+        unsealed,
+        ..
+    } = attempt;
+    let Some(unsealed) = unsealed.filter(|_| !report.complete) else {
+        return (mesh, report);
+    };
+    let start = Instant::now();
+    let Some(sealed) = crate::seal::seal(&unsealed, surface) else {
+        return (mesh, report);
+    };
+    let summary = sealed.mesh.summary();
+    if !(summary.topology.closed && summary.manifold()) {
+        // Cannot happen (the boundary of a union of tets, made manifold); keep the honest
+        // incomplete output rather than a wrong claim.
+        return (mesh, report);
+    }
+    crate::output::describe_mesh(&sealed.mesh, &mut report);
+    if let Some(p) = &protection {
+        let abandoned = report.protection.take().and_then(|r| r.abandoned);
+        let mut described = crate::protect::describe(p, &sealed.mesh, angle_deg);
+        described.abandoned = abandoned;
+        report.protection = Some(described);
+    }
+    report.sealed = Some(crate::report::SealReport {
+        reason: report.stop_reason.take().unwrap_or_default(),
+        pinched_vertices: sealed.pinched_vertices,
+        tets_relabeled: sealed.tets_relabeled,
+        filled: sealed.filled,
+        triangles_changed: sealed.triangles_changed,
+        max_distance_changed: sealed.max_distance_changed,
+    });
+    report.complete = true;
+    report.seconds += start.elapsed().as_secs_f64();
+    (sealed.mesh, report)
 }
 
 /// Protected runs after the first one, each with the balls at the failures shrunk.
@@ -160,6 +233,8 @@ struct Attempt {
     report: Report,
     limited: bool,
     protection: Option<crate::protect::Protection>,
+    /// The triangulation, kept when the output is not a closed manifold (for sealing).
+    unsealed: Option<crate::seal::Unsealed>,
 }
 
 /// Boundary edges, non-manifold edges and non-manifold vertices of a run's output.
@@ -325,11 +400,18 @@ fn refine<S: Surface + ?Sized>(
         }
         report.protection = Some(described);
     }
+    let limited = driver.limited();
+    let open = !report.manifold || (!report.closed && !allow_boundary);
+    let unsealed = (open && !limited && !allow_boundary && surface.bounds_a_solid()).then(|| {
+        let (dt, restricted) = rd.into_parts();
+        crate::seal::Unsealed { dt, restricted }
+    });
     Ok(Attempt {
         mesh,
         report,
-        limited: driver.limited(),
+        limited,
         protection,
+        unsealed,
     })
 }
 

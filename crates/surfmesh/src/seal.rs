@@ -1,0 +1,515 @@
+//! Sealing: a closed, embedded 2-manifold from a Delaunay triangulation whose restricted
+//! facets are not one.
+//!
+//! Where two parts of a surface come closer than the minimum size (near-touching shells, an
+//! open end lying on another part, a tangential contact of a winding-number solid), the
+//! restricted Delaunay facets at the minimum size can have edges with four facets or vertices
+//! with two fans, and no refinement within the bound changes that. The output is then taken
+//! from the tetrahedra instead: each one is labelled inside or outside the surface at its
+//! Voronoi vertex (its circumcenter, or power center with protecting balls), and the output is
+//! the boundary of the inside tets.
+//!
+//! - Across a facet whose dual Voronoi edge crosses the surface once, the labels differ:
+//!   wherever the restricted facets are a manifold, the boundary is those same facets.
+//! - The boundary of a union of tets is closed, oriented (outward, from the inside tet) and free
+//!   of self-intersections (tets do not overlap), whatever the labels.
+//! - It can still have an edge with four facets or a vertex where two fans touch: those are
+//!   removed by relabelling the tets around them (the smaller side of each pinch joins the
+//!   other), and, should that not settle within a budget, by filling the pinches (tets only
+//!   turn inside, which must end).
+//!
+//! What is lost is only what the sampling could not see: at the relabelled places, parts of the
+//! surface closer than the local sample spacing are joined or separated, and the distance and
+//! angle bounds need not hold there. [`Sealed`] counts them for the report.
+
+use del3d::{Facet, TetId, Triangulation, VertexId};
+use glam::DVec3;
+use mesh::TriMesh;
+use oracle::Surface;
+use rayon::prelude::*;
+
+/// A sealed output and what sealing changed.
+#[derive(Clone, Debug)]
+pub(crate) struct Sealed {
+    /// The boundary of the inside tets: closed, manifold, outward.
+    pub mesh: TriMesh,
+    /// Vertices of the pinches (non-manifold edges or vertices) of the labelled boundary before
+    /// they were resolved.
+    pub pinched_vertices: usize,
+    /// Tets whose label was changed to resolve them.
+    pub tets_relabeled: usize,
+    /// Whether the filling pass was needed (the two-way relabelling did not settle).
+    pub filled: bool,
+    /// Output triangles that are not restricted facets, plus restricted facets that are not
+    /// output triangles.
+    pub triangles_changed: usize,
+    /// Largest distance from the centroid of an output triangle that is not a restricted
+    /// facet to the surface (0 when there is none).
+    pub max_distance_changed: f64,
+}
+
+/// A run's triangulation, kept when its restricted facets are not a closed manifold.
+pub(crate) struct Unsealed {
+    /// The final (regular) Delaunay triangulation.
+    pub dt: Triangulation,
+    /// Its restricted facets, each as sorted vertex ids.
+    pub restricted: Vec<[VertexId; 3]>,
+}
+
+/// Two-way relabellings allowed per initially pinched vertex before only filling is allowed.
+const FLIPS_PER_PINCH: usize = 64;
+
+/// The boundary of the tets of `unsealed.dt` inside `surface`, made manifold (see the module
+/// documentation); `None` when it has no triangles (no tet inside).
+pub(crate) fn seal<S: Surface + ?Sized>(unsealed: &Unsealed, surface: &S) -> Option<Sealed> {
+    let dt = &unsealed.dt;
+    let mut labels = Labels::new(dt, surface);
+    let initial = labels.inside.clone();
+    let mut queue: Vec<VertexId> = labels.boundary_vertices();
+    let mut queued = vec![false; labels.vertex_slots];
+    for v in &queue {
+        queued[v.index()] = true;
+    }
+    let mut pinched = vec![false; labels.vertex_slots];
+    let mut pinched_vertices = 0;
+    let mut budget = None;
+    let mut filled = false;
+    let mut scratch = Scratch::default();
+    while let Some(v) = queue.pop() {
+        queued[v.index()] = false;
+        let Some(pinch) = labels.pinch_at(v, &mut scratch) else {
+            continue;
+        };
+        if !pinched[v.index()] {
+            pinched[v.index()] = true;
+            pinched_vertices += 1;
+        }
+        let budget = budget.get_or_insert(0usize);
+        let fill = *budget >= FLIPS_PER_PINCH * pinched_vertices.max(16);
+        filled |= fill;
+        let flips = if fill { pinch.fill } else { pinch.cheaper() };
+        *budget += flips.len();
+        for t in flips {
+            labels.inside[t.index()] = !labels.inside[t.index()];
+            for w in dt.tet_vertices(t) {
+                if !w.is_infinite() && !queued[w.index()] {
+                    queued[w.index()] = true;
+                    queue.push(w);
+                }
+            }
+        }
+        // The vertex itself may need another pass (its other edges, its fans).
+        if !queued[v.index()] {
+            queued[v.index()] = true;
+            queue.push(v);
+        }
+    }
+    let tets_relabeled = labels
+        .inside
+        .iter()
+        .zip(&initial)
+        .filter(|(a, b)| a != b)
+        .count();
+    let (mesh, ids) = labels.boundary_mesh();
+    if mesh.triangles.is_empty() {
+        return None;
+    }
+    let mut restricted = unsealed.restricted.clone();
+    restricted.sort_unstable();
+    let mut output: Vec<(usize, [VertexId; 3])> = ids
+        .into_iter()
+        .enumerate()
+        .map(|(i, mut t)| {
+            t.sort_unstable();
+            (i, t)
+        })
+        .collect();
+    output.sort_unstable_by_key(|&(_, t)| t);
+    let new: Vec<usize> = output
+        .iter()
+        .filter(|(_, t)| restricted.binary_search(t).is_err())
+        .map(|&(i, _)| i)
+        .collect();
+    let kept = output.len() - new.len();
+    let max_distance_changed = new
+        .par_iter()
+        .map(|&i| {
+            let c = mesh.triangles[i]
+                .map(|k| mesh.positions[k as usize])
+                .iter()
+                .sum::<DVec3>()
+                / 3.0;
+            (surface.closest_point(c).0 - c).length()
+        })
+        .reduce(|| 0.0, f64::max);
+    Some(Sealed {
+        triangles_changed: new.len() + (restricted.len() - kept),
+        max_distance_changed,
+        mesh,
+        pinched_vertices,
+        tets_relabeled,
+        filled,
+    })
+}
+
+/// Inside/outside labels of the tets of a triangulation.
+struct Labels<'a> {
+    dt: &'a Triangulation,
+    /// Per tet slot; infinite and dead tets are outside and never change.
+    inside: Vec<bool>,
+    /// One more than the largest vertex index.
+    vertex_slots: usize,
+}
+
+/// Buffers reused across the pinch tests.
+#[derive(Default)]
+struct Scratch {
+    star: Vec<TetId>,
+    around: Vec<TetId>,
+    others: Vec<VertexId>,
+}
+
+/// A pinch at a vertex and two ways to resolve it.
+struct Pinch {
+    /// Turn the smaller inside parts outside.
+    carve: Vec<TetId>,
+    /// Turn the smaller outside parts (finite tets only) inside.
+    join: Vec<TetId>,
+    /// Turn every finite outside tet of the pinch inside.
+    fill: Vec<TetId>,
+}
+
+impl Pinch {
+    /// The resolution that changes fewer tets (never an empty one while another exists).
+    fn cheaper(self) -> Vec<TetId> {
+        match (self.carve.is_empty(), self.join.is_empty()) {
+            (false, false) if self.carve.len() <= self.join.len() => self.carve,
+            (false, false) | (true, false) => self.join,
+            (false, true) => self.carve,
+            (true, true) => self.fill,
+        }
+    }
+}
+
+impl<'a> Labels<'a> {
+    /// Label every finite tet by the side of the surface its Voronoi vertex is on (its
+    /// centroid when the circumcenter is not a number: an exactly flat tet).
+    fn new<S: Surface + ?Sized>(dt: &'a Triangulation, surface: &S) -> Self {
+        let finite: Vec<TetId> = dt.tets().filter(|&t| !dt.is_infinite_tet(t)).collect();
+        let sides: Vec<bool> = finite
+            .par_iter()
+            .map(|&t| {
+                let c = dt.circumcenter(t);
+                let p = if c.is_finite() {
+                    c
+                } else {
+                    dt.tet_vertices(t)
+                        .map(|v| dt.point(v))
+                        .iter()
+                        .sum::<DVec3>()
+                        / 4.0
+                };
+                surface.is_inside(p)
+            })
+            .collect();
+        let slots = dt.tets().map(|t| t.index() + 1).max().unwrap_or(0);
+        let mut inside = vec![false; slots];
+        for (t, s) in finite.iter().zip(sides) {
+            inside[t.index()] = s;
+        }
+        let vertex_slots = dt
+            .tets()
+            .flat_map(|t| dt.tet_vertices(t))
+            .filter(|v| !v.is_infinite())
+            .map(|v| v.index() + 1)
+            .max()
+            .unwrap_or(0);
+        Labels {
+            dt,
+            inside,
+            vertex_slots,
+        }
+    }
+
+    fn is_inside(&self, t: TetId) -> bool {
+        self.inside[t.index()]
+    }
+
+    /// The facets between an inside tet and an outside one, each seen from its inside tet.
+    fn boundary_facets(&self) -> impl Iterator<Item = Facet> + '_ {
+        self.dt
+            .tets()
+            .filter(|&t| self.is_inside(t))
+            .flat_map(move |t| {
+                (0..4u8).filter_map(move |lf| {
+                    (!self.is_inside(self.dt.neighbor(t, lf as usize)))
+                        .then_some(Facet { tet: t, lf })
+                })
+            })
+    }
+
+    /// Every vertex of a boundary facet, once.
+    fn boundary_vertices(&self) -> Vec<VertexId> {
+        let mut seen = vec![false; self.vertex_slots];
+        let mut out = Vec::new();
+        for f in self.boundary_facets() {
+            for v in self.dt.facet_vertices(f) {
+                if !seen[v.index()] {
+                    seen[v.index()] = true;
+                    out.push(v);
+                }
+            }
+        }
+        out
+    }
+
+    /// The boundary facets as a mesh, oriented away from their inside tets, and the vertex ids
+    /// of its triangles.
+    fn boundary_mesh(&self) -> (TriMesh, Vec<[VertexId; 3]>) {
+        let mut index = vec![u32::MAX; self.vertex_slots];
+        let mut positions = Vec::new();
+        let mut triangles = Vec::new();
+        let mut ids = Vec::new();
+        for f in self.boundary_facets() {
+            let corners = self.dt.facet_vertices(f);
+            ids.push(corners);
+            let tri = corners.map(|v| {
+                if index[v.index()] == u32::MAX {
+                    index[v.index()] = positions.len() as u32;
+                    positions.push(self.dt.point(v));
+                }
+                index[v.index()]
+            });
+            triangles.push(tri);
+        }
+        (TriMesh::new(positions, triangles), ids)
+    }
+
+    /// The pinch at `v`, if the boundary is not a manifold there: an edge at `v` with more
+    /// than two boundary facets, else a vertex whose inside (or outside) tets form more than
+    /// one part around it.
+    fn pinch_at(&self, v: VertexId, s: &mut Scratch) -> Option<Pinch> {
+        self.dt.incident_tets(v, &mut s.star);
+        if s.star.iter().all(|&t| self.is_inside(t)) || !s.star.iter().any(|&t| self.is_inside(t)) {
+            return None;
+        }
+        s.others.clear();
+        for &t in &s.star {
+            s.others.extend(
+                self.dt
+                    .tet_vertices(t)
+                    .into_iter()
+                    .filter(|w| *w != v && !w.is_infinite()),
+            );
+        }
+        s.others.sort_unstable();
+        s.others.dedup();
+        for &w in &s.others {
+            let start = *s
+                .star
+                .iter()
+                .find(|&&t| self.dt.tet_vertices(t).contains(&w))
+                .expect("a star tet holds every link vertex");
+            self.dt.tets_around_edge(start, v, w, &mut s.around);
+            if let Some(p) = self.pinch_in_cycle(&s.around) {
+                return Some(p);
+            }
+        }
+        self.pinch_in_star(v, &s.star)
+    }
+
+    /// The pinch of the tets around an edge (in rotational order) if inside and outside
+    /// alternate more than once: the runs other than the largest of each side are the two
+    /// resolutions.
+    fn pinch_in_cycle(&self, around: &[TetId]) -> Option<Pinch> {
+        let n = around.len();
+        let first_change =
+            (0..n).find(|&i| self.is_inside(around[i]) != self.is_inside(around[(i + 1) % n]))?;
+        // Runs of equal labels, starting after a change so none wraps around.
+        let mut runs: Vec<Vec<TetId>> = Vec::new();
+        for k in 0..n {
+            let t = around[(first_change + 1 + k) % n];
+            match runs.last_mut() {
+                Some(run) if self.is_inside(run[0]) == self.is_inside(t) => run.push(t),
+                _ => runs.push(vec![t]),
+            }
+        }
+        if runs.len() <= 2 {
+            return None;
+        }
+        Some(self.resolutions(runs, around))
+    }
+
+    /// The pinch of a vertex whose inside or outside tets (connected across the facets at the
+    /// vertex) form more than one part.
+    fn pinch_in_star(&self, v: VertexId, star: &[TetId]) -> Option<Pinch> {
+        let position = |t: TetId| star.iter().position(|&u| u == t);
+        let mut part = vec![usize::MAX; star.len()];
+        let mut parts: Vec<Vec<TetId>> = Vec::new();
+        let mut stack = Vec::new();
+        for start in 0..star.len() {
+            if part[start] != usize::MAX {
+                continue;
+            }
+            let id = parts.len();
+            let side = self.is_inside(star[start]);
+            part[start] = id;
+            stack.push(start);
+            let mut members = Vec::new();
+            while let Some(i) = stack.pop() {
+                let t = star[i];
+                members.push(t);
+                let tv = self.dt.tet_vertices(t);
+                for (lf, w) in tv.iter().enumerate() {
+                    if *w == v {
+                        continue;
+                    }
+                    let n = self.dt.neighbor(t, lf);
+                    if let Some(j) = position(n) {
+                        if part[j] == usize::MAX && self.is_inside(n) == side {
+                            part[j] = id;
+                            stack.push(j);
+                        }
+                    }
+                }
+            }
+            parts.push(members);
+        }
+        if parts.len() <= 2 {
+            return None;
+        }
+        Some(self.resolutions(parts, star))
+    }
+
+    /// Carve and join for a pinch made of `groups` (each all inside or all outside) among
+    /// `tets`: keep the largest inside group and the largest outside one (an outside group
+    /// with an infinite tet counts as largest: those never turn inside).
+    fn resolutions(&self, groups: Vec<Vec<TetId>>, tets: &[TetId]) -> Pinch {
+        let key = |g: &Vec<TetId>| {
+            let infinite = g.iter().any(|&t| self.dt.is_infinite_tet(t));
+            (infinite, g.len())
+        };
+        let (inside, outside): (Vec<_>, Vec<_>) =
+            groups.into_iter().partition(|g| self.is_inside(g[0]));
+        let rest = |mut side: Vec<Vec<TetId>>| -> Vec<TetId> {
+            side.sort_by_key(|g| std::cmp::Reverse(key(g)));
+            side.into_iter()
+                .skip(1)
+                .flatten()
+                .filter(|&t| !self.dt.is_infinite_tet(t))
+                .collect()
+        };
+        let fill = tets
+            .iter()
+            .copied()
+            .filter(|&t| !self.is_inside(t) && !self.dt.is_infinite_tet(t))
+            .collect();
+        Pinch {
+            carve: rest(inside),
+            join: rest(outside),
+            fill,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use oracle::implicit::{builtin, ImplicitSurface};
+
+    /// A triangulation of points on `surface` (samples of its closest points to a grid).
+    fn sampled(surface: &dyn Surface, n: usize) -> Unsealed {
+        let b = surface.bbox();
+        let mut points = Vec::new();
+        for i in 0..n {
+            for j in 0..n {
+                for k in 0..n {
+                    let t = DVec3::new(i as f64, j as f64, k as f64) / (n - 1) as f64;
+                    let p = b.min + (b.max - b.min) * t;
+                    points.push(surface.closest_point(p).0);
+                }
+            }
+        }
+        Unsealed {
+            dt: Triangulation::from_points(&points).expect("triangulates").0,
+            restricted: Vec::new(),
+        }
+    }
+
+    fn assert_closed_manifold(m: &TriMesh, genus: i64, components: usize) {
+        let s = m.summary();
+        assert!(s.topology.closed && s.manifold(), "{s:?}");
+        assert_eq!(s.topology.components, components, "{s:?}");
+        assert_eq!(s.topology.genus, Some(genus), "{s:?}");
+        assert!(m.validate().is_ok());
+    }
+
+    #[test]
+    fn a_sampled_sphere_seals_to_a_closed_outward_sphere() {
+        let sphere = builtin::sphere();
+        let dt = sampled(&sphere, 14);
+        let sealed = seal(&dt, &sphere).expect("has an inside");
+        assert_closed_manifold(&sealed.mesh, 0, 1);
+        // Outward: positive enclosed volume.
+        let volume: f64 = sealed
+            .mesh
+            .triangles
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|i| sealed.mesh.positions[i as usize]);
+                a.dot(b.cross(c)) / 6.0
+            })
+            .sum();
+        assert!(volume > 0.0, "{volume}");
+    }
+
+    #[test]
+    fn where_the_restricted_facets_are_a_closed_manifold_sealing_keeps_them() {
+        // A well-spread sample of the sphere (Fibonacci points): its restricted Delaunay
+        // facets are a closed manifold, and the sealed boundary must be exactly those.
+        let sphere = builtin::sphere();
+        let mut rd = crate::restricted::RestrictedDelaunay::new(&sphere);
+        let n = 600;
+        let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+        for i in 0..n {
+            let z = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
+            let r = (1.0 - z * z).sqrt();
+            let a = golden * i as f64;
+            rd.insert(DVec3::new(r * a.cos(), r * a.sin(), z), None)
+                .expect("inserts");
+        }
+        let restricted = crate::output::extract_mesh(&rd);
+        let s = restricted.summary();
+        assert!(s.topology.closed && s.manifold(), "{s:?}");
+        let (dt, facets) = rd.into_parts();
+        let unsealed = Unsealed {
+            dt,
+            restricted: facets,
+        };
+        let sealed = seal(&unsealed, &sphere).expect("has an inside");
+        assert_eq!(sealed.triangles_changed, 0, "{sealed:?}");
+        assert_eq!(sealed.tets_relabeled, 0);
+        assert_eq!(sealed.mesh.triangles.len(), restricted.triangles.len());
+        assert_closed_manifold(&sealed.mesh, 0, 1);
+    }
+
+    #[test]
+    fn two_spheres_closer_than_the_sampling_seal_to_a_closed_manifold() {
+        // Two unit spheres 0.01 apart, sampled at spacing ~0.3: the tets across the gap are
+        // labelled by their circumcenters, which fall on either side of it.
+        let two = ImplicitSurface::new(
+            |p: DVec3| {
+                let a = (p - DVec3::new(-1.005, 0.0, 0.0)).length() - 1.0;
+                let b = (p - DVec3::new(1.005, 0.0, 0.0)).length() - 1.0;
+                a.min(b)
+            },
+            oracle::Aabb::new(DVec3::new(-2.2, -1.2, -1.2), DVec3::new(2.2, 1.2, 1.2)),
+        )
+        .with_lipschitz(1.0);
+        let dt = sampled(&two, 12);
+        let sealed = seal(&dt, &two).expect("has an inside");
+        let s = sealed.mesh.summary();
+        assert!(s.topology.closed && s.manifold(), "{s:?} {sealed:?}");
+        assert!(sealed.mesh.validate().is_ok());
+    }
+}
