@@ -173,6 +173,7 @@ pub fn run_json(
                 "filled": s.filled,
                 "triangles_changed": s.triangles_changed,
                 "max_distance_changed": s.max_distance_changed,
+                "min_angle_unchanged_deg": s.min_angle_unchanged_deg,
             }),
         );
     }
@@ -213,6 +214,15 @@ pub fn run_summary(output: &std::path::Path, report: &surfmesh::Report) -> Strin
              joined or separated there",
             sealed.reason, sealed.triangles_changed, sealed.max_distance_changed
         ));
+    }
+    if let Some(p) = report.protection.as_ref().filter(|_| report.complete) {
+        if p.links_missing > 0 || p.corners_missing > 0 {
+            s.push_str(&format!(
+                "\n  warning: {} of {} feature links and {} of {} corners are not in the output \
+                 (features closer than the minimum size, or sealed)",
+                p.links_missing, p.links, p.corners_missing, p.corners
+            ));
+        }
     }
     if !report.complete {
         s.push_str(&format!(

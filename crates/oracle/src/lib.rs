@@ -17,6 +17,7 @@ pub mod surface;
 pub mod topology;
 pub mod trimesh;
 pub mod winding;
+mod winding_films;
 pub mod winding_solid;
 
 pub use implicit::{ImplicitParams, ImplicitSurface};

@@ -18,7 +18,9 @@
 //!   bisected, with the normal from `−∇w` (central differences). Two crossings
 //!   of the ½ level inside one piece between samples are not seen: the
 //!   guarantee "every crossing is counted" holds at the triangles, not in the
-//!   films that span holes.
+//!   films that span holes. Pieces that a bound from caps over the holes
+//!   (the `winding_films` module) keeps away from every film are not sampled,
+//!   and the same bound gives the clearance off the films.
 
 use glam::DVec3;
 use mesh::{Aabb, TriMesh};
@@ -26,13 +28,17 @@ use mesh::{Aabb, TriMesh};
 use crate::mesh_surface::{MeshSurface, MeshSurfaceError};
 use crate::surface::{Crossing, CrossingKind, Surface};
 use crate::winding::{FastWinding, WindingParams};
+use crate::winding_films::FilmBound;
 
 /// The boundary of a soup's winding-number solid (see the module docs).
 pub struct WindingSolid {
     surface: MeshSurface,
     winding: FastWinding,
-    /// Whether the soup has boundary edges (then `w` varies between triangles).
+    /// Whether the soup has a boundary (open edges, non-manifold edges of odd use, faces of
+    /// opposite orientation meeting): then `w` varies between triangles.
     open: bool,
+    /// Where films (`w = ½` off the triangles) can be.
+    films: FilmBound,
     bbox: Aabb,
     seeds: Vec<DVec3>,
     /// Offset used to look at both sides of a triangle, and the step of the
@@ -72,13 +78,15 @@ impl WindingSolid {
         // The mesh surface's BVH is over the same triangles: no second build.
         let winding =
             FastWinding::with_bvh(&m.positions, &m.triangles, surface.bvh().clone(), params);
-        let open = surface.report().topology.boundary_edges > 0;
+        let films = FilmBound::new(m);
+        let open = films.any();
         let diag = surface.bbox().diagonal();
         let bbox = surface.bbox().expanded(1e-3 * diag);
         let mut solid = WindingSolid {
             surface,
             winding,
             open,
+            films,
             bbox,
             seeds: Vec::new(),
             probe: 1e-7 * diag,
@@ -110,7 +118,8 @@ impl WindingSolid {
     }
 
     fn inside(&self, p: DVec3) -> bool {
-        self.winding.winding_number(p) >= 0.5
+        self.inside_by_jumps(p)
+            .unwrap_or_else(|| self.winding.winding_number(p) >= 0.5)
     }
 
     /// Whether face `f` separates inside from outside at its centroid.
@@ -183,6 +192,94 @@ impl WindingSolid {
     }
 }
 
+impl WindingSolid {
+    /// Crossings of `[a, b]` from the integer part of the winding number, when no film can
+    /// meet the ray from `a` through `b` (always for a soup without boundary): then
+    /// `w = k − w_caps` with `|w_caps| < ½` all along it (see the `winding_films` module), the
+    /// segment is inside exactly where `k ≥ 1`, and `k` changes only at the triangles, by the
+    /// exact jumps of their contacts, down to 0 past the box. No evaluation of `w` at all, and
+    /// exact whatever the soup. `false` (nothing written) when a film may be on the ray.
+    fn crossings_by_jumps(&self, a: DVec3, b: DVec3, out: &mut Vec<Crossing>) -> bool {
+        let d = b - a;
+        let Some(far_t) = self.past_the_box(a, d) else {
+            return false;
+        };
+        let far = a + far_t * d;
+        let mut contacts: Vec<(Crossing, i32)> = Vec::new();
+        self.surface
+            .visit_contacts(a, far, |c, jump| contacts.push((c, jump)));
+        contacts.sort_by(|x, y| x.0.t.total_cmp(&y.0.t));
+        // k at `a`: what the jumps bring down to 0 past the box.
+        let mut k: i64 = -contacts.iter().map(|c| c.1 as i64).sum::<i64>();
+        let mut i = 0;
+        while i < contacts.len() {
+            // Contacts at the same parameter (coincident faces, shells meeting) are one.
+            let (c, _) = contacts[i];
+            let mut jump = 0i64;
+            let mut j = i;
+            while j < contacts.len() && (contacts[j].0.t - c.t) * far_t <= 1e-12 {
+                jump += contacts[j].1 as i64;
+                j += 1;
+            }
+            let t = c.t * far_t;
+            if t > 1.0 {
+                break;
+            }
+            let was_in = k >= 1;
+            k += jump;
+            if was_in != (k >= 1) {
+                let mut normal = c.normal;
+                if (normal.dot(d) > 0.0) != was_in {
+                    normal = -normal;
+                }
+                out.push(Crossing {
+                    t,
+                    point: c.point,
+                    normal,
+                    kind: CrossingKind::Transversal,
+                });
+            }
+            i = j;
+        }
+        true
+    }
+
+    /// A parameter `s ≥ 1` with `p + s d` past the soup's box, when no film can meet the ray
+    /// from `p` along `d` up to there (nor beyond: the bound is checked well past the box).
+    fn past_the_box(&self, p: DVec3, d: DVec3) -> Option<f64> {
+        let exit = self
+            .bbox
+            .clip_line(p, d, 0.0, f64::INFINITY)
+            .map_or(0.0, |(_, t1)| t1);
+        let s = exit.max(1.0) * (1.0 + 1e-6) + 1e-9;
+        if self.open {
+            let beyond = p + (s + 10.0 * self.bbox.diagonal() / d.length()) * d;
+            if self.films.may_meet_segment(p, beyond) {
+                return None;
+            }
+        }
+        Some(s)
+    }
+
+    /// `[w(p) ≥ ½]` from the jumps along a ray to past the box, when no film is on it.
+    fn inside_by_jumps(&self, p: DVec3) -> Option<bool> {
+        // A direction unlikely to be along the soup's edges.
+        let dir = DVec3::new(
+            0.301_511_344_577_763_6,
+            0.904_534_033_733_290_9,
+            0.301_511_344_577_763_6,
+        );
+        let s = self.past_the_box(p, dir)?;
+        let mut k = 0i64;
+        let mut on_surface = false;
+        self.surface.visit_contacts(p, p + s * dir, |c, jump| {
+            on_surface |= c.t == 0.0;
+            k -= jump as i64;
+        });
+        (!on_surface).then_some(k >= 1)
+    }
+}
+
 impl Surface for WindingSolid {
     fn bbox(&self) -> Aabb {
         self.bbox
@@ -191,6 +288,9 @@ impl Surface for WindingSolid {
     fn segment_crossings(&self, a: DVec3, b: DVec3, out: &mut Vec<Crossing>) {
         out.clear();
         if a == b || !(a.is_finite() && b.is_finite()) {
+            return;
+        }
+        if self.crossings_by_jumps(a, b, out) {
             return;
         }
         let mut hits = Vec::new();
@@ -202,7 +302,10 @@ impl Surface for WindingSolid {
         let mut i = 0;
         while i <= hits.len() {
             let next_t = hits.get(i).map_or(1.0, |h| h.t);
-            if self.open && next_t > prev_t {
+            if self.open
+                && next_t > prev_t
+                && self.films.may_meet_segment(a + prev_t * d, a + next_t * d)
+            {
                 let margin = 1e-6 * (next_t - prev_t);
                 self.smooth_crossings(a, d, prev_t + margin, next_t - margin, out);
             }
@@ -254,12 +357,12 @@ impl Surface for WindingSolid {
     }
 
     fn clearance(&self, p: DVec3) -> f64 {
-        // Without holes the solid's boundary lies on the triangles, so their
-        // distance bounds it; films spanning holes lie off them.
+        // The solid's boundary lies on the triangles and on the films spanning holes.
+        let triangles = self.surface.clearance(p);
         if self.open {
-            0.0
+            triangles.min(self.films.clearance(p))
         } else {
-            self.surface.clearance(p)
+            triangles
         }
     }
 

@@ -125,3 +125,55 @@ fn reversed_copies_of_faces_do_not_make_walls() {
         assert_eq!(c.len(), 2, "{dir}: {c:?}");
     }
 }
+
+#[test]
+fn crossings_agree_with_the_winding_number_on_both_sides_of_each() {
+    // A dirty closed soup (overlapping shells, a duplicate face, a flipped duplicate) and the
+    // same soup with a hole: along random segments, the solid's inside test at the ends and
+    // just before and after every reported crossing, from the fast winding number, must agree
+    // with the crossings (the indicator changes exactly there) — whether they come from the
+    // jumps of the exact face contacts or from sampling w — and with the inside test.
+    let s = icosphere(3);
+    let mut closed = concat(&s, &translated(&s, DVec3::new(0.9, 0.3, 0.0)));
+    closed.triangles.push(closed.triangles[5]);
+    let t = closed.triangles[40];
+    closed.triangles.push([t[0], t[2], t[1]]);
+    let mut holed = closed.clone();
+    holed
+        .triangles
+        .retain(|t| t.iter().all(|&i| holed.positions[i as usize].z < 0.85));
+    let mut rng = 0x9e37_79b9_7f4a_7c15_u64;
+    let mut next = move || {
+        rng ^= rng << 13;
+        rng ^= rng >> 7;
+        rng ^= rng << 17;
+        (rng >> 11) as f64 / (1u64 << 53) as f64
+    };
+    for soup in [closed, holed] {
+        let solid = WindingSolid::new(soup, WindingParams::default()).unwrap();
+        let mut checked = 0;
+        for _ in 0..400 {
+            let mut point =
+                || DVec3::new(next() * 4.0 - 1.5, next() * 3.0 - 1.5, next() * 3.0 - 1.5);
+            let (a, b) = (point(), point());
+            let c = crossings(&solid, a, b);
+            let d = b - a;
+            // The fast winding number, independent of the exact contacts.
+            let w_in = |p: DVec3| solid.winding_number(p) >= 0.5;
+            assert_eq!(solid.is_inside(a), w_in(a));
+            let mut inside = w_in(a);
+            for x in &c {
+                let eps = 1e-7;
+                let (before, after) = (a + (x.t - eps) * d, a + (x.t + eps) * d);
+                assert_eq!(w_in(before), inside, "{a} {b}: {c:?}");
+                inside = !inside;
+                assert_eq!(w_in(after), inside, "{a} {b}: {c:?}");
+                // Outward normal: along the travel when leaving.
+                assert_eq!(x.normal.dot(d) > 0.0, !inside, "{a} {b}: {x:?}");
+                checked += 1;
+            }
+            assert_eq!(w_in(b), inside, "{a} {b}: {c:?}");
+        }
+        assert!(checked > 100, "{checked}");
+    }
+}

@@ -69,6 +69,9 @@ pub struct SealReport {
     /// Largest distance from the centroid of an output triangle that is not a restricted
     /// facet to the surface.
     pub max_distance_changed: f64,
+    /// Smallest angle of the output triangles that are restricted facets and have no vertex
+    /// at a protecting ball, degrees: the angle bound applies to these.
+    pub min_angle_unchanged_deg: f64,
 }
 
 /// What the protection of sharp features did in a run.

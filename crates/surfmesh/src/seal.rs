@@ -43,6 +43,8 @@ pub(crate) struct Sealed {
     /// Output triangles that are not restricted facets, plus restricted facets that are not
     /// output triangles.
     pub triangles_changed: usize,
+    /// Per output triangle: whether it is not a restricted facet.
+    pub changed: Vec<bool>,
     /// Largest distance from the centroid of an output triangle that is not a restricted
     /// facet to the surface (0 when there is none).
     pub max_distance_changed: f64,
@@ -131,6 +133,10 @@ pub(crate) fn seal<S: Surface + ?Sized>(unsealed: &Unsealed, surface: &S) -> Opt
         .map(|&(i, _)| i)
         .collect();
     let kept = output.len() - new.len();
+    let mut changed = vec![false; mesh.triangles.len()];
+    for &i in &new {
+        changed[i] = true;
+    }
     let max_distance_changed = new
         .par_iter()
         .map(|&i| {
@@ -144,6 +150,7 @@ pub(crate) fn seal<S: Surface + ?Sized>(unsealed: &Unsealed, surface: &S) -> Opt
         .reduce(|| 0.0, f64::max);
     Some(Sealed {
         triangles_changed: new.len() + (restricted.len() - kept),
+        changed,
         max_distance_changed,
         mesh,
         pinched_vertices,

@@ -23,6 +23,9 @@ struct FeatureHit {
     feature: Feature,
     /// Whether the perturbed line crosses the face interior.
     perturbed: bool,
+    /// Whether the segment passes from the face's front (the side its normal points to) to
+    /// its back: the winding number of the faces grows by one across it.
+    entering: bool,
 }
 
 /// Two generic directions for the symbolic perturbation of query lines. Any directions
@@ -104,28 +107,43 @@ impl MeshSurface {
         } else {
             (sa / (sa - sb)).clamp(0.0, 1.0)
         };
+        // orient3d is positive behind the face (the side its normal points away from).
+        let entering = if sb != 0.0 { sb > 0.0 } else { sa < 0.0 };
         Some(FeatureHit {
             t,
             face: f as u32,
             feature,
             perturbed,
+            entering,
         })
     }
 
     /// Crossings of the closed segment `[a, b]` with `t ∈ [0, 1]`, appended to `out`
     /// (unsorted), edge and vertex contacts merged.
     pub(super) fn collect_crossings(&self, a: DVec3, b: DVec3, out: &mut Vec<Crossing>) {
+        self.visit_contacts(a, b, |c, _| out.push(c));
+    }
+
+    /// Every contact of the closed segment `[a, b]` with the faces (unsorted, edge and vertex
+    /// contacts merged, as [`Surface::segment_crossings`] reports them), each with the change
+    /// of the faces' winding number across it along the segment: the faces the perturbed line
+    /// crosses there, +1 for each it enters from the front, −1 for each it leaves. Exact
+    /// whatever the soup (duplicate, opposite or non-manifold faces add up).
+    pub(crate) fn visit_contacts(&self, a: DVec3, b: DVec3, mut sink: impl FnMut(Crossing, i32)) {
         let d = b - a;
         let mut shared: Vec<FeatureHit> = Vec::new();
         self.for_each_candidate_on_segment(a, d, |f| {
             if let Some(h) = self.face_hit(f, a, b) {
                 if h.feature == Feature::Face {
-                    out.push(Crossing {
-                        t: h.t,
-                        point: a + h.t * d,
-                        normal: self.face_normals[f],
-                        kind: CrossingKind::Transversal,
-                    });
+                    sink(
+                        Crossing {
+                            t: h.t,
+                            point: a + h.t * d,
+                            normal: self.face_normals[f],
+                            kind: CrossingKind::Transversal,
+                        },
+                        if h.entering { 1 } else { -1 },
+                    );
                 } else {
                     shared.push(h);
                 }
@@ -166,16 +184,24 @@ impl MeshSurface {
                     )
                 }
             };
-            out.push(Crossing {
-                t,
-                point,
-                normal,
-                kind: if crossed % 2 == 1 {
-                    CrossingKind::Transversal
-                } else {
-                    CrossingKind::Tangential
+            let jump = group
+                .iter()
+                .filter(|h| h.perturbed)
+                .map(|h| if h.entering { 1 } else { -1 })
+                .sum();
+            sink(
+                Crossing {
+                    t,
+                    point,
+                    normal,
+                    kind: if crossed % 2 == 1 {
+                        CrossingKind::Transversal
+                    } else {
+                        CrossingKind::Tangential
+                    },
                 },
-            });
+                jump,
+            );
             i = j;
         }
     }

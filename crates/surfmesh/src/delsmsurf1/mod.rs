@@ -204,11 +204,40 @@ fn seal_if_needed<S: Surface + ?Sized>(
         return (mesh, report);
     }
     crate::output::describe_mesh(&sealed.mesh, &mut report);
+    let mut stop = None;
+    let mut ball_vertices = Default::default();
     if let Some(p) = &protection {
         let abandoned = report.protection.take().and_then(|r| r.abandoned);
         let mut described = crate::protect::describe(p, &sealed.mesh, angle_deg);
         described.abandoned = abandoned;
+        // Links and corners missing here are where the features come closer than the
+        // minimum size allows balls to separate, or where sealing changed the facets (the
+        // retries above could not place them): counted in the report, as the angles below.
         report.protection = Some(described);
+        ball_vertices = crate::protect::ball_vertices(p, &sealed.mesh);
+    }
+    // The angle bound as in an unsealed run: facets left below the minimum size may be under
+    // it, and the run did not deliver what was asked if that shows anywhere but at the
+    // triangles sealing changed and at protecting balls (both counted in the report).
+    let min_angle_unchanged_deg = sealed
+        .mesh
+        .triangles
+        .iter()
+        .zip(&sealed.changed)
+        .filter(|(t, changed)| !**changed && !t.iter().any(|v| ball_vertices.contains(v)))
+        .map(|(t, _)| mesh::quality::min_angle_deg(t.map(|i| sealed.mesh.positions[i as usize])))
+        .fold(180.0, f64::min);
+    let skipped = report.skipped_below_min_size;
+    if stop.is_none()
+        && skipped > 0
+        && angle_deg > 0.0
+        && min_angle_unchanged_deg < angle_deg - 1e-9
+    {
+        stop = Some(format!(
+            "{skipped} facets were below the minimum size and left unrefined; away from the \
+             sealed triangles and the protecting balls the smallest angle is \
+             {min_angle_unchanged_deg:.2}° (a detail below the minimum size: lower --min-size)"
+        ));
     }
     report.sealed = Some(crate::report::SealReport {
         reason: report.stop_reason.take().unwrap_or_default(),
@@ -217,8 +246,10 @@ fn seal_if_needed<S: Surface + ?Sized>(
         filled: sealed.filled,
         triangles_changed: sealed.triangles_changed,
         max_distance_changed: sealed.max_distance_changed,
+        min_angle_unchanged_deg,
     });
-    report.complete = true;
+    report.complete = stop.is_none();
+    report.stop_reason = stop;
     report.seconds += start.elapsed().as_secs_f64();
     (sealed.mesh, report)
 }

@@ -54,9 +54,7 @@ pub(crate) fn describe(
         .filter(|&b| protection.balls[b as usize].kind == BallKind::Corner)
         .collect();
     let corners_missing = corners.iter().filter(|&&c| vertex_of(c).is_none()).count();
-    let ball_vertex: HashSet<u32> = (0..protection.balls.len() as u32)
-        .filter_map(vertex_of)
-        .collect();
+    let ball_vertex = ball_vertices(protection, mesh);
     let (mut below, mut below_at_balls) = (0, 0);
     let mut min_away = f64::INFINITY;
     for t in &mesh.triangles {
@@ -90,6 +88,14 @@ pub(crate) fn describe(
         },
         abandoned: None,
     }
+}
+
+/// The output vertices at protecting balls' centers.
+pub(crate) fn ball_vertices(protection: &Protection, mesh: &TriMesh) -> HashSet<u32> {
+    let output = BallsInOutput::new(protection, mesh);
+    (0..protection.balls.len() as u32)
+        .filter_map(|b| output.vertex_of(b))
+        .collect()
 }
 
 /// Where a protected run failed, the radius caps for the next one: half the radius of every
