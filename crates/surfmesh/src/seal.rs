@@ -61,51 +61,115 @@ pub(crate) struct Unsealed {
 /// Two-way relabellings allowed per initially pinched vertex before only filling is allowed.
 const FLIPS_PER_PINCH: usize = 64;
 
+/// Rounds of dropping unsupported parts and resolving the pinches that leaves.
+const SUPPORT_ROUNDS: usize = 4;
+
+/// The pinches still to check, and what resolving them has done so far.
+struct Pinches {
+    queue: Vec<VertexId>,
+    queued: Vec<bool>,
+    pinched: Vec<bool>,
+    pinched_vertices: usize,
+    /// Tets flipped by two-way relabelling.
+    budget: usize,
+    filled: bool,
+    scratch: Scratch,
+}
+
+impl Pinches {
+    fn new(labels: &Labels<'_>) -> Self {
+        Pinches {
+            queue: Vec::new(),
+            queued: vec![false; labels.vertex_slots],
+            pinched: vec![false; labels.vertex_slots],
+            pinched_vertices: 0,
+            budget: 0,
+            filled: false,
+            scratch: Scratch::default(),
+        }
+    }
+
+    fn push_all(&mut self, vertices: impl IntoIterator<Item = VertexId>) {
+        for v in vertices {
+            if !self.queued[v.index()] {
+                self.queued[v.index()] = true;
+                self.queue.push(v);
+            }
+        }
+    }
+
+    /// Relabel until no queued vertex is pinched: the cheaper side of each pinch flips, and
+    /// once the flips exceed the budget only filling (tets turning inside), which must end.
+    fn resolve(&mut self, labels: &mut Labels<'_>) {
+        let dt = labels.dt;
+        while let Some(v) = self.queue.pop() {
+            self.queued[v.index()] = false;
+            let Some(pinch) = labels.pinch_at(v, &mut self.scratch) else {
+                continue;
+            };
+            if !self.pinched[v.index()] {
+                self.pinched[v.index()] = true;
+                self.pinched_vertices += 1;
+            }
+            let fill = self.budget >= FLIPS_PER_PINCH * self.pinched_vertices.max(16);
+            self.filled |= fill;
+            let flips = if fill { pinch.fill } else { pinch.cheaper() };
+            if flips.is_empty() {
+                // Nothing of this pinch may flip (its other parts are infinite tets): it
+                // stays, and the caller's check of the result rejects it.
+                continue;
+            }
+            self.budget += flips.len();
+            for &t in &flips {
+                labels.inside[t.index()] = !labels.inside[t.index()];
+            }
+            self.push_all(
+                flips
+                    .iter()
+                    .flat_map(|&t| dt.tet_vertices(t))
+                    .filter(|w| !w.is_infinite()),
+            );
+            // The vertex itself may need another pass (its other edges, its fans).
+            self.push_all([v]);
+        }
+    }
+}
+
 /// The boundary of the tets of `unsealed.dt` inside `surface`, made manifold (see the module
-/// documentation); `None` when it has no triangles (no tet inside).
-pub(crate) fn seal<S: Surface + ?Sized>(unsealed: &Unsealed, surface: &S) -> Option<Sealed> {
+/// documentation), without parts of less volume than a cube of side `min_size`; `None` when it
+/// has no triangles (no tet inside).
+pub(crate) fn seal<S: Surface + ?Sized>(
+    unsealed: &Unsealed,
+    surface: &S,
+    min_size: f64,
+) -> Option<Sealed> {
     let dt = &unsealed.dt;
     let mut labels = Labels::new(dt, surface);
     let initial = labels.inside.clone();
-    let mut queue: Vec<VertexId> = labels.boundary_vertices();
-    let mut queued = vec![false; labels.vertex_slots];
-    for v in &queue {
-        queued[v.index()] = true;
+    let mut restricted = unsealed.restricted.clone();
+    restricted.sort_unstable();
+    let mut pinches = Pinches::new(&labels);
+    let start = labels.boundary_vertices();
+    pinches.push_all(start);
+    // Resolve the pinches, then drop the parts no restricted facet bounds and the parts
+    // smaller than the minimum size (a lone tet whose Voronoi vertex fell inside, a bubble
+    // that resolving the pinches cut loose): they are the labelling's, below what the
+    // sampling resolves. Dropping one only removes boundary, but check the pinches again.
+    for _ in 0..SUPPORT_ROUNDS {
+        pinches.resolve(&mut labels);
+        let dropped = labels.drop_unsupported_parts(&restricted, min_size);
+        if dropped.is_empty() {
+            break;
+        }
+        pinches.push_all(
+            dropped
+                .iter()
+                .flat_map(|&t| dt.tet_vertices(t))
+                .filter(|v| !v.is_infinite()),
+        );
     }
-    let mut pinched = vec![false; labels.vertex_slots];
-    let mut pinched_vertices = 0;
-    let mut budget = None;
-    let mut filled = false;
-    let mut scratch = Scratch::default();
-    while let Some(v) = queue.pop() {
-        queued[v.index()] = false;
-        let Some(pinch) = labels.pinch_at(v, &mut scratch) else {
-            continue;
-        };
-        if !pinched[v.index()] {
-            pinched[v.index()] = true;
-            pinched_vertices += 1;
-        }
-        let budget = budget.get_or_insert(0usize);
-        let fill = *budget >= FLIPS_PER_PINCH * pinched_vertices.max(16);
-        filled |= fill;
-        let flips = if fill { pinch.fill } else { pinch.cheaper() };
-        *budget += flips.len();
-        for t in flips {
-            labels.inside[t.index()] = !labels.inside[t.index()];
-            for w in dt.tet_vertices(t) {
-                if !w.is_infinite() && !queued[w.index()] {
-                    queued[w.index()] = true;
-                    queue.push(w);
-                }
-            }
-        }
-        // The vertex itself may need another pass (its other edges, its fans).
-        if !queued[v.index()] {
-            queued[v.index()] = true;
-            queue.push(v);
-        }
-    }
+    pinches.resolve(&mut labels);
+    let (pinched_vertices, filled) = (pinches.pinched_vertices, pinches.filled);
     let tets_relabeled = labels
         .inside
         .iter()
@@ -116,8 +180,6 @@ pub(crate) fn seal<S: Surface + ?Sized>(unsealed: &Unsealed, surface: &S) -> Opt
     if mesh.triangles.is_empty() {
         return None;
     }
-    let mut restricted = unsealed.restricted.clone();
-    restricted.sort_unstable();
     let mut output: Vec<(usize, [VertexId; 3])> = ids
         .into_iter()
         .enumerate()
@@ -240,6 +302,62 @@ impl<'a> Labels<'a> {
 
     fn is_inside(&self, t: TetId) -> bool {
         self.inside[t.index()]
+    }
+
+    /// Flip every part (tets of one label, connected across facets) that no restricted facet
+    /// bounds, or whose volume is less than a cube of side `min_size` (a bubble, a sliver of
+    /// void between two parts joined by the relabelling), except the outside part with the
+    /// infinite tets; the flipped tets.
+    fn drop_unsupported_parts(
+        &mut self,
+        restricted: &[[VertexId; 3]],
+        min_size: f64,
+    ) -> Vec<TetId> {
+        let dt = self.dt;
+        let is_restricted = |f: Facet| {
+            let mut v = dt.facet_vertices(f);
+            v.sort_unstable();
+            restricted.binary_search(&v).is_ok()
+        };
+        let mut seen = vec![false; self.inside.len()];
+        let mut flipped = Vec::new();
+        let mut stack = Vec::new();
+        for start in dt.tets() {
+            if seen[start.index()] {
+                continue;
+            }
+            let side = self.is_inside(start);
+            let (mut part, mut supported, mut infinite) = (Vec::new(), false, false);
+            let mut volume = 0.0;
+            seen[start.index()] = true;
+            stack.push(start);
+            while let Some(t) = stack.pop() {
+                part.push(t);
+                infinite |= dt.is_infinite_tet(t);
+                if !dt.is_infinite_tet(t) {
+                    let [a, b, c, d] = dt.tet_vertices(t).map(|v| dt.point(v));
+                    volume += (b - a).cross(c - a).dot(d - a).abs() / 6.0;
+                }
+                for lf in 0..4u8 {
+                    let n = dt.neighbor(t, lf as usize);
+                    if self.is_inside(n) != side {
+                        let f = Facet { tet: t, lf };
+                        supported = supported || is_restricted(f);
+                    } else if !seen[n.index()] {
+                        seen[n.index()] = true;
+                        stack.push(n);
+                    }
+                }
+            }
+            let small = volume < min_size.powi(3);
+            if (!supported || small) && !infinite {
+                for &t in &part {
+                    self.inside[t.index()] = !side;
+                }
+                flipped.extend(part);
+            }
+        }
+        flipped
     }
 
     /// The facets between an inside tet and an outside one, each seen from its inside tet.
@@ -424,23 +542,23 @@ mod tests {
     use super::*;
     use oracle::implicit::{builtin, ImplicitSurface};
 
-    /// A triangulation of points on `surface` (samples of its closest points to a grid).
-    fn sampled(surface: &dyn Surface, n: usize) -> Unsealed {
+    /// The restricted Delaunay triangulation of points on `surface` (its closest points to
+    /// an n³ grid over its box).
+    fn sampled<S: Surface>(surface: &S, n: usize) -> Unsealed {
         let b = surface.bbox();
-        let mut points = Vec::new();
+        let mut rd = crate::restricted::RestrictedDelaunay::new(surface);
         for i in 0..n {
             for j in 0..n {
                 for k in 0..n {
                     let t = DVec3::new(i as f64, j as f64, k as f64) / (n - 1) as f64;
-                    let p = b.min + (b.max - b.min) * t;
-                    points.push(surface.closest_point(p).0);
+                    let p = surface.closest_point(b.min + (b.max - b.min) * t).0;
+                    // Grid points can project onto one surface point: a duplicate is no error.
+                    rd.insert(p, None).expect("a finite point");
                 }
             }
         }
-        Unsealed {
-            dt: Triangulation::from_points(&points).expect("triangulates").0,
-            restricted: Vec::new(),
-        }
+        let (dt, restricted) = rd.into_parts();
+        Unsealed { dt, restricted }
     }
 
     fn assert_closed_manifold(m: &TriMesh, genus: i64, components: usize) {
@@ -455,7 +573,7 @@ mod tests {
     fn a_sampled_sphere_seals_to_a_closed_outward_sphere() {
         let sphere = builtin::sphere();
         let dt = sampled(&sphere, 14);
-        let sealed = seal(&dt, &sphere).expect("has an inside");
+        let sealed = seal(&dt, &sphere, 0.0).expect("has an inside");
         assert_closed_manifold(&sealed.mesh, 0, 1);
         // Outward: positive enclosed volume.
         let volume: f64 = sealed
@@ -493,7 +611,7 @@ mod tests {
             dt,
             restricted: facets,
         };
-        let sealed = seal(&unsealed, &sphere).expect("has an inside");
+        let sealed = seal(&unsealed, &sphere, 0.0).expect("has an inside");
         assert_eq!(sealed.triangles_changed, 0, "{sealed:?}");
         assert_eq!(sealed.tets_relabeled, 0);
         assert_eq!(sealed.mesh.triangles.len(), restricted.triangles.len());
@@ -514,7 +632,7 @@ mod tests {
         )
         .with_lipschitz(1.0);
         let dt = sampled(&two, 12);
-        let sealed = seal(&dt, &two).expect("has an inside");
+        let sealed = seal(&dt, &two, 0.0).expect("has an inside");
         let s = sealed.mesh.summary();
         assert!(s.topology.closed && s.manifold(), "{s:?} {sealed:?}");
         assert!(sealed.mesh.validate().is_ok());

@@ -87,7 +87,12 @@ pub(crate) fn run<S: Surface + ?Sized>(
     cancel: Option<&AtomicBool>,
 ) -> Result<(TriMesh, Report), MeshingError> {
     let attempt = run_attempts(surface, params, progress, cancel)?;
-    Ok(seal_if_needed(surface, attempt, params.angle_deg))
+    Ok(seal_if_needed(
+        surface,
+        attempt,
+        params.angle_deg,
+        params.min_size,
+    ))
 }
 
 /// The protected attempts, then the unprotected one if they all fail (see [`run`]): the
@@ -182,6 +187,7 @@ fn seal_if_needed<S: Surface + ?Sized>(
     surface: &S,
     attempt: Attempt,
     angle_deg: f64,
+    min_size: f64,
 ) -> (TriMesh, Report) {
     let Attempt {
         mesh,
@@ -194,7 +200,7 @@ fn seal_if_needed<S: Surface + ?Sized>(
         return (mesh, report);
     };
     let start = Instant::now();
-    let Some(sealed) = crate::seal::seal(&unsealed, surface) else {
+    let Some(sealed) = crate::seal::seal(&unsealed, surface, min_size) else {
         return (mesh, report);
     };
     let summary = sealed.mesh.summary();
