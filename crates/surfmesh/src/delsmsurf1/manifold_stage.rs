@@ -2,6 +2,13 @@
 //! whose restricted facets are not a disk (or, with boundary allowed, not a
 //! half-disk): insert the largest surface Delaunay ball center among their
 //! facets.
+//!
+//! The candidates wait in a heap by ball radius, checked when they come out (still alive,
+//! still at a bad vertex): a repair costs the link checks of the vertices it touched, not a
+//! scan of every bad vertex (thousands along a plate thinner than the minimum size made that
+//! quadratic).
+
+use std::collections::BinaryHeap;
 
 use del3d::VertexId;
 use glam::DVec3;
@@ -17,10 +24,15 @@ pub(super) struct ManifoldStage {
     allow_boundary: bool,
     dirty: Vec<VertexId>,
     is_dirty: Vec<bool>,
+    /// Whether each vertex failed its last check.
+    bad: Vec<bool>,
+    /// Vertices that failed their last check.
+    still_bad: usize,
+    /// Facets at bad vertices: (squared radius of the largest ball as bits, slot, stamp).
+    /// Positive floats order as their bits.
+    candidates: BinaryHeap<(u64, u32, u32)>,
     /// The repair found by [`Stage::plan`], proposed next.
     repair: Option<Insertion>,
-    /// Non-manifold vertices found by the last check.
-    still_bad: usize,
     inserted: usize,
 }
 
@@ -31,8 +43,10 @@ impl ManifoldStage {
             allow_boundary,
             dirty: Vec::new(),
             is_dirty: Vec::new(),
-            repair: None,
+            bad: Vec::new(),
             still_bad: 0,
+            candidates: BinaryHeap::new(),
+            repair: None,
             inserted: 0,
         }
     }
@@ -41,10 +55,41 @@ impl ManifoldStage {
         for &v in vs {
             if v.index() >= self.is_dirty.len() {
                 self.is_dirty.resize(v.index() + 1, false);
+                self.bad.resize(v.index() + 1, false);
             }
             if !self.is_dirty[v.index()] {
                 self.is_dirty[v.index()] = true;
                 self.dirty.push(v);
+            }
+        }
+    }
+
+    /// Check the dirty vertices; the facets of the bad ones above the minimum size become
+    /// candidates.
+    fn check_dirty<S: Surface + ?Sized>(&mut self, rd: &RestrictedDelaunay<'_, S>) {
+        let min_size_sq = self.min_size * self.min_size;
+        for v in std::mem::take(&mut self.dirty) {
+            self.is_dirty[v.index()] = false;
+            let bad = !rd.vertex_link_ok(v, self.allow_boundary);
+            if bad != self.bad[v.index()] {
+                self.bad[v.index()] = bad;
+                if bad {
+                    self.still_bad += 1;
+                } else {
+                    self.still_bad -= 1;
+                }
+            }
+            if !bad {
+                continue;
+            }
+            for &s in rd.vertex_facets(v) {
+                let f = rd.facet(s).expect("vertex lists hold alive facets");
+                let r2 = f.largest_ball().squared_radius;
+                // The minimum size bounds manifold repair too: a singular
+                // point (a cone apex) can never become a disk.
+                if !f.stuck && r2 >= min_size_sq {
+                    self.candidates.push((r2.to_bits(), s, f.stamp));
+                }
             }
         }
     }
@@ -66,49 +111,28 @@ impl<S: Surface + ?Sized> Stage<RestrictedDelaunay<'_, S>> for ManifoldStage {
     }
 
     fn plan(&mut self, rd: &RestrictedDelaunay<'_, S>) -> StepPlan {
-        let min_size_sq = self.min_size * self.min_size;
-        let mut worst: Option<(f64, u32, DVec3)> = None;
-        let mut still_bad = Vec::new();
-        for v in std::mem::take(&mut self.dirty) {
-            self.is_dirty[v.index()] = false;
-            if rd.vertex_link_ok(v, self.allow_boundary) {
+        self.check_dirty(rd);
+        while let Some((_, slot, stamp)) = self.candidates.pop() {
+            let Some(f) = rd.facet(slot) else { continue };
+            if f.stamp != stamp || f.stuck || !f.vertices.iter().any(|v| self.bad[v.index()]) {
                 continue;
             }
-            still_bad.push(v);
-            for &s in rd.vertex_facets(v) {
-                let f = rd.facet(s).expect("vertex lists hold alive facets");
-                let b = f.largest_ball();
-                // The minimum size bounds manifold repair too: a singular
-                // point (a cone apex) can never become a disk.
-                if f.stuck || b.squared_radius < min_size_sq {
-                    continue;
-                }
-                if worst.is_none_or(|(r2, _, _)| b.squared_radius > r2) {
-                    worst = Some((b.squared_radius, s, b.center));
-                }
-            }
+            self.repair = Some(Insertion {
+                point: f.largest_ball().center,
+                normal: DVec3::ZERO,
+                hint: Some(f.facet.tet),
+                slot: Some(slot),
+            });
+            return StepPlan::Single;
         }
-        let Some((_, slot, center)) = worst else {
-            if !still_bad.is_empty() {
-                return StepPlan::Stop(format!(
-                    "{} vertices are not manifold and their facets are at the minimum size {:.3e} \
-                     (a singular point or a feature below the minimum size?)",
-                    still_bad.len(),
-                    self.min_size
-                ));
-            }
-            return StepPlan::Idle;
-        };
-        // Checked again after the repair, which may not be enough.
-        self.mark_dirty(&still_bad);
-        self.still_bad = still_bad.len();
-        self.repair = Some(Insertion {
-            point: center,
-            normal: DVec3::ZERO,
-            hint: rd.facet(slot).map(|f| f.facet.tet),
-            slot: Some(slot),
-        });
-        StepPlan::Single
+        if self.still_bad > 0 {
+            return StepPlan::Stop(format!(
+                "{} vertices are not manifold and their facets are at the minimum size {:.3e} \
+                 (a singular point or a feature below the minimum size?)",
+                self.still_bad, self.min_size
+            ));
+        }
+        StepPlan::Idle
     }
 
     fn next_violation(&mut self, _rd: &RestrictedDelaunay<'_, S>) -> Option<Operation> {
