@@ -167,22 +167,11 @@ mod tests {
 
     /// A unit cube's surface without its top (z = 1) face: one square hole.
     fn open_box() -> TriMesh {
-        let positions = (0..8)
-            .map(|i| DVec3::new((i & 1) as f64, ((i >> 1) & 1) as f64, (i >> 2) as f64))
-            .collect();
-        let triangles = vec![
-            [0, 2, 1],
-            [1, 2, 3],
-            [0, 1, 5],
-            [0, 5, 4],
-            [2, 6, 7],
-            [2, 7, 3],
-            [0, 4, 6],
-            [0, 6, 2],
-            [1, 3, 7],
-            [1, 7, 5],
-        ];
-        TriMesh::new(positions, triangles)
+        let mut m = TriMesh::cuboid(DVec3::ZERO, DVec3::ONE);
+        let top = |t: &[u32; 3]| t.iter().all(|&i| m.positions[i as usize].z == 1.0);
+        let kept: Vec<[u32; 3]> = m.triangles.iter().filter(|t| !top(t)).copied().collect();
+        m.triangles = kept;
+        m
     }
 
     #[test]
@@ -193,13 +182,8 @@ mod tests {
         let w = FastWinding::new(&m.positions, &m.triangles, WindingParams::default());
         // Random points around the box: wherever the bound says "clear" at some radius, no
         // point of that ball has w near ½.
-        let mut rng = 12345u64;
-        let mut next = || {
-            rng ^= rng << 13;
-            rng ^= rng >> 7;
-            rng ^= rng << 17;
-            (rng >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = del3d::rng::SplitMix64::new(12345);
+        let mut next = || rng.next_f64();
         let mut cleared = 0;
         for _ in 0..2000 {
             let p = DVec3::new(next(), next(), next()) * 8.0 - DVec3::splat(3.5);
@@ -221,10 +205,7 @@ mod tests {
 
     #[test]
     fn a_closed_soup_has_no_films() {
-        let mut m = open_box();
-        m.triangles.push([4, 5, 7]);
-        m.triangles.push([4, 7, 6]);
-        let films = FilmBound::new(&m);
+        let films = FilmBound::new(&TriMesh::cuboid(DVec3::ZERO, DVec3::ONE));
         assert!(!films.any());
         assert_eq!(films.clearance(DVec3::splat(0.5)), f64::INFINITY);
     }

@@ -142,13 +142,8 @@ fn crossings_agree_with_the_winding_number_on_both_sides_of_each() {
     holed
         .triangles
         .retain(|t| t.iter().all(|&i| holed.positions[i as usize].z < 0.85));
-    let mut rng = 0x9e37_79b9_7f4a_7c15_u64;
-    let mut next = move || {
-        rng ^= rng << 13;
-        rng ^= rng >> 7;
-        rng ^= rng << 17;
-        (rng >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut rng = del3d::rng::SplitMix64::new(0x9e37_79b9);
+    let mut next = move || rng.next_f64();
     for soup in [closed, holed] {
         let solid = WindingSolid::new(soup, WindingParams::default()).unwrap();
         let mut checked = 0;
