@@ -226,3 +226,66 @@ fn auto_is_the_default_clean_input_is_meshed_exactly_and_dirty_as_the_solid() {
     assert!(clean["params"]["features"]["creases_of"].is_null());
     assert_eq!(clean["params"]["features"]["curves"], 12);
 }
+
+#[test]
+fn two_spheres_a_hair_apart_are_sealed_closed_and_the_report_says_so() {
+    let dir = tempfile::tempdir().unwrap();
+    let sphere = dir.path().join("sphere.obj");
+    let o = surfmesh([
+        "implicit".as_ref(),
+        "sphere".as_ref(),
+        "--size".as_ref(),
+        "0.03".as_ref(),
+        "-o".as_ref(),
+        sphere.as_os_str(),
+    ]);
+    assert!(o.status.success(), "{}", common::stderr(&o));
+    let one = meshio::read_mesh(&sphere).unwrap();
+    let extent = one.positions.iter().map(|p| p.x).fold(f64::MIN, f64::max);
+    // The second copy 1e-4 away: far below the default minimum size (1e-3 of the diagonal).
+    // Two disjoint closed spheres are a clean input, meshed as the surface itself: sealing
+    // serves exact mesh surfaces as well as winding-number solids.
+    let mut other = one.clone();
+    for p in &mut other.positions {
+        p.x += 2.0 * extent + 1e-4;
+    }
+    let input = dir.path().join("two.obj");
+    write_soup(&input, &[one, other]);
+    let out = dir.path().join("out.obj");
+    let args = [
+        "remesh".as_ref(),
+        input.as_os_str(),
+        "-o".as_ref(),
+        out.as_os_str(),
+    ];
+    let r = json_ok(
+        &surfmesh(args.iter().copied().chain(["--json".as_ref()])),
+        "two spheres a hair apart",
+    );
+    assert!(r["complete"].as_bool().unwrap(), "{r}");
+    assert!(
+        r["closed"].as_bool().unwrap() && r["manifold"].as_bool().unwrap(),
+        "{r}"
+    );
+    let sealed = &r["sealed"];
+    assert!(
+        sealed["triangles_changed"].as_u64().unwrap() > 0,
+        "{sealed}"
+    );
+    assert!(
+        sealed["reason"].as_str().unwrap().contains("manifold"),
+        "{sealed}"
+    );
+    // The output checks out independently: closed, manifold, no self-intersections.
+    let report = common::check(&out);
+    assert_eq!(report["self_intersecting_pairs"], 0, "{report}");
+    assert!(report["closed"].as_bool().unwrap() && report["manifold"].as_bool().unwrap());
+    // Human mode says it in one warning line.
+    let human = surfmesh(args);
+    assert!(human.status.success());
+    let text = common::stdout(&human) + &common::stderr(&human);
+    assert!(
+        text.contains("warning: sealed from the tetrahedra"),
+        "{text}"
+    );
+}
