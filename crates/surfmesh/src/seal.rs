@@ -14,9 +14,9 @@
 //! - The boundary of a union of tets is closed, oriented (outward, from the inside tet) and free
 //!   of self-intersections (tets do not overlap), whatever the labels.
 //! - It can still have an edge with four facets or a vertex where two fans touch: those are
-//!   removed by relabelling the tets around them (the smaller side of each pinch joins the
-//!   other), and, should that not settle within a budget, by filling the pinches (tets only
-//!   turn inside, which must end).
+//!   removed by relabelling the tets around them (the smaller outside parts of each pinch
+//!   turn inside, joining what the sampling cannot separate), and, should that not settle
+//!   within a budget, by filling the pinches (tets only turn inside, which must end).
 //!
 //! What is lost is only what the sampling could not see: at the relabelled places, parts of the
 //! surface closer than the local sample spacing are joined or separated, and the distance and
@@ -98,7 +98,7 @@ impl Pinches {
         }
     }
 
-    /// Relabel until no queued vertex is pinched: the cheaper side of each pinch flips, and
+    /// Relabel until no queued vertex is pinched: each pinch is joined where it can be, and
     /// once the flips exceed the budget only filling (tets turning inside), which must end.
     fn resolve(&mut self, labels: &mut Labels<'_>) {
         let dt = labels.dt;
@@ -113,7 +113,7 @@ impl Pinches {
             }
             let fill = self.budget >= FLIPS_PER_PINCH * self.pinched_vertices.max(16);
             self.filled |= fill;
-            let flips = if fill { pinch.fill } else { pinch.cheaper() };
+            let flips = if fill { pinch.fill } else { pinch.preferred() };
             if flips.is_empty() {
                 // Nothing of this pinch may flip (its other parts are infinite tets): it
                 // stays, and the caller's check of the result rejects it.
@@ -249,13 +249,19 @@ struct Pinch {
 }
 
 impl Pinch {
-    /// The resolution that changes fewer tets (never an empty one while another exists).
-    fn cheaper(self) -> Vec<TetId> {
-        match (self.carve.is_empty(), self.join.is_empty()) {
-            (false, false) if self.carve.len() <= self.join.len() => self.carve,
-            (false, false) | (true, false) => self.join,
-            (false, true) => self.carve,
-            (true, true) => self.fill,
+    /// Join where that flips anything, else carve, else fill. Joining turns the smaller
+    /// outside parts of a pinch inside: a gap narrower than the sampling is filled where the
+    /// parts touch, as a union would, and a sliver of solid stays whole. Taking the cheaper of
+    /// joining and carving instead left partial bridges across such gaps: handles (genus 2 for
+    /// two spheres 1e-4 apart, 0 with joining; suzanne's and the cow's solids keep their genus
+    /// either way, with 337 triangles changed instead of 405 on suzanne).
+    fn preferred(self) -> Vec<TetId> {
+        if !self.join.is_empty() {
+            self.join
+        } else if !self.carve.is_empty() {
+            self.carve
+        } else {
+            self.fill
         }
     }
 }
