@@ -474,12 +474,20 @@ pub fn remesh_job(
         "merged_identical": read.merged_identical,
         "merged_within_tolerance": read.merged_within_tolerance,
         "weld_distance": read.weld_distance,
+        "merged_in_cracks": read.merged_in_cracks,
+        "crack_weld_distance": read.crack_weld_distance,
     });
     extra.insert("input_report", input_report);
     if !opts.quiet && !opts.json && read.merged_within_tolerance > 0 {
         eprintln!(
             "note: {} vertices welded to a neighbour within {:.3e} (--weld-tolerance)",
             read.merged_within_tolerance, read.weld_distance
+        );
+    }
+    if !opts.quiet && !opts.json && read.merged_in_cracks > 0 {
+        eprintln!(
+            "note: {} boundary vertices welded to another within {:.3e} to close cracks",
+            read.merged_in_cracks, read.crack_weld_distance
         );
     }
     let job = |surface: Box<dyn Surface>, resolved: Resolved| Job {
@@ -554,7 +562,10 @@ fn read_for_remesh(args: &RemeshArgs) -> Result<(mesh::TriMesh, meshio::ReadRepo
             }
         }
     };
-    let options = meshio::ReadOptions::default().with_weld_tolerance(fraction);
+    // An explicit tolerance is taken as the whole weld: no crack closing beyond it.
+    let options = meshio::ReadOptions::default()
+        .with_weld_tolerance(fraction)
+        .with_close_cracks(args.remesh.weld_tolerance.is_none());
     Ok(meshio::read_mesh_with(&args.input, &options)?)
 }
 

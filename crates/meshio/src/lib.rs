@@ -422,12 +422,23 @@ pub struct ReadOptions {
     /// used vertices) are welded into one; 0 welds only identical positions.
     /// Default [`DEFAULT_WELD_TOLERANCE`].
     pub weld_tolerance: f64,
+    /// Whether boundary vertices left by that weld are also welded to one another within
+    /// [`CRACK_WELD_TOLERANCE`] of the diagonal, when that closes at least half of the
+    /// boundary edges: a soup whose copies of a vertex differ by more than the weld
+    /// tolerance reads as one crack per edge otherwise. Default true.
+    pub close_cracks: bool,
 }
+
+/// How close (a fraction of the bounding-box diagonal) boundary vertices must be to be welded
+/// when closing cracks ([`ReadOptions::close_cracks`]): ten times below the mesher's default
+/// minimum size, so nothing the mesher could resolve is zipped.
+pub const CRACK_WELD_TOLERANCE: f64 = 1e-4;
 
 impl Default for ReadOptions {
     fn default() -> Self {
         ReadOptions {
             weld_tolerance: DEFAULT_WELD_TOLERANCE,
+            close_cracks: true,
         }
     }
 }
@@ -436,6 +447,12 @@ impl ReadOptions {
     /// Weld within this fraction of the bounding-box diagonal.
     pub fn with_weld_tolerance(mut self, fraction: f64) -> Self {
         self.weld_tolerance = fraction;
+        self
+    }
+
+    /// Close cracks between boundary vertices or not (see [`ReadOptions::close_cracks`]).
+    pub fn with_close_cracks(mut self, close: bool) -> Self {
+        self.close_cracks = close;
         self
     }
 }
@@ -453,6 +470,11 @@ pub struct ReadReport {
     pub unreferenced: usize,
     /// The weld tolerance in the mesh's units.
     pub weld_distance: f64,
+    /// Boundary vertices welded to another boundary vertex within `crack_weld_distance`
+    /// (closing cracks; 0 when that was not done or not kept).
+    pub merged_in_cracks: usize,
+    /// The crack weld tolerance in the mesh's units (0 when not used).
+    pub crack_weld_distance: f64,
 }
 
 /// [`read_mesh`] with explicit options, also reporting what the weld did.
@@ -556,12 +578,54 @@ fn finish(
     // Welding (TriMesh::merge_duplicate_positions) keeps first-occurrence order,
     // treats -0.0 == 0.0 and drops unreferenced vertices; snapped copies now
     // share their representative's position exactly.
-    let mesh = TriMesh::new(raw.positions, raw.triangles).merge_duplicate_positions();
+    let mut mesh = TriMesh::new(raw.positions, raw.triangles).merge_duplicate_positions();
     report.merged_identical = report.file_vertices
         - report.unreferenced
         - report.merged_within_tolerance
         - mesh.positions.len();
+    if options.close_cracks && options.weld_tolerance > 0.0 {
+        if let Some((closed, merged)) = close_cracks(&mesh, CRACK_WELD_TOLERANCE * diagonal) {
+            mesh = closed;
+            report.merged_in_cracks = merged;
+            report.crack_weld_distance = CRACK_WELD_TOLERANCE * diagonal;
+        }
+    }
     Ok((mesh, report))
+}
+
+/// The mesh with its boundary vertices welded to one another within `tolerance`, and how
+/// many moved, when that closes at least half of its boundary edges and leaves no
+/// triangle with a repeated vertex; `None` otherwise (nothing to close, or zipping would
+/// change more than cracks).
+fn close_cracks(mesh: &TriMesh, tolerance: f64) -> Option<(TriMesh, usize)> {
+    let boundary_edges = |m: &TriMesh| {
+        let edges = mesh::EdgeTable::new(m.positions.len(), &m.triangles);
+        (0..edges.len() as u32)
+            .filter(|&e| edges.uses(e).len() == 1)
+            .map(|e| edges.edge(e))
+            .collect::<Vec<_>>()
+    };
+    let before = boundary_edges(mesh);
+    if before.is_empty() {
+        return None;
+    }
+    let mut on_boundary = vec![false; mesh.positions.len()];
+    for [a, b] in &before {
+        on_boundary[*a as usize] = true;
+        on_boundary[*b as usize] = true;
+    }
+    let mut positions = mesh.positions.clone();
+    let moved = weld::snap_near_duplicates(&mut positions, &on_boundary, tolerance);
+    if moved == 0 {
+        return None;
+    }
+    let zipped = TriMesh::new(positions, mesh.triangles.clone()).merge_duplicate_positions();
+    let collapsed = zipped
+        .triangles
+        .iter()
+        .any(|t| t[0] == t[1] || t[1] == t[2] || t[0] == t[2]);
+    let after = boundary_edges(&zipped).len();
+    (!collapsed && 2 * after <= before.len()).then_some((zipped, moved))
 }
 
 fn used_vertices(positions: &[DVec3], triangles: &[[u32; 3]]) -> Vec<bool> {
