@@ -104,8 +104,10 @@ pub struct RemeshOpts {
     pub allow_open: bool,
     /// Weld vertices closer than this to one another: a length or a percentage of the
     /// bounding-box diagonal (CAD exports repeat a vertex per face with rounding
-    /// differences). Default: 1e-4% (1e-6 of the diagonal); 0 welds identical
-    /// positions only.
+    /// differences). Default: 1e-4% (1e-6 of the diagonal), and then boundary vertices
+    /// within 1e-2% of one another where that closes at least half of the boundary edges
+    /// (cracks); a value given here is the whole weld, and 0 welds identical positions
+    /// only.
     #[arg(long, value_name = "D", value_parser = parse_length)]
     pub weld_tolerance: Option<surfmesh::Length>,
     /// What to mesh. `exact`: the input surface itself (refused, with its defects
