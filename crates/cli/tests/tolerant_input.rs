@@ -7,6 +7,18 @@ use std::fmt::Write as _;
 
 use common::{assert_error, json_ok, surfmesh};
 
+/// `surfmesh remesh INPUT -o OUT EXTRA...`.
+fn remesh(input: &std::path::Path, out: &std::path::Path, extra: &[&str]) -> std::process::Output {
+    let mut args: Vec<&std::ffi::OsStr> = vec![
+        "remesh".as_ref(),
+        input.as_os_str(),
+        "-o".as_ref(),
+        out.as_os_str(),
+    ];
+    args.extend(extra.iter().map(std::ffi::OsStr::new));
+    surfmesh(args)
+}
+
 /// A UV sphere written as a soup: every face has its own three vertex copies,
 /// each moved by up to `jitter` of the bounding-box diagonal (as CAD exports
 /// round each copy on its own), and every third face reversed.
@@ -63,14 +75,7 @@ fn a_jittered_inconsistent_soup_is_welded_repaired_and_remeshed() {
     let input = dir.path().join("soup.off");
     std::fs::write(&input, jittered_soup(1e-13)).unwrap();
     let out = dir.path().join("out.obj");
-    let o = surfmesh([
-        "remesh".as_ref(),
-        input.as_os_str(),
-        "-o".as_ref(),
-        out.as_os_str(),
-        "--json".as_ref(),
-    ]);
-    let v = json_ok(&o, "remesh of the soup");
+    let v = json_ok(&remesh(&input, &out, &["--json"]), "remesh of the soup");
     assert_eq!(v["complete"], true, "{v}");
     assert_eq!(v["closed"], true, "{v}");
     assert_eq!(v["genus"], 0, "{v}");
@@ -82,16 +87,7 @@ fn a_jittered_inconsistent_soup_is_welded_repaired_and_remeshed() {
     assert!(r["faces_reoriented"].as_u64().unwrap() > 0, "{r}");
 
     // An exact weld leaves the copies apart: refused as open, with a hint.
-    let o = surfmesh([
-        "remesh".as_ref(),
-        input.as_os_str(),
-        "-o".as_ref(),
-        out.as_os_str(),
-        "--weld-tolerance".as_ref(),
-        "0".as_ref(),
-        "--input".as_ref(),
-        "exact".as_ref(),
-    ]);
+    let o = remesh(&input, &out, &["--weld-tolerance", "0", "--input", "exact"]);
     let err = assert_error(&o, 2, "exact weld");
     assert!(err.contains("open") && err.contains("hint"), "{err}");
 }
@@ -106,14 +102,7 @@ fn an_open_sheet_has_no_solid_to_mesh() {
     )
     .unwrap();
     let out = dir.path().join("out.obj");
-    let o = surfmesh([
-        "remesh".as_ref(),
-        input.as_os_str(),
-        "-o".as_ref(),
-        out.as_os_str(),
-        "--input".as_ref(),
-        "solid".as_ref(),
-    ]);
+    let o = remesh(&input, &out, &["--input", "solid"]);
     let err = assert_error(&o, 2, "solid of an open sheet");
     assert!(
         err.contains("encloses no volume") && err.contains("--allow-open"),
@@ -152,17 +141,11 @@ fn the_solid_of_overlapping_cubes_protects_its_creases_by_default() {
     write_soup(&input, &overlapping_cubes());
     let out = dir.path().join("out.obj");
     let run = |extra: &[&str]| {
-        let mut args: Vec<&std::ffi::OsStr> = vec![
-            "remesh".as_ref(),
-            input.as_os_str(),
-            "-o".as_ref(),
-            out.as_os_str(),
-            "--input".as_ref(),
-            "solid".as_ref(),
-            "--json".as_ref(),
-        ];
-        args.extend(extra.iter().map(std::ffi::OsStr::new));
-        surfmesh(args)
+        remesh(
+            &input,
+            &out,
+            &[&["--input", "solid", "--json"], extra].concat(),
+        )
     };
     let o = run(&["--write-features"]);
     let r = json_ok(&o, "protected solid of two cubes");
@@ -205,23 +188,20 @@ fn auto_is_the_default_clean_input_is_meshed_exactly_and_dirty_as_the_solid() {
     let input = dir.path().join("cubes.obj");
     write_soup(&input, &overlapping_cubes());
     let out = dir.path().join("out.obj");
-    let remesh = |input: &std::path::Path| {
-        surfmesh([
-            "remesh".as_ref(),
-            input.as_os_str(),
-            "-o".as_ref(),
-            out.as_os_str(),
-            "--json".as_ref(),
-        ])
-    };
-    let dirty = json_ok(&remesh(&input), "overlapping cubes, default input mode");
+    let dirty = json_ok(
+        &remesh(&input, &out, &["--json"]),
+        "overlapping cubes, default input mode",
+    );
     assert_eq!(dirty["input_report"]["meshed_as"], "winding_number_solid");
     assert!(dirty["input_report"]["solid_because"].is_string());
     assert!(dirty["complete"].as_bool().unwrap() && dirty["closed"].as_bool().unwrap());
     // One cube alone is clean: the surface itself, with its input edges as features.
     let one = dir.path().join("cube.obj");
     write_soup(&one, &overlapping_cubes()[..1]);
-    let clean = json_ok(&remesh(&one), "one cube, default input mode");
+    let clean = json_ok(
+        &remesh(&one, &out, &["--json"]),
+        "one cube, default input mode",
+    );
     assert_eq!(clean["input_report"]["meshed_as"], "surface");
     assert!(clean["params"]["features"]["creases_of"].is_null());
     assert_eq!(clean["params"]["features"]["curves"], 12);
@@ -252,14 +232,8 @@ fn two_spheres_a_hair_apart_are_sealed_closed_and_the_report_says_so() {
     let input = dir.path().join("two.obj");
     write_soup(&input, &[one, other]);
     let out = dir.path().join("out.obj");
-    let args = [
-        "remesh".as_ref(),
-        input.as_os_str(),
-        "-o".as_ref(),
-        out.as_os_str(),
-    ];
     let r = json_ok(
-        &surfmesh(args.iter().copied().chain(["--json".as_ref()])),
+        &remesh(&input, &out, &["--json"]),
         "two spheres a hair apart",
     );
     assert!(r["complete"].as_bool().unwrap(), "{r}");
@@ -281,7 +255,7 @@ fn two_spheres_a_hair_apart_are_sealed_closed_and_the_report_says_so() {
     assert_eq!(report["self_intersecting_pairs"], 0, "{report}");
     assert!(report["closed"].as_bool().unwrap() && report["manifold"].as_bool().unwrap());
     // Human mode says it in one warning line.
-    let human = surfmesh(args);
+    let human = remesh(&input, &out, &[]);
     assert!(human.status.success());
     let text = common::stdout(&human) + &common::stderr(&human);
     assert!(

@@ -33,6 +33,7 @@ pub mod aabb;
 pub mod defect;
 pub mod edges;
 pub mod features;
+pub mod geometry;
 pub mod quality;
 pub mod repair;
 pub mod summary;

@@ -15,6 +15,7 @@
 use std::collections::HashMap;
 
 use glam::DVec3;
+use mesh::geometry::segment_distance;
 use mesh::TriMesh;
 
 /// Above this many caps the bound is not used (every piece is sampled): fully unwelded
@@ -118,7 +119,7 @@ impl FilmBound {
             .caps
             .iter()
             .map(|c| {
-                let d = (distance_to_segment(c.center, a, b) - c.radius).max(0.0);
+                let d = (segment_distance(a, b, c.center) - c.radius).max(0.0);
                 c.area / (4.0 * std::f64::consts::PI * d * d)
             })
             .sum();
@@ -146,18 +147,6 @@ impl FilmBound {
             .fold(f64::INFINITY, f64::min)
             .max(0.0)
     }
-}
-
-/// Distance from `p` to the segment `[a, b]`.
-fn distance_to_segment(p: DVec3, a: DVec3, b: DVec3) -> f64 {
-    let d = b - a;
-    let len2 = d.length_squared();
-    let t = if len2 > 0.0 {
-        ((p - a).dot(d) / len2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    p.distance(a + t * d)
 }
 
 #[cfg(test)]

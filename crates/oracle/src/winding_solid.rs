@@ -263,12 +263,8 @@ impl WindingSolid {
 
     /// `[w(p) ≥ ½]` from the jumps along a ray to past the box, when no film is on it.
     fn inside_by_jumps(&self, p: DVec3) -> Option<bool> {
-        // A direction unlikely to be along the soup's edges.
-        let dir = DVec3::new(
-            0.301_511_344_577_763_6,
-            0.904_534_033_733_290_9,
-            0.301_511_344_577_763_6,
-        );
+        // Any direction gives the same exact count; a generic one rarely meets an edge.
+        let dir = crate::mesh_surface::INSIDE_RAYS[0];
         let s = self.past_the_box(p, dir)?;
         let mut k = 0i64;
         let mut on_surface = false;

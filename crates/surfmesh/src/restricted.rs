@@ -150,9 +150,9 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
     }
 
     /// The underlying Delaunay triangulation, and the restricted facets' vertices (each
-    /// sorted), when the restricted triangulation is no longer needed.
+    /// sorted, and the list sorted), when the restricted triangulation is no longer needed.
     pub fn into_parts(self) -> (Triangulation, Vec<[VertexId; 3]>) {
-        let facets = self
+        let mut facets: Vec<[VertexId; 3]> = self
             .facets()
             .map(|(_, f)| {
                 let mut v = f.vertices;
@@ -160,6 +160,7 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
                 v
             })
             .collect();
+        facets.sort_unstable();
         (self.dt, facets)
     }
 

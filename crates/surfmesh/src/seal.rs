@@ -54,7 +54,8 @@ pub(crate) struct Sealed {
 pub(crate) struct Unsealed {
     /// The final (regular) Delaunay triangulation.
     pub dt: Triangulation,
-    /// Its restricted facets, each as sorted vertex ids.
+    /// Its restricted facets, each as sorted vertex ids, in sorted order (looked up by binary
+    /// search).
     pub restricted: Vec<[VertexId; 3]>,
 }
 
@@ -146,8 +147,7 @@ pub(crate) fn seal<S: Surface + ?Sized>(
     let dt = &unsealed.dt;
     let mut labels = Labels::new(dt, surface);
     let initial = labels.inside.clone();
-    let mut restricted = unsealed.restricted.clone();
-    restricted.sort_unstable();
+    let restricted = &unsealed.restricted;
     let mut pinches = Pinches::new(&labels);
     let start = labels.boundary_vertices();
     pinches.push_all(start);
@@ -157,7 +157,7 @@ pub(crate) fn seal<S: Surface + ?Sized>(
     // sampling resolves. Dropping one only removes boundary, but check the pinches again.
     for _ in 0..SUPPORT_ROUNDS {
         pinches.resolve(&mut labels);
-        let dropped = labels.drop_unsupported_parts(&restricted, min_size);
+        let dropped = labels.drop_unsupported_parts(restricted, min_size);
         if dropped.is_empty() {
             break;
         }
@@ -180,21 +180,19 @@ pub(crate) fn seal<S: Surface + ?Sized>(
     if mesh.triangles.is_empty() {
         return None;
     }
-    let mut output: Vec<(usize, [VertexId; 3])> = ids
+    // Output triangles that are not restricted facets (each output triangle is a distinct
+    // facet, so the others are restricted facets kept).
+    let new: Vec<usize> = ids
         .into_iter()
         .enumerate()
-        .map(|(i, mut t)| {
+        .filter(|(_, t)| {
+            let mut t = *t;
             t.sort_unstable();
-            (i, t)
+            restricted.binary_search(&t).is_err()
         })
+        .map(|(i, _)| i)
         .collect();
-    output.sort_unstable_by_key(|&(_, t)| t);
-    let new: Vec<usize> = output
-        .iter()
-        .filter(|(_, t)| restricted.binary_search(t).is_err())
-        .map(|&(i, _)| i)
-        .collect();
-    let kept = output.len() - new.len();
+    let kept = mesh.triangles.len() - new.len();
     let mut changed = vec![false; mesh.triangles.len()];
     for &i in &new {
         changed[i] = true;

@@ -121,7 +121,7 @@ impl MeshSurfaceParams {
 }
 
 /// Directions of the inside-test rays (generic, not axis aligned).
-const INSIDE_RAYS: [DVec3; 3] = [
+pub(crate) const INSIDE_RAYS: [DVec3; 3] = [
     DVec3::new(
         0.573_576_436_351_046,
         0.664_463_024_388_477,

@@ -203,24 +203,23 @@ fn seal_if_needed<S: Surface + ?Sized>(
     let Some(sealed) = crate::seal::seal(&unsealed, surface, min_size) else {
         return (mesh, report);
     };
-    let summary = sealed.mesh.summary();
-    if !(summary.topology.closed && summary.manifold()) {
+    let unsealed_report = report.clone();
+    crate::output::describe_mesh(&sealed.mesh, &mut report);
+    if !(report.closed && report.manifold) {
         // Cannot happen (the boundary of a union of tets, made manifold); keep the honest
         // incomplete output rather than a wrong claim.
-        return (mesh, report);
+        return (mesh, unsealed_report);
     }
-    crate::output::describe_mesh(&sealed.mesh, &mut report);
-    let mut stop = None;
     let mut ball_vertices = Default::default();
     if let Some(p) = &protection {
         let abandoned = report.protection.take().and_then(|r| r.abandoned);
-        let mut described = crate::protect::describe(p, &sealed.mesh, angle_deg);
+        let (mut described, balls) = crate::protect::describe(p, &sealed.mesh, angle_deg);
         described.abandoned = abandoned;
         // Links and corners missing here are where the features come closer than the
         // minimum size allows balls to separate, or where sealing changed the facets (the
         // retries above could not place them): counted in the report, as the angles below.
         report.protection = Some(described);
-        ball_vertices = crate::protect::ball_vertices(p, &sealed.mesh);
+        ball_vertices = balls;
     }
     // The angle bound as in an unsealed run: facets left below the minimum size may be under
     // it, and the run did not deliver what was asked if that shows anywhere but at the
@@ -234,17 +233,15 @@ fn seal_if_needed<S: Surface + ?Sized>(
         .map(|(t, _)| mesh::quality::min_angle_deg(t.map(|i| sealed.mesh.positions[i as usize])))
         .fold(180.0, f64::min);
     let skipped = report.skipped_below_min_size;
-    if stop.is_none()
-        && skipped > 0
-        && angle_deg > 0.0
-        && min_angle_unchanged_deg < angle_deg - 1e-9
-    {
-        stop = Some(format!(
-            "{skipped} facets were below the minimum size and left unrefined; away from the \
-             sealed triangles and the protecting balls the smallest angle is \
-             {min_angle_unchanged_deg:.2}° (a detail below the minimum size: lower --min-size)"
-        ));
-    }
+    let stop =
+        (skipped > 0 && angle_deg > 0.0 && min_angle_unchanged_deg < angle_deg - 1e-9).then(|| {
+            format!(
+                "{skipped} facets were below the minimum size and left unrefined; away from the \
+                 sealed triangles and the protecting balls the smallest angle is \
+                 {min_angle_unchanged_deg:.2}° (a detail below the minimum size: lower \
+                 --min-size)"
+            )
+        });
     report.sealed = Some(crate::report::SealReport {
         reason: report.stop_reason.take().unwrap_or_default(),
         pinched_vertices: sealed.pinched_vertices,
@@ -414,7 +411,7 @@ fn refine<S: Surface + ?Sized>(
     };
     let (mesh, mut report) = driver.finish(&rd, &rd, report, end, unmet);
     if let Some(p) = &protection {
-        let described = crate::protect::describe(p, &mesh, angle_deg);
+        let (described, _) = crate::protect::describe(p, &mesh, angle_deg);
         if report.complete && (described.links_missing > 0 || described.corners_missing > 0) {
             report.complete = false;
             report.stop_reason = Some(format!(

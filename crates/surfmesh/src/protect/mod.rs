@@ -16,7 +16,7 @@ mod run;
 use glam::DVec3;
 
 pub(crate) use placement::place_balls;
-pub(crate) use run::{ball_vertices, balls_to_shrink, describe, insert_balls};
+pub(crate) use run::{balls_to_shrink, describe, insert_balls};
 
 use self::grid::PointGrid;
 

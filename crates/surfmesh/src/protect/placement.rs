@@ -486,16 +486,9 @@ fn chord_ok(a: &Arc, i: usize, j: usize, tolerance: f64) -> bool {
         return true;
     }
     let (p, q) = (a.points[i], a.points[j]);
-    let pq = q - p;
-    let len2 = pq.length_squared();
-    a.points[i + 1..j].iter().all(|&x| {
-        let t = if len2 > 0.0 {
-            ((x - p).dot(pq) / len2).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        x.distance(p + t * pq) <= tolerance
-    })
+    a.points[i + 1..j]
+        .iter()
+        .all(|&x| mesh::geometry::segment_distance(p, q, x) <= tolerance)
 }
 
 /// Balls along one curve (its corner balls are already placed), marching from the start:

@@ -33,12 +33,12 @@ pub(crate) fn insert_balls<S: Surface + ?Sized>(
 }
 
 /// What the output made of the protection: links present, corners present, triangles under
-/// the angle bound next to balls and elsewhere.
+/// the angle bound next to balls and elsewhere; and the output vertices at ball centers.
 pub(crate) fn describe(
     protection: &Protection,
     mesh: &TriMesh,
     angle_deg: f64,
-) -> ProtectionReport {
+) -> (ProtectionReport, HashSet<u32>) {
     let output = BallsInOutput::new(protection, mesh);
     let vertex_of = |ball: u32| output.vertex_of(ball);
     let (mut links, mut links_missing) = (0, 0);
@@ -54,7 +54,9 @@ pub(crate) fn describe(
         .filter(|&b| protection.balls[b as usize].kind == BallKind::Corner)
         .collect();
     let corners_missing = corners.iter().filter(|&&c| vertex_of(c).is_none()).count();
-    let ball_vertex = ball_vertices(protection, mesh);
+    let ball_vertex: HashSet<u32> = (0..protection.balls.len() as u32)
+        .filter_map(vertex_of)
+        .collect();
     let (mut below, mut below_at_balls) = (0, 0);
     let mut min_away = f64::INFINITY;
     for t in &mesh.triangles {
@@ -70,7 +72,7 @@ pub(crate) fn describe(
             }
         }
     }
-    ProtectionReport {
+    let report = ProtectionReport {
         curves: protection.chains.len(),
         corners: corners.len(),
         balls: protection.balls.len(),
@@ -87,15 +89,8 @@ pub(crate) fn describe(
             180.0
         },
         abandoned: None,
-    }
-}
-
-/// The output vertices at protecting balls' centers.
-pub(crate) fn ball_vertices(protection: &Protection, mesh: &TriMesh) -> HashSet<u32> {
-    let output = BallsInOutput::new(protection, mesh);
-    (0..protection.balls.len() as u32)
-        .filter_map(|b| output.vertex_of(b))
-        .collect()
+    };
+    (report, ball_vertex)
 }
 
 /// Where a protected run failed, the radius caps for the next one: half the radius of every

@@ -12,7 +12,7 @@ use glam::DVec3;
 use mesh::{FeatureCurve, Features, UnionFind};
 
 use super::clip::Piece;
-use super::trace::segment_distance;
+use mesh::geometry::segment_distance;
 
 /// Pieces with the same ends closer than this many weld distances everywhere are one curve
 /// found twice (coplanar faces: a box edge and the crossing of the two faces that meet

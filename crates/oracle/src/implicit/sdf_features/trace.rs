@@ -12,6 +12,7 @@
 //! is traced from the seed the other way too.
 
 use glam::DVec3;
+use mesh::geometry::segment_distance;
 
 use super::clip::{Candidate, On};
 use super::{Ctx, SEED_CELLS};
@@ -182,18 +183,6 @@ fn near_polyline(points: &[DVec3], x: DVec3, d: f64) -> bool {
         .windows(2)
         .any(|w| segment_distance(w[0], w[1], x) < d)
         || points.iter().any(|p| p.distance(x) < d)
-}
-
-/// Distance from `x` to the segment `[a, b]`.
-pub(super) fn segment_distance(a: DVec3, b: DVec3, x: DVec3) -> f64 {
-    let d = b - a;
-    let l = d.length_squared();
-    let s = if l > 0.0 {
-        ((x - a).dot(d) / l).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    (a + s * d).distance(x)
 }
 
 impl Ctx<'_> {
