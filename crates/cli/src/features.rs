@@ -132,6 +132,30 @@ impl FeatureArg {
     }
 }
 
+/// Puts what [`mesh::feature_resolution::at_resolution`] did into the features' JSON
+/// description: `curves` and `corners` become the resolved counts, the detected ones move to
+/// `detected_curves` and `detected_corners`, and `resolution` holds the report.
+pub fn describe_resolution(
+    described: &mut Value,
+    kept: &Features,
+    report: &mesh::feature_resolution::ResolutionReport,
+) {
+    described["detected_curves"] = described["curves"].clone();
+    described["detected_corners"] = described["corners"].clone();
+    described["curves"] = json!(kept.curves.len());
+    described["corners"] = json!(kept.corners.len());
+    described["resolution"] = json!({
+        "length": report.resolution,
+        "components_dropped": report.components_dropped,
+        "unsharp_dropped": report.unsharp_dropped,
+        "spurs_dropped": report.spurs_dropped,
+        "cycles_broken": report.cycles_broken,
+        "gaps_joined": report.gaps_joined,
+        "curves_straightened": report.curves_straightened,
+        "corners_dropped": report.corners_dropped,
+    });
+}
+
 /// What `implicit` protects: the surface's SDF tree when it has one (the built-ins that are
 /// trees), what `--features` asked for, and where `--write-features` writes.
 #[derive(Clone, Debug, Default)]

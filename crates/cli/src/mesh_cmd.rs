@@ -351,10 +351,25 @@ fn protect_features(
     let default = default_features(opts, true);
     check_features_apply(opts, requested)?;
     let arg = requested.cloned().unwrap_or(default);
-    let (features, described) = match source {
+    let (mut features, mut described) = match source {
         FeatureSource::Mesh(mesh, boundary) => arg.resolve(mesh, boundary)?,
         FeatureSource::Solid(solid) => arg.resolve_solid(solid)?,
     };
+    // Detected creases are kept as the size bound resolves them. A file's curves are the
+    // user's, and an open input's boundary curves must all stay: both are taken as given.
+    let faces = match source {
+        FeatureSource::Mesh(mesh, false) => Some(mesh),
+        FeatureSource::Mesh(_, true) => None,
+        FeatureSource::Solid(solid) => Some(solid.mesh_surface().mesh()),
+    };
+    if let (FeatureArg::Angle(angle), Some(found), Some(size), Some(faces)) =
+        (&arg, &features, resolved.json["size"].as_f64(), faces)
+    {
+        let (kept, report) =
+            mesh::feature_resolution::at_resolution(found, size, *angle, Some(faces));
+        crate::features::describe_resolution(&mut described, &kept, &report);
+        features = (!kept.is_empty()).then_some(kept);
+    }
     Ok(use_features(features, described, resolved))
 }
 

@@ -32,6 +32,7 @@
 pub mod aabb;
 pub mod defect;
 pub mod edges;
+pub mod feature_resolution;
 pub mod features;
 pub mod geometry;
 pub mod quality;
