@@ -80,7 +80,11 @@ V, _ = validate.load_mesh('$IN'); print(np.linalg.norm(V.max(0) - V.min(0)))")
       "CGAL: $(best timeout 300 "$CGAL_BIN/cgal_polyhedral" --in "$IN" --method mesh3 --angle 30 --radius "$R" \
         --distance "$D" --features 60 --out "$O/$m-cgal.off") s"
     for f in "$O/$m.obj" "$O/$m-cgal.off"; do
-      [ -s "$f" ] && "$PY" scripts/crease_metrics.py "$IN" "$f" && "$S" check "$f" | grep -E "closed|genus"
+      if [ -s "$f" ]; then
+        "$PY" scripts/crease_metrics.py "$IN" "$f" && "$S" check "$f" | grep -E "closed|genus"
+      else
+        echo "  $(basename "$f"): no output"
+      fi
     done
   done
 fi

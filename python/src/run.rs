@@ -248,6 +248,7 @@ pub(crate) fn remesh<'py>(
                 allow_open,
                 mode,
                 features.as_ref(),
+                None,
                 features_out.as_deref(),
             )
         })

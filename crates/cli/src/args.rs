@@ -132,6 +132,15 @@ pub struct RemeshOpts {
     /// 60 with delsmsurf1; delsmsurf2 has no protection.
     #[arg(long, value_name = "ANGLE|off|FILE")]
     pub features: Option<crate::features::FeatureArg>,
+    /// Protect only the detected creases the output can resolve at this length (a length
+    /// or a percentage of the bounding-box diagonal; the --size is a good value): sets of
+    /// curves smaller than it, spurs shorter than it, the little loops of a band of sharp
+    /// edges, and curves sharp only at the input's scale (the mean normals of the faces
+    /// within this length on their two sides differ by less than half the feature angle)
+    /// are not protected. For noisy scans, whose noise makes single edges sharp. Default:
+    /// off (every detected crease is protected).
+    #[arg(long, value_name = "L", value_parser = parse_length)]
+    pub feature_scale: Option<surfmesh::Length>,
     /// Also write the protected feature curves beside the output, as
     /// OUTPUT.polylines.txt.
     #[arg(long)]

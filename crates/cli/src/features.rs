@@ -150,8 +150,6 @@ pub fn describe_resolution(
         "unsharp_dropped": report.unsharp_dropped,
         "spurs_dropped": report.spurs_dropped,
         "cycles_broken": report.cycles_broken,
-        "gaps_joined": report.gaps_joined,
-        "curves_straightened": report.curves_straightened,
         "corners_dropped": report.corners_dropped,
     });
 }

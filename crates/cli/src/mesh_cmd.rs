@@ -341,11 +341,13 @@ enum FeatureSource<'a> {
 }
 
 /// Puts the features `--features` selects on `source` into the DelSmSurf1 parameters and
-/// the report; returns them.
+/// the report; returns them. With `scale` (`--feature-scale`), detected creases are kept as
+/// that length resolves them ([`mesh::feature_resolution::at_resolution`]).
 fn protect_features(
     requested: Option<&FeatureArg>,
     opts: &MeshOpts,
     source: FeatureSource<'_>,
+    scale: Option<f64>,
     resolved: &mut Resolved,
 ) -> Result<Option<mesh::Features>, CliError> {
     let default = default_features(opts, true);
@@ -355,18 +357,18 @@ fn protect_features(
         FeatureSource::Mesh(mesh, boundary) => arg.resolve(mesh, boundary)?,
         FeatureSource::Solid(solid) => arg.resolve_solid(solid)?,
     };
-    // Detected creases are kept as the size bound resolves them. A file's curves are the
-    // user's, and an open input's boundary curves must all stay: both are taken as given.
+    // Detected creases are kept as the scale resolves them. A file's curves are the user's,
+    // and an open input's boundary curves must all stay: both are taken as given.
     let faces = match source {
         FeatureSource::Mesh(mesh, false) => Some(mesh),
         FeatureSource::Mesh(_, true) => None,
         FeatureSource::Solid(solid) => Some(solid.mesh_surface().mesh()),
     };
-    if let (FeatureArg::Angle(angle), Some(found), Some(size), Some(faces)) =
-        (&arg, &features, resolved.json["size"].as_f64(), faces)
+    if let (FeatureArg::Angle(angle), Some(found), Some(scale), Some(faces)) =
+        (&arg, &features, scale, faces)
     {
         let (kept, report) =
-            mesh::feature_resolution::at_resolution(found, size, *angle, Some(faces));
+            mesh::feature_resolution::at_resolution(found, scale, *angle, Some(faces));
         crate::features::describe_resolution(&mut described, &kept, &report);
         features = (!kept.is_empty()).then_some(kept);
     }
@@ -425,6 +427,7 @@ pub fn remesh(args: &RemeshArgs) -> Result<u8, CliError> {
         args.remesh.allow_open,
         args.remesh.input_mode,
         args.remesh.features.as_ref(),
+        args.remesh.feature_scale,
         args.remesh
             .write_features
             .then(|| crate::features::path_beside(&args.output))
@@ -452,6 +455,7 @@ pub fn remesh_job(
     allow_open: bool,
     mode: InputMode,
     features: Option<&FeatureArg>,
+    feature_scale: Option<surfmesh::Length>,
     write_features: Option<&Path>,
 ) -> Result<Job, CliError> {
     check_flags_apply(opts, allow_open)?;
@@ -471,6 +475,7 @@ pub fn remesh_job(
         (InputMode::Solid, _) => Some("--input solid".to_string()),
     };
     let diag = surface.bbox().diagonal();
+    let scale = feature_scale.map(|l| l.resolve(diag));
     let mut resolved = resolve(opts, diag, allow_open, || {
         surfaces::mesh_feature_size(&surface)
     })?;
@@ -513,7 +518,7 @@ pub fn remesh_job(
     };
     let Some(why) = solid_because else {
         let source = FeatureSource::Mesh(surface.mesh(), allow_open);
-        let protected = protect_features(features, opts, source, &mut resolved)?;
+        let protected = protect_features(features, opts, source, scale, &mut resolved)?;
         write_features_beside(protected.as_ref(), write_features, opts)?;
         return Ok(job(Box::new(surface), resolved));
     };
@@ -529,7 +534,8 @@ pub fn remesh_job(
     if !opts.quiet && !opts.json {
         eprintln!("note: meshing the boundary of the input's winding-number solid ({why})");
     }
-    let protected = protect_features(features, opts, FeatureSource::Solid(&solid), &mut resolved)?;
+    let source = FeatureSource::Solid(&solid);
+    let protected = protect_features(features, opts, source, scale, &mut resolved)?;
     let contacts = &resolved.json["features"]["contact_pieces"];
     if !opts.quiet && !opts.json && contacts.as_u64().is_some_and(|n| n > 0) {
         let at = &resolved.json["features"]["contact_examples"][0];

@@ -1,43 +1,41 @@
 //! Detected features at the resolution of the output.
 //!
 //! Edge-by-edge detection ([`crate::detect_features`]) is exact on a clean CAD tessellation,
-//! but on a scan, or on a mesh whose crease was cut across by its triangles, the sharp edges
-//! form a jagged band: a zigzag chain with short spurs, small gaps and specks of noise. Taken
-//! as they are, every zigzag turn and every spur junction is a corner, and protecting them
-//! puts balls far smaller than the size bound along the whole crease (thin triangles, many
-//! vertices) while the gaps leave it unprotected in places.
+//! but on a scan it also finds noise: single edges turned sharp by the scanner's noise, in
+//! specks, in spurs off the real creases and in little loops along them. Protected as they
+//! are, each gets balls far smaller than the size bound (thin triangles, many vertices), and
+//! noise that folds the scan through itself adds crossing curves of its own.
 //!
 //! [`at_resolution`] keeps what the output can resolve at a length `r` (the size bound):
+//! - a connected set of feature curves whose extent is under `r` is dropped (noise specks,
+//!   the tiny loops where noise folds a scan through itself);
 //! - with the surface given, a branch (a path between junctions and ends) that is not sharp
 //!   at scale `r` is dropped: along it, the mean normals of the surface's faces within `r` on
 //!   its two sides must differ by at least half the feature angle (noise makes single edges
 //!   sharp, but averages out over the disc; a crease does not);
-//! - a connected set of feature curves whose extent is under `r` is dropped (noise specks,
-//!   the tiny loops where noise folds a scan through itself);
-//! - a spur, a branch from a junction to a loose end shorter than `r`, is dropped,
-//!   repeatedly, so junctions that only held spurs become ordinary curve points;
+//! - a spur, a branch from a junction to a loose end shorter than `r`, is dropped, again and
+//!   again, so junctions that only held spurs become ordinary curve points;
 //! - a branch shorter than `r` between two junctions is dropped where it closes a cycle
-//!   shorter than `2 r` (the ladders and little loops of a band), longest first;
-//! - a loose end is joined to the nearest feature point less than `r` ahead of it (within
-//!   60° of its curve's direction; a loose end there must head back the same way);
-//! - a curve point is a corner for turning only where the curve turns by more than the
-//!   feature angle both at the point and over an arc of `r` on each side, and turns most
-//!   there within that arc: a zigzag's turns cancel over the arc, a real corner's do not.
+//!   shorter than `2 r` (the ladders and little loops of a band of sharp edges), longest
+//!   first.
 //!
-//! - a curve that is jagged (more than 5% longer than its Douglas–Peucker simplification at
-//!   `r / 4`) is replaced by that simplification less the points where it still turns by
-//!   more than the feature angle: a subset of its points
-//!   (still on the surface), so the zigzag across a crease band becomes chords along it,
-//!   while a smooth curve, however curved, is left point for point.
+//! What is kept is kept point for point, and its corners are found by the same rule as
+//! before: the features move nowhere. A crease that the input's triangles cut across stays
+//! the zigzag of input edges it is: I tried straightening such zigzags (Douglas–Peucker at
+//! `r / 4`), joining the pieces of a broken band, and finding corners only where a turn holds
+//! over an arc of `r`. That protected a scan's crease as one curve with a third of the
+//! vertices, but moved it up to `r / 4` off the input's sharp edges (ten times farther from
+//! them on average) and worsened the normals next to it, so it was left out.
 //!
 //! On a clean tessellation none of this changes anything unless the features themselves are
-//! smaller than `r` (the test meshes' and the CAD parts' features come out identical).
+//! smaller than `r`; untouched features are returned exactly as given (the test meshes' and
+//! the CAD parts' outputs are bit for bit the same).
 
 use std::collections::HashMap;
 
 use glam::DVec3;
 
-use crate::features::{chain_with_corners, edge_adjacency, turn_cos};
+use crate::features::{chain_edges, edge_adjacency};
 use crate::{Features, TriMesh, UnionFind};
 
 /// What [`at_resolution`] changed.
@@ -53,10 +51,6 @@ pub struct ResolutionReport {
     pub spurs_dropped: usize,
     /// Branches between junctions dropped because they closed a cycle shorter than `2 r`.
     pub cycles_broken: usize,
-    /// Gaps (from a loose end to a feature point less than `r` ahead) joined.
-    pub gaps_joined: usize,
-    /// Jagged curves replaced by their simplification.
-    pub curves_straightened: usize,
     /// Corners the edge-by-edge rule had that the resolved features do not (zigzag turns,
     /// the junctions of dropped spurs, the ends of joined gaps, dropped sets' corners).
     pub corners_dropped: usize,
@@ -246,223 +240,6 @@ fn drop_spurs(graph: &mut Graph, max_len: f64) -> usize {
         dropped += spurs.len();
     }
     dropped
-}
-
-/// Joins each loose end to the nearest feature point closer than `max_gap` that lies ahead
-/// of it (within 60° of the direction its curve arrives in); when that point is a loose end
-/// too, its curve must head back the same way. Nearest joins first, each loose end once.
-fn join_gaps(graph: &mut Graph, max_gap: f64) -> usize {
-    let adjacency = graph.adjacency();
-    let degree = |v: u32| adjacency[v as usize].len();
-    // Candidates come from a grid of cell `max_gap`: only neighbouring cells can hold one.
-    let cell = |p: DVec3| (p / max_gap).floor().as_i64vec3().to_array();
-    let mut grid: HashMap<[i64; 3], Vec<u32>> = HashMap::new();
-    for v in (0..graph.points.len() as u32).filter(|&v| degree(v) > 0) {
-        grid.entry(cell(graph.points[v as usize]))
-            .or_default()
-            .push(v);
-    }
-    let heading: HashMap<u32, DVec3> = (0..graph.points.len() as u32)
-        .filter(|&v| degree(v) == 1)
-        .map(|v| {
-            let p = graph.points[v as usize];
-            let first = adjacency[v as usize][0].0;
-            let back = walk_from(graph, &adjacency, v, first, max_gap);
-            (v, (p - back).normalize_or_zero())
-        })
-        .collect();
-    let cos_60 = 0.5;
-    let mut joins = Vec::new();
-    for (&v, &ahead) in &heading {
-        let p = graph.points[v as usize];
-        let [x, y, z] = cell(p);
-        let mut best: Option<(f64, u32)> = None;
-        for dx in -1..=1 {
-            for dy in -1..=1 {
-                for dz in -1..=1 {
-                    for &w in grid.get(&[x + dx, y + dy, z + dz]).into_iter().flatten() {
-                        let d = graph.points[w as usize] - p;
-                        let dist = d.length();
-                        if w == v || dist >= max_gap || dist == 0.0 {
-                            continue;
-                        }
-                        let d = d / dist;
-                        let facing = heading.get(&w).is_none_or(|h| h.dot(-d) > cos_60);
-                        if ahead.dot(d) > cos_60 && facing && best.is_none_or(|b| dist < b.0) {
-                            best = Some((dist, w));
-                        }
-                    }
-                }
-            }
-        }
-        if let Some((dist, w)) = best {
-            joins.push((dist, v, w));
-        }
-    }
-    joins.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-    let mut joined_ends = std::collections::HashSet::new();
-    let mut seen = std::collections::HashSet::new();
-    let mut joined = 0;
-    for (_, v, w) in joins {
-        // A loose end is joined once, whether it reaches out or is reached.
-        if joined_ends.contains(&v) || (heading.contains_key(&w) && joined_ends.contains(&w)) {
-            continue;
-        }
-        // Pieces already joined near here (the other end of an overlap) need no second join,
-        // which would close a loop.
-        if !seen.insert((v.min(w), v.max(w))) || path_shorter_than(graph, v, w, 3.0 * max_gap) {
-            continue;
-        }
-        joined_ends.insert(v);
-        if heading.contains_key(&w) {
-            joined_ends.insert(w);
-        }
-        graph.edges.push([v, w]);
-        graph.alive.push(true);
-        joined += 1;
-    }
-    joined
-}
-
-/// A curve is jagged when it is more than this much longer than its simplification.
-const JAGGED_LENGTH_RATIO: f64 = 1.05;
-
-/// Whether `path` is jagged: more than [`JAGGED_LENGTH_RATIO`] times as long as its
-/// Douglas–Peucker simplification at `tolerance`. A smooth curve, however curved, is within a
-/// few per mille of its simplification's length.
-fn is_jagged(path: &[DVec3], tolerance: f64) -> bool {
-    let mut keep = vec![false; path.len()];
-    keep[0] = true;
-    keep[path.len() - 1] = true;
-    douglas_peucker(path, 0, path.len() - 1, tolerance, &mut keep);
-    let simplified: Vec<DVec3> = (0..path.len())
-        .filter(|&i| keep[i])
-        .map(|i| path[i])
-        .collect();
-    let length = |p: &[DVec3]| p.windows(2).map(|w| (w[1] - w[0]).length()).sum::<f64>();
-    length(path) > JAGGED_LENGTH_RATIO * length(&simplified)
-}
-
-/// Replaces a jagged polyline (see [`is_jagged`], at `r / 4`) by its Douglas–Peucker
-/// simplification at `r / 4`: a subset of its own points, so they stay on the surface, and
-/// the chords between them within `r / 4` of it; then points where it still turns by more
-/// than `max_turn_deg` go, sharpest first (the curve's own corners are its ends). Capping
-/// the chords' length (so that a curved crease's chords do not cut into the solid) made the
-/// curve wavier and the protection worse on the scans tried (more balls, more missing links).
-/// Returns whether it did. A closed curve is treated as one that starts and ends at its
-/// first point.
-fn straighten_jagged(points: &mut Vec<DVec3>, closed: bool, r: f64, max_turn_deg: f64) -> bool {
-    if points.len() < 3 {
-        return false;
-    }
-    let mut path = points.clone();
-    if closed {
-        path.push(points[0]);
-    }
-    if !is_jagged(&path, r / 4.0) {
-        return false;
-    }
-    let mut keep = vec![false; path.len()];
-    keep[0] = true;
-    keep[path.len() - 1] = true;
-    douglas_peucker(&path, 0, path.len() - 1, r / 4.0, &mut keep);
-    let mut simplified: Vec<DVec3> = (0..path.len())
-        .filter(|&i| keep[i])
-        .map(|i| path[i])
-        .collect();
-    // Where the band turns back on itself the samples still turn sharply; the curve's own
-    // corners are its ends, so such points go, sharpest first.
-    let cos_limit = max_turn_deg.to_radians().cos();
-    loop {
-        let sharpest = (1..simplified.len().saturating_sub(1))
-            .map(|i| {
-                let d0 = (simplified[i] - simplified[i - 1]).normalize_or_zero();
-                let d1 = (simplified[i + 1] - simplified[i]).normalize_or_zero();
-                (d0.dot(d1), i)
-            })
-            .filter(|&(c, _)| c < cos_limit)
-            .min_by(|a, b| a.0.total_cmp(&b.0));
-        match sharpest {
-            Some((_, i)) if simplified.len() > 3 => {
-                simplified.remove(i);
-            }
-            _ => break,
-        }
-    }
-    *points = simplified;
-    if closed {
-        points.pop();
-    }
-    true
-}
-
-/// Marks in `keep` the points of `path[first..=last]` that Douglas–Peucker keeps at
-/// `tolerance` (iteratively, so long curves do not recurse deeply).
-fn douglas_peucker(path: &[DVec3], first: usize, last: usize, tolerance: f64, keep: &mut [bool]) {
-    let mut stack = vec![(first, last)];
-    while let Some((a, b)) = stack.pop() {
-        if b <= a + 1 {
-            continue;
-        }
-        let (mut worst, mut index) = (0.0, a);
-        for i in a + 1..b {
-            let d = crate::geometry::segment_distance(path[a], path[b], path[i]);
-            if d > worst {
-                (worst, index) = (d, i);
-            }
-        }
-        if worst > tolerance {
-            keep[index] = true;
-            stack.push((a, index));
-            stack.push((index, b));
-        }
-    }
-}
-
-/// Corners of the live graph: points whose degree is not two, and turns that hold over an
-/// arc of `arc` on each side and are the sharpest within it (see the module doc).
-fn corners(graph: &Graph, adjacency: &[Vec<(u32, u32)>], angle_deg: f64, arc: f64) -> Vec<bool> {
-    let cos_turn = angle_deg.to_radians().cos();
-    let n = graph.points.len();
-    // The cosine of the turn over the arc, at the points that turn sharply themselves.
-    let mut arc_turn: Vec<Option<f64>> = vec![None; n];
-    for v in 0..n as u32 {
-        let [(a, _), (b, _)] = adjacency[v as usize].as_slice() else {
-            continue;
-        };
-        if turn_cos(&graph.points, *a, v, *b) >= cos_turn {
-            continue;
-        }
-        let p = graph.points[v as usize];
-        let back = walk_from(graph, adjacency, v, *a, arc);
-        let ahead = walk_from(graph, adjacency, v, *b, arc);
-        let c = (p - back)
-            .normalize_or_zero()
-            .dot((ahead - p).normalize_or_zero());
-        if c < cos_turn {
-            arc_turn[v as usize] = Some(c);
-        }
-    }
-    let mut is_corner: Vec<bool> = adjacency
-        .iter()
-        .map(|a| !a.is_empty() && a.len() != 2)
-        .collect();
-    for v in 0..n as u32 {
-        let Some(c) = arc_turn[v as usize] else {
-            continue;
-        };
-        // Sharpest within the arc on both sides (ties go to the smaller index).
-        let sharpest = adjacency[v as usize].iter().all(|&(first, _)| {
-            along(graph, adjacency, v, first, arc)
-                .into_iter()
-                .all(|u| match arc_turn[u as usize] {
-                    Some(cu) => cu > c || (cu == c && u > v),
-                    None => true,
-                })
-        });
-        is_corner[v as usize] = sharpest;
-    }
-    is_corner
 }
 
 /// Face centroids, area-weighted normals (length = area) and a grid of cell `cell` over
@@ -667,35 +444,6 @@ fn path_shorter_than(graph: &Graph, a: u32, b: u32, limit: f64) -> bool {
     false
 }
 
-/// The point reached from `v` by starting towards `first` and going on for an arc of `arc`
-/// (or to the first point whose degree is not two).
-fn walk_from(graph: &Graph, adjacency: &[Vec<(u32, u32)>], v: u32, first: u32, arc: f64) -> DVec3 {
-    let path = along(graph, adjacency, v, first, arc);
-    graph.points[*path.last().unwrap_or(&first) as usize]
-}
-
-/// The points from `first` on, going away from `v`, until an arc of `arc` is covered or a
-/// point whose degree is not two (included) or `v` itself (a loop; excluded) is reached.
-fn along(graph: &Graph, adjacency: &[Vec<(u32, u32)>], v: u32, first: u32, arc: f64) -> Vec<u32> {
-    let (mut prev, mut cur) = (v, first);
-    let mut length = (graph.points[cur as usize] - graph.points[v as usize]).length();
-    let mut out = vec![cur];
-    while length < arc && adjacency[cur as usize].len() == 2 {
-        let next = adjacency[cur as usize]
-            .iter()
-            .map(|&(w, _)| w)
-            .find(|&w| w != prev)
-            .unwrap_or(prev);
-        if next == v {
-            break;
-        }
-        length += (graph.points[next as usize] - graph.points[cur as usize]).length();
-        (prev, cur) = (cur, next);
-        out.push(cur);
-    }
-    out
-}
-
 /// `features` as the output can resolve them at length `resolution` (see the module doc);
 /// `angle_deg` is the feature angle corners were detected with, `surface` the mesh they were
 /// detected on (for the sharpness test; `None` skips it). A resolution of 0 (or not finite)
@@ -722,20 +470,7 @@ pub fn at_resolution(
     report.spurs_dropped = drop_spurs(&mut graph, resolution);
     report.cycles_broken = break_small_cycles(&mut graph, resolution);
     report.spurs_dropped += drop_spurs(&mut graph, resolution);
-    report.gaps_joined = join_gaps(&mut graph, resolution);
-    // A join from a loose end to a point along another piece (overlapping pieces of a band)
-    // leaves that piece's overlap as a spur, or a little loop where the pieces met.
-    report.spurs_dropped += drop_spurs(&mut graph, resolution);
-    report.cycles_broken += break_small_cycles(&mut graph, resolution);
-    report.spurs_dropped += drop_spurs(&mut graph, resolution);
-    let adjacency = graph.adjacency();
-    let is_corner = corners(&graph, &adjacency, angle_deg, resolution);
-    let mut out = chain_with_corners(&graph.points, &graph.live_edges(), &is_corner);
-    for curve in &mut out.curves {
-        if straighten_jagged(&mut curve.points, curve.closed, resolution, angle_deg) {
-            report.curves_straightened += 1;
-        }
-    }
+    let mut out = chain_edges(&graph.points, &graph.live_edges(), angle_deg);
     // Corners without a curve (given on their own) stay.
     let all_points: std::collections::HashSet<[u64; 3]> = graph
         .points
@@ -752,8 +487,6 @@ pub fn at_resolution(
         + report.unsharp_dropped
         + report.spurs_dropped
         + report.cycles_broken
-        + report.gaps_joined
-        + report.curves_straightened
         == 0
         && out.curves.len() == features.curves.len()
         && out.corners.len() == features.corners.len()

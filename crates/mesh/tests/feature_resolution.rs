@@ -1,5 +1,5 @@
-//! Features at the output's resolution: the jagged bands of scans become curves, clean
-//! features stay exactly as detected.
+//! Features at the output's resolution: noise below it goes, what stays is kept point for
+//! point, clean features come back exactly as detected.
 
 use glam::DVec3;
 use mesh::feature_resolution::at_resolution;
@@ -59,10 +59,9 @@ fn clean_features_are_kept_exactly() {
         (
             report.components_dropped,
             report.spurs_dropped,
-            report.cycles_broken,
-            report.gaps_joined
+            report.cycles_broken
         ),
-        (0, 0, 0, 0)
+        (0, 0, 0)
     );
     assert_eq!(report.corners_dropped, 0);
     // Point for point, in the same order (the mesher's output depends on it).
@@ -73,8 +72,10 @@ fn clean_features_are_kept_exactly() {
 }
 
 #[test]
-fn a_zigzag_crease_keeps_only_its_real_corner() {
-    // A zigzag along x, then a clean 90° turn into y.
+fn a_zigzag_crease_is_kept_point_for_point() {
+    // A zigzag along x (a crease its triangles cut across), then a clean 90° turn into y:
+    // nothing in it is smaller than the resolution, so it stays as detected, every turn a
+    // corner.
     let mut path = zigzag(0.0, 1.0, 0.01, 0.01);
     path.extend(
         line(DVec3::X, DVec3::new(1.0, 1.0, 0.0), 50)
@@ -84,17 +85,11 @@ fn a_zigzag_crease_keeps_only_its_real_corner() {
     let raw = chained(&[path]);
     assert!(raw.corners.len() > 50, "{} corners", raw.corners.len());
     let (kept, report) = at_resolution(&raw, 0.1, 60.0, None);
-    assert_eq!(kept.curves.len(), 2, "{:?}", report);
-    assert_eq!(kept.corners.len(), 3);
-    assert!(kept
-        .corners
-        .iter()
-        .any(|c| (*c - DVec3::X).length() < 1e-12));
-    assert_eq!(report.corners_dropped, raw.corners.len() - 3);
+    assert_eq!(kept, raw, "{report:?}");
 }
 
 #[test]
-fn spurs_specks_and_small_loops_go_and_gaps_close() {
+fn spurs_specks_and_small_loops_go_and_gaps_stay() {
     let a = DVec3::ZERO;
     let b = DVec3::new(1.0, 0.0, 0.0);
     let mid = DVec3::new(0.5, 0.0, 0.0);
@@ -116,35 +111,13 @@ fn spurs_specks_and_small_loops_go_and_gaps_close() {
     assert_eq!(report.components_dropped, 1, "{report:?}");
     assert_eq!(report.spurs_dropped, 1, "{report:?}");
     assert_eq!(report.cycles_broken, 1, "{report:?}");
-    assert_eq!(report.gaps_joined, 1, "{report:?}");
-    // Left: the line from 0 to 2, one curve between its two ends.
-    assert_eq!(kept.curves.len(), 1, "{:?}", kept.curves);
-    assert_eq!(kept.corners.len(), 2);
-    assert!((kept.curves[0].length() - 2.0).abs() < 1e-9);
-}
-
-#[test]
-fn overlapping_pieces_of_a_band_become_one_curve_and_far_ones_stay_apart() {
-    // Two pieces side by side for 0.05, 0.03 apart: one crease at resolution 0.1.
-    let first = line(DVec3::ZERO, DVec3::X, 100);
-    let second = line(DVec3::new(0.95, 0.03, 0.0), DVec3::new(2.0, 0.03, 0.0), 105);
-    // A parallel piece 0.5 away is another crease.
-    let other = line(DVec3::new(0.0, 0.5, 0.0), DVec3::new(2.0, 0.5, 0.0), 200);
-    let raw = chained(&[first, second, other]);
-    assert_eq!(raw.curves.len(), 3);
-    let (kept, report) = at_resolution(&raw, 0.1, 60.0, None);
-    assert_eq!(report.gaps_joined, 1, "{report:?}");
-    assert_eq!(kept.curves.len(), 2, "{report:?} {:?}", kept.corners);
-    assert_eq!(kept.corners.len(), 4, "{:?}", kept.corners);
+    // Left: the line from 0 to 1 and, after the gap, on to 2, each point as it was.
+    assert_eq!(kept.curves.len(), 2, "{:?}", kept.curves);
+    assert_eq!(kept.corners.len(), 4);
     let mut lengths: Vec<f64> = kept.curves.iter().map(|c| c.length()).collect();
     lengths.sort_by(f64::total_cmp);
-    // The far piece as it was, and the joined curve from 0 to 2 with the overlap cut out.
     assert!(
-        lengths.iter().any(|l| (l - 2.0).abs() < 1e-9),
-        "{lengths:?}"
-    );
-    assert!(
-        lengths.iter().all(|l| (l - 2.0).abs() < 0.05),
+        (lengths[0] - 0.98).abs() < 1e-9 && (lengths[1] - 1.0).abs() < 1e-9,
         "{lengths:?}"
     );
 }
@@ -218,10 +191,19 @@ fn noise_that_makes_edges_sharp_averages_out_and_the_cube_edges_stay() {
         report.unsharp_dropped + report.components_dropped > 0,
         "{report:?}"
     );
-    assert_eq!(kept.curves.len(), 12, "{report:?}");
-    assert_eq!(kept.corners.len(), 8, "{report:?}");
+    // What is left lies on the cube's edges, and is nearly all of them (the noise flattens
+    // a few edge pieces below the feature angle: those stay gaps).
+    let on_an_edge = |p: &DVec3| {
+        let at_face = |c: f64| c.abs() < 1e-12 || (c - 1.0).abs() < 1e-12;
+        [p.x, p.y, p.z].iter().filter(|&&c| at_face(c)).count() >= 2
+    };
+    assert!(
+        kept.curves.iter().all(|c| c.points.iter().all(on_an_edge)),
+        "{report:?}"
+    );
     let total: f64 = kept.curves.iter().map(|c| c.length()).sum();
-    assert!((total - 12.0).abs() < 1e-9, "{total}");
+    assert!(total > 11.5 && total <= 12.0 + 1e-9, "{total}");
+    assert!(kept.curves.len() <= 16, "{}", kept.curves.len());
     // A long clean curve across the middle of the top face is not a crease at any scale:
     // only the sharpness test can tell, and it drops it.
     let mut with_fake = raw.clone();
@@ -232,8 +214,8 @@ fn noise_that_makes_edges_sharp_averages_out_and_the_cube_edges_stay() {
         closed: false,
     });
     let (blind, _) = at_resolution(&with_fake, 0.15, 60.0, None);
-    assert_eq!(blind.curves.len(), 13);
+    assert_eq!(blind.curves.len(), kept.curves.len() + 1);
     let (seeing, report) = at_resolution(&with_fake, 0.15, 60.0, Some(&mesh));
     assert_eq!(report.unsharp_dropped, 1, "{report:?}");
-    assert_eq!(seeing.curves.len(), 12);
+    assert_eq!(seeing, kept);
 }

@@ -180,6 +180,7 @@ fn forwarded_args(remesh: &RemeshOpts, opts: &MeshOpts, threads: usize) -> Vec<O
         ("--distance", opts.distance),
         ("--min-size", opts.min_size),
         ("--weld-tolerance", remesh.weld_tolerance),
+        ("--feature-scale", remesh.feature_scale),
     ];
     for (flag, value) in lengths {
         if let Some(v) = value {
