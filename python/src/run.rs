@@ -190,7 +190,7 @@ fn run_job<'py>(
 #[pyo3(signature = (vertices, faces, *, size=None, distance=None, angle=None, eps=None,
     algorithm="delsmsurf1", lam=None, min_size=None, max_vertices=None, input="auto",
     features=None, features_out=None, threads=None, seed=0, allow_open=false, progress=None,
-    label=None))]
+    label=None, feature_scale=None))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn remesh<'py>(
     py: Python<'py>,
@@ -212,7 +212,9 @@ pub(crate) fn remesh<'py>(
     allow_open: bool,
     progress: Option<Py<PyAny>>,
     label: Option<String>,
+    feature_scale: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Output<'py>> {
+    let feature_scale = length("feature_scale", feature_scale)?;
     let opts = mesh_opts(
         size,
         distance,
@@ -248,7 +250,7 @@ pub(crate) fn remesh<'py>(
                 allow_open,
                 mode,
                 features.as_ref(),
-                None,
+                feature_scale,
                 features_out.as_deref(),
             )
         })

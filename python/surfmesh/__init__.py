@@ -185,6 +185,7 @@ def remesh(
     max_vertices: Optional[int] = None,
     features: Features = None,
     features_out: Optional[Union[str, "os.PathLike[str]"]] = None,
+    feature_scale: Optional[Length] = None,
     input: str = "auto",
     threads: Optional[int] = None,
     seed: int = 0,
@@ -202,7 +203,8 @@ def remesh(
     (creases sharper than 60 degrees are protected with ``delsmsurf1``),
     ``"off"``/False none, a number another angle, a path a polylines file;
     ``features_out`` writes the protected curves there (CGAL's polylines
-    format). ``input``: ``"auto"`` (the default, as in the
+    format); ``feature_scale``, a length, protects only the detected creases
+    it resolves, as ``--feature-scale`` (for noisy scans; default: all). ``input``: ``"auto"`` (the default, as in the
     CLI) meshes a clean mesh itself and the boundary of the winding-number
     solid of one that is open, non-manifold or self-intersecting (its creases
     protected); ``"exact"`` refuses such a mesh with its defects listed;
@@ -222,6 +224,8 @@ def remesh(
     try:
         if features_out is not None:
             opts["features_out"] = os.fspath(features_out)
+        if feature_scale is not None:
+            opts["feature_scale"] = feature_scale
         result = _native.remesh(V, F, input=input, allow_open=allow_open, progress=callback, **opts)
     except BaseException:
         if bar is not None:

@@ -27,6 +27,7 @@ def remesh(
     max_vertices: Optional[int] = ...,
     features: Features = ...,
     features_out: Optional[PathArg] = ...,
+    feature_scale: Optional[Length] = ...,
     input: str = ...,
     threads: Optional[int] = ...,
     seed: int = ...,

@@ -209,3 +209,14 @@ def test_features_off_protects_nothing_and_an_angle_is_passed_on():
     assert r.get("protection") is None
     _, _, r = surfmesh.remesh(V, F, size="5%", features=80)
     assert r["params"]["features"]["source"] == "angle 80"
+
+
+def test_a_feature_scale_is_passed_on_and_keeps_a_clean_box_as_it_is():
+    V, F = _box()
+    _, _, r = surfmesh.remesh(V, F, size="5%", feature_scale="5%")
+    f = r["params"]["features"]
+    # Nothing of a clean box is below 5% of its diagonal: all 12 edges stay.
+    assert f["resolution"]["length"] == pytest.approx(0.05 * np.linalg.norm([2.0, 1.0, 0.7]))
+    assert (f["curves"], f["detected_curves"], r["protection"]["curves"]) == (12, 12, 12)
+    with pytest.raises(ValueError, match="feature-scale"):
+        surfmesh.remesh(V, F, size="5%", feature_scale="5%", features="off")

@@ -375,6 +375,34 @@ fn protect_features(
     Ok(use_features(features, described, resolved))
 }
 
+/// Refuses `--feature-scale` where there are no detected creases for it to act on: with
+/// `--features off` or a polylines file, with DelSmSurf2, and with `--allow-open` (whose
+/// boundary curves must all be protected).
+fn check_feature_scale(
+    scale: Option<surfmesh::Length>,
+    features: Option<&FeatureArg>,
+    opts: &MeshOpts,
+    allow_open: bool,
+) -> Result<(), CliError> {
+    if scale.is_none() {
+        return Ok(());
+    }
+    let arg = features.cloned().unwrap_or(default_features(opts, true));
+    if !matches!(arg, FeatureArg::Angle(_)) {
+        return Err(CliError::input_msg(
+            "--feature-scale applies to detected creases, and there are none to detect here",
+        )
+        .hint("use it with --features ANGLE (the default with delsmsurf1), or drop it"));
+    }
+    if allow_open {
+        return Err(CliError::input_msg(
+            "--feature-scale does not apply with --allow-open: every boundary curve is protected",
+        )
+        .hint("drop --feature-scale, or mesh the closed winding-number solid (--input solid)"));
+    }
+    Ok(())
+}
+
 /// `--features` without the flag: the default angle with DelSmSurf1 when `detectable`, off
 /// otherwise.
 fn default_features(opts: &MeshOpts, detectable: bool) -> FeatureArg {
@@ -459,6 +487,7 @@ pub fn remesh_job(
     write_features: Option<&Path>,
 ) -> Result<Job, CliError> {
     check_flags_apply(opts, allow_open)?;
+    check_feature_scale(feature_scale, features, opts, allow_open)?;
     let surface = MeshSurface::new(mesh)
         .map_err(|e| CliError::input_msg(format!("{}: {e}", input.display())))?;
     let report = surface.report();

@@ -97,3 +97,30 @@ fn a_crease_cut_across_by_the_triangles_keeps_its_band_at_a_feature_scale() {
         }
     }
 }
+
+#[test]
+fn a_feature_scale_without_detected_creases_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out.obj");
+    let spot = common::meshes().join("spot.obj");
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "remesh",
+            spot.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--feature-scale",
+            "2%",
+        ];
+        args.extend_from_slice(extra);
+        surfmesh(args)
+    };
+    let err = common::assert_error(&run(&["--features", "off"]), 2, "--features off");
+    assert!(
+        err.contains("--feature-scale") && err.contains("--features ANGLE"),
+        "{err}"
+    );
+    let err = common::assert_error(&run(&["--allow-open"]), 2, "--allow-open");
+    assert!(err.contains("--allow-open"), "{err}");
+    assert!(!out.exists(), "nothing is written for a refused run");
+}
