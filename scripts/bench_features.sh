@@ -65,7 +65,9 @@ print('$m --features $f: complete', r['complete'], 'V', r['vertices'], 'mesh s %
 done
 
 # CAD parts and scans surfmesh has never seen (scripts/bench_inputs.py writes them), at
-# fandisk's criteria, side by side with CGAL Mesh_3 --features 60 on one thread each.
+# fandisk's criteria, side by side with CGAL Mesh_3 --features 60 on one thread each. CGAL
+# runs in the temporary directory: where it aborts (lens135-scan) it dumps its state into
+# the working directory.
 if [ -x "$PY" ]; then
   "$PY" -c 'import manifold3d' 2>/dev/null || "$PY" -m pip install --quiet manifold3d
   "$PY" scripts/bench_inputs.py "$S" "$O/in"
@@ -77,8 +79,8 @@ import sys; sys.path.insert(0, 'validation'); import validate, numpy as np
 V, _ = validate.load_mesh('$IN'); print(np.linalg.norm(V.max(0) - V.min(0)))")
     R=$(python3 -c "print($DIAG * 0.015)"); D=$(python3 -c "print($DIAG * 0.0015)")
     echo "$m surfmesh: $(best "$S" remesh "$IN" --size 1.5% --distance 0.15% --angle 30 --threads 1 -q -o "$O/$m.obj") s," \
-      "CGAL: $(best timeout 300 "$CGAL_BIN/cgal_polyhedral" --in "$IN" --method mesh3 --angle 30 --radius "$R" \
-        --distance "$D" --features 60 --out "$O/$m-cgal.off") s"
+      "CGAL: $(cd "$O" && best timeout 300 "$CGAL_BIN/cgal_polyhedral" --in "$IN" --method mesh3 --angle 30 \
+        --radius "$R" --distance "$D" --features 60 --out "$O/$m-cgal.off") s"
     for f in "$O/$m.obj" "$O/$m-cgal.off"; do
       if [ -s "$f" ]; then
         "$PY" scripts/crease_metrics.py "$IN" "$f" && "$S" check "$f" | grep -E "closed|genus"

@@ -405,7 +405,7 @@ fn break_small_cycles(graph: &mut Graph, max_len: f64) -> usize {
             graph.alive[e as usize] = false;
         }
         let budget = 2.0 * max_len - b.length;
-        if path_shorter_than(graph, b.ends[0], b.ends[1], budget) {
+        if path_shorter_than(graph, &adjacency, b.ends[0], b.ends[1], budget) {
             dropped += 1;
         } else {
             for &e in &b.edges {
@@ -417,11 +417,17 @@ fn break_small_cycles(graph: &mut Graph, max_len: f64) -> usize {
 }
 
 /// Whether the live graph has a path from `a` to `b` shorter than `limit` (Dijkstra,
-/// stopped at `limit`).
-fn path_shorter_than(graph: &Graph, a: u32, b: u32, limit: f64) -> bool {
+/// stopped at `limit`); `adjacency` may hold edges dropped since it was built, which are
+/// skipped.
+fn path_shorter_than(
+    graph: &Graph,
+    adjacency: &[Vec<(u32, u32)>],
+    a: u32,
+    b: u32,
+    limit: f64,
+) -> bool {
     use std::cmp::Reverse;
     use std::collections::BinaryHeap;
-    let adjacency = graph.adjacency();
     let mut best: HashMap<u32, f64> = HashMap::from([(a, 0.0)]);
     // Distances are non-negative, so their bits order as the values do.
     let mut heap = BinaryHeap::from([Reverse((0u64, a))]);
@@ -433,7 +439,10 @@ fn path_shorter_than(graph: &Graph, a: u32, b: u32, limit: f64) -> bool {
         if d > best[&v] {
             continue;
         }
-        for &(w, e) in &adjacency[v as usize] {
+        for &(w, e) in adjacency[v as usize]
+            .iter()
+            .filter(|&&(_, e)| graph.alive[e as usize])
+        {
             let dw = d + graph.length(e);
             if dw < limit && best.get(&w).is_none_or(|&old| dw < old) {
                 best.insert(w, dw);

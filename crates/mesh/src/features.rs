@@ -140,41 +140,23 @@ pub fn detect_features(mesh: &TriMesh, options: &FeatureOptions) -> Features {
 /// Chains `edges` (vertex pairs over `positions`) into curves between corners; a vertex of
 /// degree two whose edges turn by more than `angle_deg` is a corner too.
 pub fn chain_edges(positions: &[DVec3], edges: &[[u32; 2]], angle_deg: f64) -> Features {
-    let adjacency = edge_adjacency(positions.len(), edges);
+    let n = positions.len();
+    let adjacency = edge_adjacency(n, edges);
     let cos_turn = angle_deg.to_radians().cos();
-    let is_corner: Vec<bool> = (0..positions.len())
+    let is_corner: Vec<bool> = (0..n)
         .map(|v| match adjacency[v].as_slice() {
             [] => false,
-            [(a, _), (b, _)] => turn_cos(positions, *a, v as u32, *b) < cos_turn,
+            [(a, _), (b, _)] => {
+                let p = positions[v];
+                let (d0, d1) = (
+                    (p - positions[*a as usize]).normalize_or_zero(),
+                    (positions[*b as usize] - p).normalize_or_zero(),
+                );
+                d0.dot(d1) < cos_turn
+            }
             _ => true,
         })
         .collect();
-    chain_with_corners(positions, edges, &is_corner)
-}
-
-/// For each vertex, its neighbours along `edges` with the index of the edge.
-pub(crate) fn edge_adjacency(n: usize, edges: &[[u32; 2]]) -> Vec<Vec<(u32, u32)>> {
-    let mut adjacency: Vec<Vec<(u32, u32)>> = vec![Vec::new(); n];
-    for (k, &[a, b]) in edges.iter().enumerate() {
-        adjacency[a as usize].push((b, k as u32));
-        adjacency[b as usize].push((a, k as u32));
-    }
-    adjacency
-}
-
-/// Cosine of the turn of the path `a → v → b` at `v` (1 straight on, -1 back).
-pub(crate) fn turn_cos(positions: &[DVec3], a: u32, v: u32, b: u32) -> f64 {
-    let p = positions[v as usize];
-    let d0 = (p - positions[a as usize]).normalize_or_zero();
-    let d1 = (positions[b as usize] - p).normalize_or_zero();
-    d0.dot(d1)
-}
-
-/// Chains `edges` into curves between the vertices `is_corner` marks (each of them, when it
-/// has an edge, is a corner of the result). Chains without a corner are closed curves.
-pub fn chain_with_corners(positions: &[DVec3], edges: &[[u32; 2]], is_corner: &[bool]) -> Features {
-    let n = positions.len();
-    let adjacency = edge_adjacency(n, edges);
     let mut used = vec![false; edges.len()];
     let mut features = Features::default();
     let walk = |start: u32, first: (u32, u32), used: &mut Vec<bool>| -> (Vec<u32>, bool) {
@@ -202,7 +184,7 @@ pub fn chain_with_corners(positions: &[DVec3], edges: &[[u32; 2]], is_corner: &[
         }
     };
     for v in 0..n as u32 {
-        if !is_corner[v as usize] || adjacency[v as usize].is_empty() {
+        if !is_corner[v as usize] {
             continue;
         }
         features.corners.push(positions[v as usize]);
@@ -233,6 +215,16 @@ pub fn chain_with_corners(positions: &[DVec3], edges: &[[u32; 2]], is_corner: &[
         features.curves.push(FeatureCurve { points, closed });
     }
     features
+}
+
+/// For each vertex, its neighbours along `edges` with the index of the edge.
+pub(crate) fn edge_adjacency(n: usize, edges: &[[u32; 2]]) -> Vec<Vec<(u32, u32)>> {
+    let mut adjacency: Vec<Vec<(u32, u32)>> = vec![Vec::new(); n];
+    for (k, &[a, b]) in edges.iter().enumerate() {
+        adjacency[a as usize].push((b, k as u32));
+        adjacency[b as usize].push((a, k as u32));
+    }
+    adjacency
 }
 
 /// Writes `features` in CGAL's polylines format: one line per curve, the number of points
