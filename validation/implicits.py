@@ -135,6 +135,35 @@ def _cube_minus_sphere_g(p):
     return _cube_minus_sphere_parts(p)[1]
 
 
+def _drilled_block_parts(p):
+    """max(max(|x|,|y|,|z|) - 0.5, 0.2 - rho_xy, 0.2 - rho_yz, 0.2 - rho_xz): a half-unit
+    cube drilled through along the three axes by holes of radius 0.2, value and gradient."""
+    ap = np.abs(p)
+    axis = np.argmax(ap, axis=1)
+    rows = np.arange(len(p))
+    values = [ap.max(axis=1) - 0.5]
+    grads = [np.zeros_like(p)]
+    grads[0][rows, axis] = np.sign(p[rows, axis])
+    for i, j in ((0, 1), (1, 2), (0, 2)):
+        rho = np.hypot(p[:, i], p[:, j])
+        g = np.zeros_like(p)
+        safe = np.where(rho > 0, rho, 1.0)
+        g[:, i], g[:, j] = -p[:, i] / safe, -p[:, j] / safe
+        values.append(0.2 - rho)
+        grads.append(g)
+    values, grads = np.stack(values, axis=1), np.stack(grads, axis=1)
+    k = np.argmax(values, axis=1)
+    return values[rows, k], grads[rows, k]
+
+
+def _drilled_block_f(p):
+    return _drilled_block_parts(p)[0]
+
+
+def _drilled_block_g(p):
+    return _drilled_block_parts(p)[1]
+
+
 BUILTINS: dict[str, Implicit] = {
     "sphere": Implicit("sphere", _sphere_f, _sphere_g, ((-1.0,) * 3, (1.0,) * 3), 0, 1),
     "torus": Implicit("torus", _torus_f, _torus_g, ((-1.35, -1.35, -0.35), (1.35, 1.35, 0.35)), 1, 1),
@@ -150,6 +179,9 @@ EXTRA: dict[str, Implicit] = {
     # The CLI built-in cube-minus-sphere (an SDF tree, its creases protected): the cube's 12
     # edges around one cavity that opens through the 6 faces, genus 5.
     "cube_minus_sphere": Implicit("cube_minus_sphere", _cube_minus_sphere_f, _cube_minus_sphere_g, ((-0.8,) * 3, (0.8,) * 3), 5, 1),
+    # A CSG part written as an expression (its creases found where its max switches): a cube
+    # drilled along the three axes, genus 5.
+    "drilled_block": Implicit("drilled_block", _drilled_block_f, _drilled_block_g, ((-0.5,) * 3, (0.5,) * 3), 5, 1),
 }
 ALL: dict[str, Implicit] = {**BUILTINS, **EXTRA}
 

@@ -158,7 +158,7 @@ def build_command(binary: str, case: dict, out_mesh: str, ref_diag: float | None
         args += ["--angle", f"{float(case['angle']):g}"]
     if "--write-features" not in args:
         # The protected feature curves, so the angle check can tell feature triangles apart
-        # (remesh inputs' creases, implicit SDF built-ins' creases; none for expressions).
+        # (remesh inputs' creases, implicit SDF built-ins' and expressions' creases).
         args.append("--write-features")
     cmd += args
     cmd.append("--json")

@@ -329,7 +329,7 @@ pub(crate) fn mesh_implicit<'py>(
                 let features = ImplicitFeatures {
                     requested,
                     write_to: features_out,
-                    tree: None,
+                    ..Default::default()
                 };
                 implicit_job(surface, &name, &opts, &features)
             });

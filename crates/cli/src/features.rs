@@ -154,12 +154,16 @@ pub fn describe_resolution(
     });
 }
 
-/// What `implicit` protects: the surface's SDF tree when it has one (the built-ins that are
-/// trees), what `--features` asked for, and where `--write-features` writes.
+/// What `implicit` protects: the creases of the surface's SDF tree (the built-ins that are
+/// trees) or of its expression, what `--features` asked for, and where `--write-features`
+/// writes.
 #[derive(Clone, Debug, Default)]
 pub struct ImplicitFeatures {
     /// The surface's SDF tree, whose creases `--features ANGLE` (the default) detects.
     pub tree: Option<oracle::implicit::Sdf>,
+    /// The surface's expression, whose creases (where its smooth pieces meet at `abs`,
+    /// `min`, `max`, `clamp`) `--features ANGLE` detects: the default when it has such kinks.
+    pub expression: Option<oracle::implicit::Expr>,
     /// `--features`, if given.
     pub requested: Option<FeatureArg>,
     /// Where the protected curves are written (`--write-features`: beside the output).
@@ -167,33 +171,54 @@ pub struct ImplicitFeatures {
 }
 
 impl ImplicitFeatures {
-    /// The defaults for the surface `spec` names: its tree when it is a built-in SDF tree.
+    /// The defaults for the surface `spec` names: its tree when it is a built-in SDF tree,
+    /// its expression when it is one.
     pub fn for_spec(spec: &str) -> Self {
+        let spec = spec.trim();
+        let builtin = oracle::implicit::builtin::NAMES.contains(&spec);
         ImplicitFeatures {
-            tree: oracle::implicit::builtin::sdf_tree(spec.trim()),
+            tree: oracle::implicit::builtin::sdf_tree(spec),
+            expression: (!builtin)
+                .then(|| oracle::implicit::Expr::parse(spec).ok())
+                .flatten(),
             ..Default::default()
         }
     }
 
-    /// The features this selects (`None` for `off` or when there are none), and their JSON
-    /// description; `default` is what applies without `--features`.
+    /// Whether creases can be found without a file: a tree, or an expression with kinks
+    /// (one without has none). What decides the default `--features`.
+    pub fn detectable(&self) -> bool {
+        self.tree.is_some() || self.expression.as_ref().is_some_and(|e| e.kinks() > 0)
+    }
+
+    /// The features this selects within `bbox` (`None` for `off` or when there are none),
+    /// and their JSON description; `default` is what applies without `--features`.
     ///
     /// # Errors
-    /// An angle for a surface without an SDF tree, or an unreadable or malformed polylines
-    /// file (exit 2).
-    pub fn resolve(&self, default: &FeatureArg) -> Result<(Option<Features>, Value), CliError> {
+    /// An angle for a surface without an SDF tree or an expression, or an unreadable or
+    /// malformed polylines file (exit 2).
+    pub fn resolve(
+        &self,
+        default: &FeatureArg,
+        bbox: &oracle::Aabb,
+    ) -> Result<(Option<Features>, Value), CliError> {
         let arg = self.requested.as_ref().unwrap_or(default);
+        let start = std::time::Instant::now();
         let (features, source) = match arg {
             FeatureArg::Off => return Ok((None, json!({ "source": "off" }))),
             FeatureArg::Angle(a) => {
-                let Some(tree) = &self.tree else {
-                    return Err(CliError::input_msg(format!(
-                        "--features {a}: the creases of this surface are not known (only the \
-                         built-ins that are SDF trees have them)"
-                    ))
-                    .hint("give the creases as a polylines FILE, or drop --features"));
+                let found = match (&self.tree, &self.expression) {
+                    (Some(tree), _) => tree.features(*a),
+                    (None, Some(expr)) => expr.features(bbox, *a),
+                    (None, None) => {
+                        return Err(CliError::input_msg(format!(
+                            "--features {a}: the creases of this surface are not known (only \
+                             expressions and the built-ins that are SDF trees have them)"
+                        ))
+                        .hint("give the creases as a polylines FILE, or drop --features"))
+                    }
                 };
-                (tree.features(*a), json!(format!("angle {a}")))
+                (found, json!(format!("angle {a}")))
             }
             FeatureArg::File(path) => (read_polylines(path)?, json!(path.display().to_string())),
         };
@@ -201,6 +226,7 @@ impl ImplicitFeatures {
             "source": source,
             "curves": features.curves.len(),
             "corners": features.corners.len(),
+            "seconds": start.elapsed().as_secs_f64(),
         });
         Ok(((!features.is_empty()).then_some(features), described))
     }

@@ -667,8 +667,8 @@ pub fn implicit_job(
     let mut resolved = resolve(opts, diag, false, || {
         surfaces::implicit_feature_size(&surface)
     })?;
-    let default = default_features(opts, features.tree.is_some());
-    let (found, described) = features.resolve(&default)?;
+    let default = default_features(opts, features.detectable());
+    let (found, described) = features.resolve(&default, &surface.bbox())?;
     let protected = use_features(found, described, &mut resolved);
     write_features_beside(protected.as_ref(), features.write_to.as_deref(), opts)?;
     let mut extra = BTreeMap::new();

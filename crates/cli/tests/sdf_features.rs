@@ -1,5 +1,6 @@
-//! `implicit` protects the creases of the built-ins that are SDF trees: cube-minus-sphere
-//! completes at the default settings with its edges and circles kept; `--features` and
+//! `implicit` protects the creases of the built-ins that are SDF trees and of expressions:
+//! cube-minus-sphere completes at the default settings with its edges and circles kept, and
+//! so do CSG parts written as expressions with abs, min and max; `--features` and
 //! `--write-features` behave as for `remesh`.
 
 mod common;
@@ -90,21 +91,104 @@ fn features_off_and_features_from_a_file() {
     let run = json_ok(&implicit(expr, &out, &args), "box expression");
     assert_protected(&run, "box expression");
     assert_eq!(run["protection"]["corners"], 8, "{run}");
-    // Without a file an expression has no features, by default.
+    // Without a file the expression's own creases are found, by default: the same 12
+    // edges and 8 corners.
     let args = ["--bbox", "-1,-1,-1,1,1,1", "--size", "5%"];
     let run = json_ok(&implicit(expr, &out, &args), "expression");
+    assert_protected(&run, "expression");
+    let f = &run["params"]["features"];
+    assert_eq!(f["source"], "angle 60", "{f}");
+    assert_eq!(
+        (f["curves"].as_u64(), f["corners"].as_u64()),
+        (Some(12), Some(8))
+    );
+    // A smooth expression has none, by default or asked for.
+    let sphere = "x^2 + y^2 + z^2 - 0.5";
+    let run = json_ok(&implicit(sphere, &out, &args), "smooth expression");
     assert_eq!(run["params"]["features"]["source"], "off");
+    let asked = [&args[..], &["--features", "60"]].concat();
+    let run = json_ok(&implicit(sphere, &out, &asked), "smooth expression, asked");
+    assert_eq!(run["params"]["features"]["curves"], 0, "{run}");
+    assert!(run["protection"].is_null(), "{run}");
+}
+
+/// A drilled block written as an expression (a box minus three orthogonal cylinders, genus
+/// 5): complete at the defaults with its creases protected, the box's 8 corners output
+/// vertices and every written crease point on two of the part's surfaces.
+#[test]
+fn a_csg_part_written_as_an_expression_keeps_its_creases_at_the_defaults() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("drilled.obj");
+    let expr = "max(max(abs(x), abs(y), abs(z)) - 0.5, 0.2 - sqrt(x^2 + y^2), \
+                0.2 - sqrt(y^2 + z^2), 0.2 - sqrt(x^2 + z^2))";
+    let args = ["--bbox", "-1,-1,-1,1,1,1", "--write-features"];
+    let run = json_ok(&implicit(expr, &out, &args), "drilled block");
+    assert_protected(&run, "drilled block");
+    assert_eq!(run["genus"], 5, "{run}");
+    // The box's 12 edges; a rim where each hole opens (6 closed curves); inside, where the
+    // holes meet, the 6 ellipses of the cylinders' pairwise crossings, cut in two at the 8
+    // points where all three meet: 30 curves, 8 + 8 corners.
+    let f = &run["params"]["features"];
+    assert_eq!(
+        (f["curves"].as_u64(), f["corners"].as_u64()),
+        (Some(30), Some(16)),
+        "{f}"
+    );
+    let check = common::check(&out);
+    assert_eq!(check["genus"], 5, "{check}");
+    let mesh = std::fs::read_to_string(&out).unwrap();
+    let verts: Vec<[f64; 3]> = mesh
+        .lines()
+        .filter_map(|l| l.strip_prefix("v "))
+        .map(|l| {
+            let v: Vec<f64> = l.split_whitespace().map(|t| t.parse().unwrap()).collect();
+            [v[0], v[1], v[2]]
+        })
+        .collect();
+    for corner in [-0.5f64, 0.5].iter().flat_map(|&a| {
+        [-0.5f64, 0.5]
+            .iter()
+            .flat_map(move |&b| [-0.5f64, 0.5].map(move |c| [a, b, c]))
+    }) {
+        let nearest = verts
+            .iter()
+            .map(|v| {
+                (0..3)
+                    .map(|k| (v[k] - corner[k]).powi(2))
+                    .sum::<f64>()
+                    .sqrt()
+            })
+            .fold(f64::INFINITY, f64::min);
+        assert!(nearest < 1e-6, "corner {corner:?} is no vertex ({nearest})");
+    }
+    // Every written curve point is on two box faces, on a face and a hole, or on two holes.
+    let text = std::fs::read_to_string(dir.path().join("drilled.obj.polylines.txt")).unwrap();
+    assert_eq!(text.lines().count(), 30);
+    for line in text.lines() {
+        let v: Vec<f64> = line
+            .split_whitespace()
+            .skip(1)
+            .map(|t| t.parse().unwrap())
+            .collect();
+        for p in v.chunks(3) {
+            let on_faces = p.iter().filter(|c| (c.abs() - 0.5).abs() < 1e-6).count();
+            let on_holes = [(0, 1), (1, 2), (0, 2)]
+                .iter()
+                .filter(|&&(i, j)| ((p[i].powi(2) + p[j].powi(2)).sqrt() - 0.2).abs() < 1e-6)
+                .count();
+            assert!(on_faces + on_holes >= 2, "{p:?} is on no crease");
+        }
+    }
 }
 
 #[test]
-fn an_angle_needs_a_tree_and_delsmsurf2_has_no_protection() {
+fn an_angle_needs_a_tree_or_an_expression_and_delsmsurf2_has_no_protection() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("x.obj");
-    let args = ["--bbox", "-2,-2,-2,2,2,2", "--features", "60"];
     let err = assert_error(
-        &implicit("x^2 + y^2 + z^2 - 1", &out, &args),
+        &implicit("tanglecube", &out, &["--features", "60"]),
         2,
-        "expression with an angle",
+        "a built-in that is no tree, with an angle",
     );
     assert!(err.contains("--features"), "{err}");
     let err = assert_error(

@@ -44,7 +44,9 @@
 
 mod batch;
 pub mod builtin;
+mod crease_curves;
 pub mod expr;
+mod expr_features;
 mod roots;
 pub mod sdf;
 pub mod sdf_features;

@@ -24,7 +24,9 @@ pub(super) fn fold(n: Node) -> Node {
                 Some(v) => Node::Num(match f {
                     Func::F1(g) => g(v[0]),
                     Func::F2(g) => g(v[0], v[1]),
-                    Func::Fold(g) => v[1..].iter().fold(v[0], |acc, &x| g(acc, x)),
+                    Func::Abs => v[0].abs(),
+                    Func::Min => v[1..].iter().fold(v[0], |acc, &x| acc.min(x)),
+                    Func::Max => v[1..].iter().fold(v[0], |acc, &x| acc.max(x)),
                     Func::Clamp => v[0].max(v[1]).min(v[2]),
                 }),
                 None => Node::Call(f, args),
@@ -59,6 +61,13 @@ pub(super) enum Op {
     PowI(i32),
     F1(fn(f64) -> f64),
     F2(fn(f64, f64) -> f64),
+    /// `|top|`, a kink: one branch choice (`top ≥ 0`).
+    Abs,
+    /// `min(a, b)` of the two top entries, a kink: one branch choice (`a` chosen).
+    Min,
+    /// `max(a, b)`, likewise.
+    Max,
+    /// `clamp(v, lo, hi)` = `min(max(v, lo), hi)`: two branch choices.
     Clamp,
 }
 
@@ -139,11 +148,20 @@ impl Compiler {
                     self.emit(&args[1]);
                     self.push(Op::F2(*g), -1);
                 }
-                Func::Fold(g) => {
+                Func::Abs => {
+                    self.emit(&args[0]);
+                    self.push(Op::Abs, 0);
+                }
+                Func::Min | Func::Max => {
+                    let op = if matches!(f, Func::Min) {
+                        Op::Min
+                    } else {
+                        Op::Max
+                    };
                     self.emit(&args[0]);
                     for a in &args[1..] {
                         self.emit(a);
-                        self.push(Op::F2(*g), -1);
+                        self.push(op, -1);
                     }
                 }
                 Func::Clamp => {

@@ -23,9 +23,66 @@ fn powi(v: f64, n: i32) -> f64 {
     }
 }
 
-/// Runs `ops` at `p` on the stack `st` (at least the compiled maximum depth).
+/// How the kinks (`abs`, `min`, `max`, `clamp`) choose their branch. Each kink asks once per
+/// evaluation, in bytecode order, with the branch its operands select (`natural`); the
+/// answer is the branch taken.
+pub(super) trait Kinks {
+    /// The branch taken at the next kink.
+    fn pick(&mut self, natural: bool) -> bool;
+}
+
+/// Every kink takes the branch its operands select: plain evaluation.
+pub(super) struct Natural;
+
+impl Kinks for Natural {
+    #[inline(always)]
+    fn pick(&mut self, natural: bool) -> bool {
+        natural
+    }
+}
+
+/// Records the branches selected, in order.
+pub(super) struct Record<'a>(pub &'a mut Vec<bool>);
+
+impl Kinks for Record<'_> {
+    #[inline]
+    fn pick(&mut self, natural: bool) -> bool {
+        self.0.push(natural);
+        natural
+    }
+}
+
+/// Takes the given branches, in order (the natural one past their end).
+pub(super) struct Forced<'a> {
+    pub branches: &'a [bool],
+    pub at: usize,
+}
+
+impl Kinks for Forced<'_> {
+    #[inline]
+    fn pick(&mut self, natural: bool) -> bool {
+        let b = self.branches.get(self.at).copied().unwrap_or(natural);
+        self.at += 1;
+        b
+    }
+}
+
+/// `min(a, b)` (`smaller`) or `max(a, b)` with the branch chosen by `kinks`; the natural
+/// branch is `f64::min`/`f64::max`'s (a NaN operand loses).
+#[inline(always)]
+fn pick2(a: f64, b: f64, smaller: bool, kinks: &mut impl Kinks) -> f64 {
+    let left = if smaller { a <= b } else { a >= b } || b.is_nan();
+    if kinks.pick(left) {
+        a
+    } else {
+        b
+    }
+}
+
+/// Runs `ops` at `p` on the stack `st` (at least the compiled maximum depth), the kinks'
+/// branches chosen by `kinks`.
 #[inline]
-pub(super) fn run(ops: &[Op], p: DVec3, st: &mut [f64]) -> f64 {
+pub(super) fn run_with(ops: &[Op], p: DVec3, st: &mut [f64], kinks: &mut impl Kinks) -> f64 {
     let vars = [p.x, p.y, p.z];
     let mut sp = 0usize;
     for op in ops {
@@ -78,9 +135,26 @@ pub(super) fn run(ops: &[Op], p: DVec3, st: &mut [f64]) -> f64 {
                 sp -= 1;
                 st[sp - 1] = f(st[sp - 1], st[sp]);
             }
+            Op::Abs => {
+                let v = st[sp - 1];
+                let positive = !(v < 0.0);
+                let take = kinks.pick(positive);
+                st[sp - 1] = if take == positive {
+                    v.abs()
+                } else if take {
+                    v
+                } else {
+                    -v
+                };
+            }
+            Op::Min | Op::Max => {
+                sp -= 1;
+                st[sp - 1] = pick2(st[sp - 1], st[sp], matches!(op, Op::Min), kinks);
+            }
             Op::Clamp => {
                 sp -= 2;
-                st[sp - 1] = st[sp - 1].max(st[sp]).min(st[sp + 1]);
+                let low = pick2(st[sp - 1], st[sp], false, kinks);
+                st[sp - 1] = pick2(low, st[sp + 1], true, kinks);
             }
         }
     }

@@ -32,7 +32,7 @@ use thiserror::Error;
 use super::ImplicitSurface;
 use crate::surface::Aabb;
 use compile::{fold, Compiler, Op};
-use eval::run;
+use eval::{run_with, Forced, Kinks, Natural, Record};
 use lexer::{tokenize, Tok};
 use parser::Parser;
 
@@ -186,12 +186,47 @@ impl Expr {
     /// Evaluates at `p`.
     #[inline]
     pub fn eval(&self, p: DVec3) -> f64 {
+        self.run(p, &mut Natural)
+    }
+
+    /// Number of kinks: the branch choices one evaluation makes (one per `abs`, per `min` or
+    /// `max` argument after the first, two per `clamp`). An expression without kinks and
+    /// without non-smooth functions (`floor`, `sign`, `%`, ...) is smooth wherever its
+    /// functions are; its surface has no creases.
+    pub fn kinks(&self) -> usize {
+        self.ops
+            .iter()
+            .map(|op| match op {
+                Op::Abs | Op::Min | Op::Max => 1,
+                Op::Clamp => 2,
+                _ => 0,
+            })
+            .sum()
+    }
+
+    /// Evaluates at `p`, with the branch each kink takes there written to `branches`
+    /// (cleared first; [`Expr::kinks`] entries): the smooth piece of the expression that
+    /// holds at `p`.
+    pub fn eval_branches(&self, p: DVec3, branches: &mut Vec<bool>) -> f64 {
+        branches.clear();
+        self.run(p, &mut Record(branches))
+    }
+
+    /// Evaluates the smooth piece `branches` (from [`Expr::eval_branches`]) at `p`, wherever
+    /// `p` is: every kink takes its given branch, whatever its operands select. Extends a
+    /// piece beyond the region where it holds, as a crease tracer needs.
+    pub fn eval_forced(&self, p: DVec3, branches: &[bool]) -> f64 {
+        self.run(p, &mut Forced { branches, at: 0 })
+    }
+
+    #[inline]
+    fn run(&self, p: DVec3, kinks: &mut impl Kinks) -> f64 {
         if self.max_depth <= 16 {
             let mut st = [0.0f64; 16];
-            run(&self.ops, p, &mut st)
+            run_with(&self.ops, p, &mut st, kinks)
         } else {
             let mut st = vec![0.0f64; self.max_depth];
-            run(&self.ops, p, &mut st)
+            run_with(&self.ops, p, &mut st, kinks)
         }
     }
 }
@@ -253,6 +288,30 @@ mod tests {
         assert_eq!(ev("1e-3 * 1E3 + .5", p), 1.5);
         assert!((ev("ln(e) + log(e^2) + cos(pi) + sqrt(abs(-16))", p) - 6.0).abs() < 1e-15);
         assert_eq!(ev("x^2 * y + x^y^0.0", p), 14.0);
+    }
+
+    #[test]
+    fn kinks_record_and_force_their_branches() {
+        let e = Expr::parse("max(abs(x), y, clamp(z, 0, 1)) - 0.5").unwrap();
+        assert_eq!(e.kinks(), 1 + 2 + 2);
+        let p = DVec3::new(-2.0, 1.0, 3.0);
+        let mut b = Vec::new();
+        assert_eq!(e.eval_branches(p, &mut b), 1.5);
+        // In bytecode order: abs(x) negative; max(|x|, y) takes |x|; the clamp's max(z, 0)
+        // takes z and its min(z, 1) takes 1; the outer max takes max(|x|, y).
+        assert_eq!(b, vec![false, true, true, false, true]);
+        assert_eq!(e.eval_forced(p, &b), e.eval(p));
+        // Forcing y where |x| is larger: the piece `y - 0.5` extended.
+        let mut y = b.clone();
+        y[1] = false;
+        assert_eq!(e.eval_forced(p, &y), 0.5);
+        // Forcing the positive branch of abs: `x - 0.5`, negative here.
+        let mut pos = b.clone();
+        pos[0] = true;
+        assert_eq!(e.eval_forced(p, &pos), -2.5);
+        // NaN operands lose, as with f64::min / f64::max.
+        assert_eq!(ev("min(x, sqrt(y))", DVec3::new(2.0, -1.0, 0.0)), 2.0);
+        assert_eq!(ev("max(sqrt(y), x)", DVec3::new(2.0, -1.0, 0.0)), 2.0);
     }
 
     #[test]

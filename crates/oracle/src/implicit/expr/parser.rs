@@ -32,8 +32,12 @@ impl BinOp {
 pub(super) enum Func {
     F1(fn(f64) -> f64),
     F2(fn(f64, f64) -> f64),
-    /// Variadic fold (min, max), at least two arguments.
-    Fold(fn(f64, f64) -> f64),
+    /// `abs`: a kink (see [`super::compile::Op::Abs`]).
+    Abs,
+    /// Variadic `min`, at least two arguments: a kink per argument after the first.
+    Min,
+    /// Variadic `max`, likewise.
+    Max,
     Clamp,
 }
 
@@ -53,7 +57,7 @@ fn function(name: &str) -> Option<(Func, usize, Option<usize>)> {
     let f2 = |f: fn(f64, f64) -> f64| Some((F2(f), 2, Some(2)));
     match name {
         "sqrt" => f1(f64::sqrt),
-        "abs" => f1(f64::abs),
+        "abs" => Some((Abs, 1, Some(1))),
         "exp" => f1(f64::exp),
         "ln" | "log" => f1(f64::ln),
         "log10" => f1(f64::log10),
@@ -84,8 +88,8 @@ fn function(name: &str) -> Option<(Func, usize, Option<usize>)> {
         "atan2" => f2(f64::atan2),
         "hypot" => f2(f64::hypot),
         "mod" => f2(|a, b| a % b),
-        "min" => Some((Fold(f64::min), 2, None)),
-        "max" => Some((Fold(f64::max), 2, None)),
+        "min" => Some((Min, 2, None)),
+        "max" => Some((Max, 2, None)),
         "clamp" => Some((Clamp, 3, Some(3))),
         _ => None,
     }

@@ -23,6 +23,7 @@
 use glam::DVec3;
 
 use super::{Ctx, Sdf};
+use crate::implicit::crease_curves::{cut_to, newton2, Keep, Piece};
 
 /// A curve that may hold creases, densely sampled.
 pub(super) struct Candidate {
@@ -53,20 +54,10 @@ pub(super) enum On {
     Crossing { p: usize, q: usize },
 }
 
-/// A kept part of a candidate.
-#[derive(Clone, Debug)]
-pub(super) struct Piece {
-    pub points: Vec<DVec3>,
-    pub closed: bool,
-}
-
 /// Spacing of the points where candidates are tested, as a fraction of the bbox diagonal: a
 /// kept piece shorter than that may be missed (the default minimum size of a run is the same
 /// fraction: protection could not resolve it anyway).
 const SAMPLING: f64 = 1e-3;
-
-/// Bisection steps for a cut (the parameter ends up within 2^-60 of the change).
-const BISECTIONS: usize = 60;
 
 impl Ctx<'_> {
     /// The tree's value at `p`, with the deciding leaves pushed onto `out`; `None` inside
@@ -199,7 +190,7 @@ impl Ctx<'_> {
                     center + radius * v.normalize()
                 }
             }
-            On::Crossing { p, q } => self.newton2(p, q, x).unwrap_or(x),
+            On::Crossing { p, q } => newton2(&self.pair(p, q), x, self.diag).unwrap_or(x),
         }
     }
 
@@ -228,107 +219,29 @@ impl Ctx<'_> {
     /// The pieces of a candidate where [`Ctx::keep`] holds, tested at points at most
     /// [`SAMPLING`] × the bbox diagonal apart.
     fn pieces(&self, c: &Candidate) -> Vec<Piece> {
-        let c = &self.densified(c);
-        let n = c.points.len();
-        if n < 2 {
-            return Vec::new();
-        }
-        let kept: Vec<bool> = c.points.iter().map(|&x| self.keep(&c.on, x)).collect();
-        if kept.iter().all(|&k| k) {
-            return vec![Piece {
-                points: c.points.clone(),
-                closed: c.closed,
-            }];
-        }
-        if !kept.iter().any(|&k| k) {
-            return Vec::new();
-        }
-        // Walk from a dropped point (a closed curve: around once from there).
-        let start = if c.closed {
-            kept.iter()
-                .position(|&k| !k)
-                .expect("some point is dropped")
-        } else {
-            0
-        };
-        let steps = if c.closed { n } else { n - 1 };
-        let mut pieces = Vec::new();
-        let mut current: Option<Vec<DVec3>> = kept[start].then(|| vec![c.points[start]]);
-        for s in 0..steps {
-            let (i, j) = ((start + s) % n, (start + s + 1) % n);
-            let (a, b) = (c.points[i], c.points[j]);
-            match (kept[i], kept[j]) {
-                (true, true) => current.as_mut().expect("a piece is open").push(b),
-                (false, false) => {}
-                (true, false) => {
-                    let mut piece = current.take().expect("a piece is open");
-                    piece.push(self.cut(&c.on, a, b));
-                    pieces.push(piece);
-                }
-                (false, true) => current = Some(vec![self.cut(&c.on, b, a), b]),
-            }
-        }
-        pieces.extend(current);
-        pieces
-            .into_iter()
-            .map(|points| Piece {
-                points,
-                closed: false,
-            })
-            .collect()
-    }
-
-    /// `c` with points added (projected onto it) so that none is more than [`SAMPLING`] ×
-    /// the bbox diagonal from the next.
-    fn densified(&self, c: &Candidate) -> Candidate {
-        let step = SAMPLING * self.diag;
-        let n = c.points.len();
-        let segments = if c.closed { n } else { n.saturating_sub(1) };
-        let mut points = Vec::with_capacity(n);
-        for k in 0..segments {
-            let (a, b) = (c.points[k], c.points[(k + 1) % n]);
-            points.push(a);
-            let m = (a.distance(b) / step).ceil().clamp(1.0, 1e5) as usize;
-            for i in 1..m {
-                points.push(self.project(&c.on, a.lerp(b, i as f64 / m as f64)));
-            }
-        }
-        if !c.closed {
-            points.extend(c.points.last());
-        }
-        Candidate {
-            points,
-            closed: c.closed,
+        let keep = KeepOn {
+            ctx: self,
             on: c.on,
-        }
-    }
-
-    /// The point between `inside` (kept) and `outside` (dropped) where the candidate stops
-    /// being kept, by bisection on the segment with each midpoint projected onto the curve:
-    /// on [`Ctx::keep_point`] when that changes between the two (an exact cut), else on
-    /// [`Ctx::keep`].
-    fn cut(&self, on: &On, inside: DVec3, outside: DVec3) -> DVec3 {
-        let exact = !self.keep_point(on, outside);
-        let test = |x: DVec3| {
-            if exact {
-                self.keep_point(on, x)
-            } else {
-                self.keep(on, x)
-            }
         };
-        let (mut lo, mut hi) = (0.0, 1.0);
-        let mut best = inside;
-        for _ in 0..BISECTIONS {
-            let mid = 0.5 * (lo + hi);
-            let x = self.project(on, inside.lerp(outside, mid));
-            if test(x) {
-                lo = mid;
-                best = x;
-            } else {
-                hi = mid;
-            }
-        }
-        best
+        cut_to(&keep, &c.points, c.closed, SAMPLING * self.diag)
+    }
+}
+
+/// A candidate's [`Keep`] test: [`Ctx::keep`] on it.
+struct KeepOn<'a, 'b> {
+    ctx: &'a Ctx<'b>,
+    on: On,
+}
+
+impl Keep for KeepOn<'_, '_> {
+    fn keep(&self, x: DVec3) -> bool {
+        self.ctx.keep(&self.on, x)
+    }
+    fn keep_point(&self, x: DVec3) -> bool {
+        self.ctx.keep_point(&self.on, x)
+    }
+    fn project(&self, x: DVec3) -> DVec3 {
+        self.ctx.project(&self.on, x)
     }
 }
 

@@ -32,13 +32,13 @@
 //! (see the `clip` module). Curves that cross without either ending at the crossing get no
 //! corner there (CSG makes none: where two creases meet, a third surface ends a crossing).
 
-mod assemble;
 mod clip;
 mod trace;
 
 use glam::{DQuat, DVec3};
 use mesh::Features;
 
+use super::crease_curves::{assemble, Piece};
 use super::sdf::Sdf;
 use crate::surface::Aabb;
 
@@ -67,8 +67,8 @@ impl Sdf {
         let ctx = Ctx::new(self, angle_deg);
         let mut candidates = ctx.primitive_creases();
         candidates.extend(trace::crossings(&ctx));
-        let pieces: Vec<clip::Piece> = candidates.iter().flat_map(|c| ctx.clip(c)).collect();
-        assemble::assemble(pieces, ctx.weld, angle_deg)
+        let pieces: Vec<Piece> = candidates.iter().flat_map(|c| ctx.clip(c)).collect();
+        assemble(pieces, ctx.weld, angle_deg)
     }
 }
 

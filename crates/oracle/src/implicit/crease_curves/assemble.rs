@@ -11,7 +11,7 @@
 use glam::DVec3;
 use mesh::{FeatureCurve, Features, UnionFind};
 
-use super::clip::Piece;
+use super::Piece;
 use mesh::geometry::segment_distance;
 
 /// Pieces with the same ends closer than this many weld distances everywhere are one curve
@@ -20,7 +20,7 @@ use mesh::geometry::segment_distance;
 const DUPLICATE: f64 = 100.0;
 
 /// See the module docs; `weld` is the distance below which points are the same.
-pub(super) fn assemble(pieces: Vec<Piece>, weld: f64, angle_deg: f64) -> Features {
+pub(in crate::implicit) fn assemble(pieces: Vec<Piece>, weld: f64, angle_deg: f64) -> Features {
     let mut pieces: Vec<Piece> = pieces
         .into_iter()
         .map(|p| clean(p, weld))

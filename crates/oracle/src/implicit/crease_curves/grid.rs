@@ -1,0 +1,96 @@
+//! The seeding grid of the crease finders.
+
+use glam::DVec3;
+
+use crate::surface::Aabb;
+
+/// A grid over a box with `cells` cells along its longest side.
+pub(in crate::implicit) struct Grid {
+    /// The box's minimum corner (node (0, 0, 0)).
+    pub min: DVec3,
+    /// A cell's extent.
+    pub cell: DVec3,
+    /// Cells along each axis.
+    pub n: [usize; 3],
+}
+
+impl Grid {
+    pub(in crate::implicit) fn new(b: &Aabb, cells: usize) -> Self {
+        let ext = b.max - b.min;
+        let h = ext.max_element().max(f64::MIN_POSITIVE) / cells as f64;
+        let n = [ext.x, ext.y, ext.z].map(|e| ((e / h).ceil() as usize).max(1));
+        Grid {
+            min: b.min,
+            cell: DVec3::new(
+                ext.x / n[0] as f64,
+                ext.y / n[1] as f64,
+                ext.z / n[2] as f64,
+            ),
+            n,
+        }
+    }
+
+    /// The node `(i, j, k)`.
+    pub(in crate::implicit) fn node(&self, i: usize, j: usize, k: usize) -> DVec3 {
+        self.min + DVec3::new(i as f64, j as f64, k as f64) * self.cell
+    }
+
+    /// The center of cell number `cell` (x fastest).
+    pub(in crate::implicit) fn center(&self, cell: u32) -> DVec3 {
+        self.node_of(cell) + 0.5 * self.cell
+    }
+
+    /// The minimum node of cell number `cell`.
+    pub(in crate::implicit) fn node_of(&self, cell: u32) -> DVec3 {
+        let c = cell as usize;
+        let (i, j, k) = (
+            c % self.n[0],
+            (c / self.n[0]) % self.n[1],
+            c / (self.n[0] * self.n[1]),
+        );
+        self.node(i, j, k)
+    }
+
+    /// The indices (x fastest) of the 8 nodes of cell number `cell`.
+    pub(in crate::implicit) fn cell_nodes(&self, cell: u32) -> [usize; 8] {
+        let [nx, ny, _] = self.n;
+        let c = cell as usize;
+        let (i, j, k) = (c % nx, (c / nx) % ny, c / (nx * ny));
+        std::array::from_fn(|c| {
+            let (di, dj, dk) = (c & 1, (c >> 1) & 1, c >> 2);
+            (i + di) + (nx + 1) * ((j + dj) + (ny + 1) * (k + dk))
+        })
+    }
+
+    /// The cells (sorted) where `f` changes sign at the corners.
+    pub(in crate::implicit) fn sign_change_cells(&self, f: impl Fn(DVec3) -> f64) -> Vec<u32> {
+        let [nx, ny, nz] = self.n;
+        let (mx, my) = (nx + 1, ny + 1);
+        let mut values = Vec::with_capacity(mx * my * (nz + 1));
+        for k in 0..=nz {
+            for j in 0..=ny {
+                for i in 0..=nx {
+                    values.push(f(self.node(i, j, k)));
+                }
+            }
+        }
+        let mut out = Vec::new();
+        for k in 0..nz {
+            for j in 0..ny {
+                for i in 0..nx {
+                    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+                    for c in 0..8 {
+                        let (di, dj, dk) = (c & 1, (c >> 1) & 1, c >> 2);
+                        let v = values[(i + di) + mx * ((j + dj) + my * (k + dk))];
+                        lo = lo.min(v);
+                        hi = hi.max(v);
+                    }
+                    if lo <= 0.0 && hi >= 0.0 {
+                        out.push((i + nx * (j + ny * k)) as u32);
+                    }
+                }
+            }
+        }
+        out
+    }
+}

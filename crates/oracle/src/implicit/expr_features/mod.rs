@@ -1,0 +1,378 @@
+//! Sharp features of an expression's zero set, as [`mesh::Features`] for protection.
+//!
+//! An expression is smooth except at its *kinks* — `abs`, `min`, `max` and `clamp` — so its
+//! surface is made of smooth *sheets*: the zero sets of the expression with every kink's
+//! branch fixed ([`Expr::eval_forced`]). `max(abs(x), abs(y), abs(z)) - 0.5` has six sheets
+//! (`x - 0.5`, `-x - 0.5`, ...), the faces of a cube. A crease is where two sheets meet on
+//! the surface at an angle: there the surface passes from one to the other.
+//!
+//! # Method
+//!
+//! * **Seeds.** On a grid of [`SEED_CELLS`] cells along the bbox's longest side, the roots
+//!   of the expression on the edges of every cell it changes sign in are found by bisection,
+//!   each with the branches that hold there. A cell whose roots lie on different sheets may
+//!   hold their crease: its center is projected onto both sheets by Gauss–Newton (sheets that
+//!   are the same function, as when only a kink that does not decide the value differs, fail
+//!   here at once).
+//! * **Traces.** A seed that is a crease is traced on the two sheets' extensions (the
+//!   shared tracer of [`super::crease_curves`]), unless an earlier trace passed it.
+//! * **Cuts.** A traced curve is kept where it is on the surface (the expression is zero
+//!   there, not just the two sheets), where each sheet is the surface on exactly one side
+//!   (probed a hair away: a sheet on both sides is a seam of coplanar pieces, on neither a
+//!   crossing inside the solid), and where the sheets' normals differ by more than a quarter
+//!   of the feature angle; a kept piece must be sharper than the feature angle somewhere, as
+//!   for SDF trees. It is cut where that changes, by bisection: three sheets meeting at a
+//!   corner end their three creases there exactly.
+//!
+//! Values are divided by the gradient's norm (finite differences), so an expression that is
+//! not a distance (`x^2 + y^2 - 1`) has the same tolerances as one that is.
+//!
+//! # Limits
+//!
+//! A crease loop that fits in one seed cell may be missed, and a crease whose two sheets meet
+//! tangentially is not traced. Non-smooth functions other than the kinks (`floor`, `sign`,
+//! `%`, ...) are not split into sheets: their creases and jumps are not found.
+
+use std::hash::{Hash, Hasher};
+
+use glam::DVec3;
+use mesh::Features;
+use rayon::prelude::*;
+
+use super::crease_curves::{
+    assemble, cut_to, near_polyline, newton2, trace, Grid, Keep, Piece, TwoSheets,
+};
+use super::expr::Expr;
+use crate::surface::Aabb;
+
+/// Grid cells along the bbox's longest side, for seeding creases.
+pub const SEED_CELLS: usize = 64;
+
+/// Spacing of the points where traced curves are tested, as a fraction of the bbox diagonal.
+const SAMPLING: f64 = 1e-3;
+
+/// Distinct sheet pairs tried per seed cell at most (a cell at a corner of n sheets has
+/// n(n-1)/2 pairs; more are the same creases again).
+const PAIRS_PER_CELL: usize = 6;
+
+impl Expr {
+    /// The sharp features of the surface `self = 0` within `bbox`: the curves where two of
+    /// its smooth sheets meet on the surface with normals that differ by more than
+    /// `angle_deg` somewhere (0° flat, 180° a knife edge, as [`mesh::detect_features`]),
+    /// ends of curves as corners shared bitwise. Empty for an expression without kinks. See
+    /// the module docs for the method and its limits.
+    ///
+    /// ```
+    /// use glam::DVec3;
+    /// use oracle::implicit::expr::Expr;
+    /// use oracle::Aabb;
+    ///
+    /// let cube = Expr::parse("max(abs(x), abs(y), abs(z)) - 0.5").unwrap();
+    /// let bbox = Aabb { min: DVec3::splat(-1.0), max: DVec3::splat(1.0) };
+    /// let f = cube.features(&bbox, 60.0);
+    /// assert_eq!((f.curves.len(), f.corners.len()), (12, 8));
+    /// ```
+    pub fn features(&self, bbox: &Aabb, angle_deg: f64) -> Features {
+        if self.kinks() == 0 {
+            return Features::default();
+        }
+        let ctx = Ctx::new(self, *bbox, angle_deg);
+        let pieces: Vec<Piece> = ctx
+            .candidates()
+            .par_iter()
+            .flat_map_iter(|c| ctx.clip(c))
+            .collect();
+        assemble(pieces, ctx.weld, angle_deg)
+    }
+}
+
+/// A smooth sheet: the branch of every kink.
+type Sheet = Vec<bool>;
+
+/// A traced crossing of two sheets.
+struct Candidate {
+    points: Vec<DVec3>,
+    closed: bool,
+    sheets: [Sheet; 2],
+}
+
+/// The expression and the tolerances of one search.
+struct Ctx<'a> {
+    expr: &'a Expr,
+    bbox: Aabb,
+    diag: f64,
+    /// Finite-difference step of gradients.
+    h: f64,
+    /// Distance (value over gradient norm) below which a point is on the surface.
+    tol: f64,
+    /// How far from a crease its sheets are probed.
+    probe: f64,
+    /// Distance below which curve points are the same.
+    weld: f64,
+    cos_angle: f64,
+    /// Cosine of a quarter of the feature angle: nearly flat below it.
+    cos_floor: f64,
+}
+
+impl<'a> Ctx<'a> {
+    fn new(expr: &'a Expr, bbox: Aabb, angle_deg: f64) -> Self {
+        let diag = bbox.diagonal().max(f64::MIN_POSITIVE);
+        Ctx {
+            expr,
+            bbox,
+            diag,
+            h: 1e-7 * diag,
+            tol: 1e-11 * diag,
+            probe: 1e-6 * diag,
+            weld: 1e-6 * diag,
+            cos_angle: angle_deg.to_radians().cos(),
+            cos_floor: (0.25 * angle_deg).to_radians().cos(),
+        }
+    }
+
+    /// The gradient of `f` at `x` by central differences.
+    fn gradient(&self, f: impl Fn(DVec3) -> f64, x: DVec3) -> DVec3 {
+        let d = |e: DVec3| (f(x + self.h * e) - f(x - self.h * e)) / (2.0 * self.h);
+        DVec3::new(d(DVec3::X), d(DVec3::Y), d(DVec3::Z))
+    }
+
+    /// Sheet `s` at `x`: its value over its gradient's norm (a length), its unit normal, and
+    /// its gradient's norm.
+    fn sheet(&self, s: &[bool], x: DVec3) -> (f64, DVec3, f64) {
+        let f = |p: DVec3| self.expr.eval_forced(p, s);
+        let g = self.gradient(f, x);
+        let n = g.length();
+        if n > 0.0 && n.is_finite() {
+            (f(x) / n, g / n, n)
+        } else {
+            (f64::NAN, DVec3::ZERO, 0.0)
+        }
+    }
+
+    /// Whether `x` is on the surface: the expression's value over `norm` (a sheet's gradient
+    /// norm there) is within the tolerance.
+    fn on_surface(&self, x: DVec3, norm: f64) -> bool {
+        self.expr.eval(x).abs() <= self.tol * norm
+    }
+
+    /// The crease candidates: traces from the seed cells (see the module docs).
+    fn candidates(&self) -> Vec<Candidate> {
+        let grid = Grid::new(&self.bbox, SEED_CELLS);
+        let reach = 2.0 * grid.cell.max_element();
+        let bounds = self.bbox.expanded(0.05 * self.diag);
+        // Seeds, found in parallel: a crease lies where a kink switches, so a cell it crosses
+        // (but perhaps a few where it only grazes the switch) has corners on different
+        // sheets; the roots on its edges tell which sheets meet there.
+        let nodes = self.node_sheets(&grid);
+        let cells: Vec<u32> = grid
+            .sign_change_cells(|x| self.expr.eval(x))
+            .into_iter()
+            .filter(|&c| {
+                let [first, rest @ ..] = grid.cell_nodes(c);
+                rest.iter().any(|&n| nodes[n] != nodes[first])
+            })
+            .collect();
+        let seeds: Vec<(DVec3, [Sheet; 2])> = cells
+            .par_iter()
+            .flat_map_iter(|&cell| {
+                let center = grid.center(cell);
+                self.cell_pairs(&grid, cell)
+                    .into_iter()
+                    .filter_map(move |sheets| {
+                        let pair = Pair {
+                            ctx: self,
+                            sheets: &sheets,
+                        };
+                        // Both sheets must pass near the cell (values are lengths): most pairs
+                        // are a kink switching off the surface, and fail here cheaply.
+                        if !pair.values(center).iter().all(|v| v.abs() <= 1.5 * reach) {
+                            return None;
+                        }
+                        let seed = newton2(&pair, center, self.diag)?;
+                        (seed.distance(center) <= reach && pair.keep(seed))
+                            .then_some((seed, sheets))
+                    })
+            })
+            .collect();
+        // Traces, in order: a seed that an earlier trace passed is dropped.
+        let mut out: Vec<Candidate> = Vec::new();
+        let mut boxes: Vec<Aabb> = Vec::new();
+        let near = 1e-4 * self.diag;
+        for (seed, sheets) in seeds {
+            let passed = out.iter().zip(&boxes).any(|(c, b)| {
+                b.expanded(near).contains(seed) && near_polyline(&c.points, seed, near)
+            });
+            if passed {
+                continue;
+            }
+            let pair = Pair {
+                ctx: self,
+                sheets: &sheets,
+            };
+            let (points, closed) = trace(&pair, seed, &bounds, self.diag);
+            if points.len() < 2 {
+                continue;
+            }
+            boxes.push(Aabb::from_points(points.iter().copied()).expect("two points"));
+            out.push(Candidate {
+                points,
+                closed,
+                sheets,
+            });
+        }
+        out
+    }
+
+    /// A hash of the sheet (the kinks' branches) at every node of `grid`, in its node order.
+    fn node_sheets(&self, grid: &Grid) -> Vec<u64> {
+        let [nx, ny, nz] = grid.n;
+        (0..(nx + 1) * (ny + 1) * (nz + 1))
+            .into_par_iter()
+            .map_init(Vec::new, |sheet, n| {
+                let (i, j, k) = (
+                    n % (nx + 1),
+                    (n / (nx + 1)) % (ny + 1),
+                    n / ((nx + 1) * (ny + 1)),
+                );
+                self.expr.eval_branches(grid.node(i, j, k), sheet);
+                let mut h = std::collections::hash_map::DefaultHasher::new();
+                sheet.hash(&mut h);
+                h.finish()
+            })
+            .collect()
+    }
+
+    /// The distinct pairs of sheets of the roots on the edges of `cell`.
+    fn cell_pairs(&self, grid: &Grid, cell: u32) -> Vec<[Sheet; 2]> {
+        let o = grid.node_of(cell);
+        let corner = |c: usize| {
+            o + DVec3::new((c & 1) as f64, ((c >> 1) & 1) as f64, (c >> 2) as f64) * grid.cell
+        };
+        let mut sheets: Vec<Sheet> = Vec::new();
+        for a in 0..8usize {
+            for axis in 0..3 {
+                let b = a | (1 << axis);
+                if b == a {
+                    continue;
+                }
+                if let Some(root) = self.root(corner(a), corner(b)) {
+                    let mut s = Vec::new();
+                    self.expr.eval_branches(root, &mut s);
+                    if !sheets.contains(&s) {
+                        sheets.push(s);
+                    }
+                }
+            }
+        }
+        let mut pairs = Vec::new();
+        'all: for i in 0..sheets.len() {
+            for j in i + 1..sheets.len() {
+                if pairs.len() == PAIRS_PER_CELL {
+                    break 'all;
+                }
+                pairs.push([sheets[i].clone(), sheets[j].clone()]);
+            }
+        }
+        pairs
+    }
+
+    /// A root of the expression on the segment `a`–`b` when it changes sign there.
+    fn root(&self, a: DVec3, b: DVec3) -> Option<DVec3> {
+        let (fa, fb) = (self.expr.eval(a), self.expr.eval(b));
+        if !(fa.is_finite() && fb.is_finite()) || (fa < 0.0) == (fb < 0.0) {
+            return None;
+        }
+        let (mut lo, mut hi) = (a, b);
+        // To 2^-30 of the edge: enough to tell which sheet the root is on.
+        for _ in 0..30 {
+            let mid = lo.lerp(hi, 0.5);
+            if (self.expr.eval(mid) < 0.0) == (fa < 0.0) {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        Some(lo.lerp(hi, 0.5))
+    }
+
+    /// The kept pieces of a candidate, those sharper than the feature angle somewhere (see
+    /// the module docs).
+    fn clip(&self, c: &Candidate) -> Vec<Piece> {
+        let pair = Pair {
+            ctx: self,
+            sheets: &c.sheets,
+        };
+        cut_to(&pair, &c.points, c.closed, SAMPLING * self.diag)
+            .into_iter()
+            .filter(|piece| piece.points.iter().any(|&x| pair.sharp(x, self.cos_angle)))
+            .collect()
+    }
+}
+
+/// Two sheets of a candidate crease.
+struct Pair<'a, 'b> {
+    ctx: &'a Ctx<'b>,
+    sheets: &'a [Sheet; 2],
+}
+
+impl Pair<'_, '_> {
+    /// Both sheets at `x` (see [`Ctx::sheet`]).
+    fn at(&self, x: DVec3) -> [(f64, DVec3, f64); 2] {
+        self.sheets.each_ref().map(|s| self.ctx.sheet(s, x))
+    }
+
+    /// Whether the sheets' normals `na`, `nb` differ by more than the angle whose cosine is
+    /// `cos`. A sheet's normal is outward: the expression is negative inside and equals the
+    /// sheet's function on the sheet's side.
+    fn sharp(&self, x: DVec3, cos: f64) -> bool {
+        let [(_, na, _), (_, nb, _)] = self.at(x);
+        na.dot(nb) < cos
+    }
+
+    /// Whether sheet `k` (normal `n`; the other's `m`) is the surface on exactly one side of
+    /// the crossing at `x`.
+    fn one_side(&self, k: usize, x: DVec3, n: DVec3, m: DVec3) -> bool {
+        let s = &self.sheets[k];
+        let along = n.cross(m).cross(n).normalize_or_zero();
+        let kept = [1.0, -1.0]
+            .into_iter()
+            .filter(|side| {
+                let y = x + side * self.ctx.probe * along;
+                // Back onto the sheet (a curved sheet leaves its tangent plane by ~κ·probe²).
+                let (v, g, norm) = self.ctx.sheet(s, y);
+                let y = y - v * g;
+                y.is_finite() && self.ctx.on_surface(y, norm)
+            })
+            .count();
+        kept == 1
+    }
+}
+
+impl TwoSheets for Pair<'_, '_> {
+    fn values(&self, x: DVec3) -> [f64; 2] {
+        self.sheets.each_ref().map(|s| self.ctx.sheet(s, x).0)
+    }
+    fn gradients(&self, x: DVec3) -> [DVec3; 2] {
+        self.sheets.each_ref().map(|s| self.ctx.sheet(s, x).1)
+    }
+}
+
+impl Keep for Pair<'_, '_> {
+    fn keep(&self, x: DVec3) -> bool {
+        let [(_, na, norm), (_, nb, _)] = self.at(x);
+        self.ctx.on_surface(x, norm)
+            && na.dot(nb) < self.ctx.cos_floor
+            && self.one_side(0, x, na, nb)
+            && self.one_side(1, x, nb, na)
+    }
+    fn keep_point(&self, x: DVec3) -> bool {
+        let [(_, na, norm), (_, nb, _)] = self.at(x);
+        self.ctx.on_surface(x, norm) && na.dot(nb) < self.ctx.cos_floor
+    }
+    fn project(&self, x: DVec3) -> DVec3 {
+        newton2(self, x, self.ctx.diag).unwrap_or(x)
+    }
+}
+
+#[cfg(test)]
+mod tests;
