@@ -139,3 +139,16 @@ def test_csg_built_ins_keep_their_creases(tmp_path):
     assert off.get("protection") is None
     with pytest.raises(ValueError, match="features"):
         surfmesh.mesh_implicit("sphere", size=0.2, features=60)
+
+
+def test_an_expression_keeps_the_creases_of_its_abs_min_max():
+    cube = "max(abs(x), abs(y), abs(z)) - 0.5"
+    V, F, r = surfmesh.mesh_implicit(cube, bbox=(-1, -1, -1, 1, 1, 1))
+    assert r["complete"] and r["closed"] and r["genus"] == 0
+    f = r["params"]["features"]
+    assert (f["source"], f["curves"], f["corners"]) == ("angle 60", 12, 8)
+    # The 8 corners are output vertices.
+    for c in np.array(np.meshgrid([-0.5, 0.5], [-0.5, 0.5], [-0.5, 0.5])).T.reshape(-1, 3):
+        assert np.linalg.norm(V - c, axis=1).min() < 1e-6
+    _, _, off = surfmesh.mesh_implicit(cube, bbox=(-1, -1, -1, 1, 1, 1), features="off")
+    assert off.get("protection") is None and off["params"]["features"]["source"] == "off"
