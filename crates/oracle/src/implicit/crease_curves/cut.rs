@@ -4,9 +4,6 @@ use glam::DVec3;
 
 use super::Piece;
 
-/// Bisection steps for a cut (the parameter ends up within 2^-60 of the change).
-const BISECTIONS: usize = 60;
-
 /// Where a candidate curve is a crease, as its finder tests it.
 pub(in crate::implicit) trait Keep {
     /// Whether the point `x` of the candidate is kept.
@@ -19,12 +16,14 @@ pub(in crate::implicit) trait Keep {
 }
 
 /// The pieces of the candidate `points` (closing if `closed`) where `k` keeps it, tested at
-/// points at most `step` apart and cut where that changes.
+/// points at most `step` apart and cut where that changes, by `bisections` halvings of the
+/// segment where it does.
 pub(in crate::implicit) fn cut_to(
     k: &impl Keep,
     points: &[DVec3],
     closed: bool,
     step: f64,
+    bisections: usize,
 ) -> Vec<Piece> {
     let points = densified(k, points, closed, step);
     let n = points.len();
@@ -57,10 +56,10 @@ pub(in crate::implicit) fn cut_to(
             (false, false) => {}
             (true, false) => {
                 let mut piece = current.take().expect("a piece is open");
-                piece.push(cut(k, a, b));
+                piece.push(cut(k, a, b, bisections));
                 pieces.push(piece);
             }
-            (false, true) => current = Some(vec![cut(k, b, a), b]),
+            (false, true) => current = Some(vec![cut(k, b, a, bisections), b]),
         }
     }
     pieces.extend(current);
@@ -97,7 +96,7 @@ fn densified(k: &impl Keep, points: &[DVec3], closed: bool, step: f64) -> Vec<DV
 /// being kept, by bisection on the segment with each midpoint projected onto the curve:
 /// on [`Keep::keep_point`] when that changes between the two (an exact cut), else on
 /// [`Keep::keep`].
-fn cut(k: &impl Keep, inside: DVec3, outside: DVec3) -> DVec3 {
+fn cut(k: &impl Keep, inside: DVec3, outside: DVec3, bisections: usize) -> DVec3 {
     let exact = !k.keep_point(outside);
     let test = |x: DVec3| {
         if exact {
@@ -108,7 +107,7 @@ fn cut(k: &impl Keep, inside: DVec3, outside: DVec3) -> DVec3 {
     };
     let (mut lo, mut hi) = (0.0, 1.0);
     let mut best = inside;
-    for _ in 0..BISECTIONS {
+    for _ in 0..bisections {
         let mid = 0.5 * (lo + hi);
         let x = k.project(inside.lerp(outside, mid));
         if test(x) {

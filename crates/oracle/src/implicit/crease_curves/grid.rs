@@ -62,6 +62,30 @@ impl Grid {
         })
     }
 
+    /// Marks in `crossed` (one flag per cell) the cells the polyline `points` passes through.
+    pub(in crate::implicit) fn mark_crossed(&self, points: &[DVec3], crossed: &mut [bool]) {
+        let step = 0.5 * self.cell.min_element();
+        let mut mark = |p: DVec3| {
+            let c = (p - self.min) / self.cell;
+            let idx = [c.x, c.y, c.z];
+            if idx.iter().all(|v| *v >= 0.0) {
+                let [i, j, k] = [0, 1, 2].map(|a| idx[a] as usize);
+                if i < self.n[0] && j < self.n[1] && k < self.n[2] {
+                    crossed[i + self.n[0] * (j + self.n[1] * k)] = true;
+                }
+            }
+        };
+        for w in points.windows(2) {
+            let m = (w[0].distance(w[1]) / step).ceil().clamp(1.0, 1e6) as usize;
+            for s in 0..=m {
+                mark(w[0].lerp(w[1], s as f64 / m as f64));
+            }
+        }
+        if let [p] = points {
+            mark(*p);
+        }
+    }
+
     /// The cells (sorted) where `f` changes sign at the corners.
     pub(in crate::implicit) fn sign_change_cells(&self, f: impl Fn(DVec3) -> f64) -> Vec<u32> {
         let [nx, ny, nz] = self.n;

@@ -39,4 +39,8 @@ pub(super) trait TwoSheets {
     fn values(&self, x: DVec3) -> [f64; 2];
     /// Their gradients at `x`.
     fn gradients(&self, x: DVec3) -> [DVec3; 2];
+    /// Both at once (where that is cheaper than apart).
+    fn values_and_gradients(&self, x: DVec3) -> ([f64; 2], [DVec3; 2]) {
+        (self.values(x), self.gradients(x))
+    }
 }

@@ -26,14 +26,13 @@ const MAX_STEPS: usize = 200_000;
 pub(in crate::implicit) fn newton2(s: &impl TwoSheets, mut x: DVec3, diag: f64) -> Option<DVec3> {
     let goal = 1e-14 * diag;
     for _ in 0..40 {
-        let [ra, rb] = s.values(x);
+        let ([ra, rb], [ga, gb]) = s.values_and_gradients(x);
         if !(ra.is_finite() && rb.is_finite()) {
             return None;
         }
         if ra.abs().max(rb.abs()) <= goal {
             return Some(x);
         }
-        let [ga, gb] = s.gradients(x);
         let (a, b, d) = (ga.dot(ga), ga.dot(gb), gb.dot(gb));
         let det = a * d - b * b;
         if !(det > 1e-12 * a * d) {

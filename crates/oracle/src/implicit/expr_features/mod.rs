@@ -51,6 +51,13 @@ pub const SEED_CELLS: usize = 64;
 /// Spacing of the points where traced curves are tested, as a fraction of the bbox diagonal.
 const SAMPLING: f64 = 1e-3;
 
+/// Bisection steps for a cut: a segment of at most [`SAMPLING`] × the diagonal halved to
+/// 2^-36 of that, below the tolerances.
+const BISECTIONS: usize = 36;
+
+/// Seed cells handled at once (in parallel) between rounds of tracing.
+const SEED_CHUNK: usize = 2048;
+
 /// Distinct sheet pairs tried per seed cell at most (a cell at a corner of n sheets has
 /// n(n-1)/2 pairs; more are the same creases again).
 const PAIRS_PER_CELL: usize = 6;
@@ -94,6 +101,8 @@ struct Candidate {
     points: Vec<DVec3>,
     closed: bool,
     sheets: [Sheet; 2],
+    /// The points' box.
+    bounds: Aabb,
 }
 
 /// The expression and the tolerances of one search.
@@ -158,11 +167,8 @@ impl<'a> Ctx<'a> {
     /// The crease candidates: traces from the seed cells (see the module docs).
     fn candidates(&self) -> Vec<Candidate> {
         let grid = Grid::new(&self.bbox, SEED_CELLS);
-        let reach = 2.0 * grid.cell.max_element();
-        let bounds = self.bbox.expanded(0.05 * self.diag);
-        // Seeds, found in parallel: a crease lies where a kink switches, so a cell it crosses
-        // (but perhaps a few where it only grazes the switch) has corners on different
-        // sheets; the roots on its edges tell which sheets meet there.
+        // A crease lies where a kink switches, so a cell it crosses (but perhaps a few where
+        // it only grazes the switch) has corners on different sheets.
         let nodes = self.node_sheets(&grid);
         let cells: Vec<u32> = grid
             .sign_change_cells(|x| self.expr.eval(x))
@@ -172,55 +178,75 @@ impl<'a> Ctx<'a> {
                 rest.iter().any(|&n| nodes[n] != nodes[first])
             })
             .collect();
-        let seeds: Vec<(DVec3, [Sheet; 2])> = cells
-            .par_iter()
-            .flat_map_iter(|&cell| {
-                let center = grid.center(cell);
-                self.cell_pairs(&grid, cell)
-                    .into_iter()
-                    .filter_map(move |sheets| {
-                        let pair = Pair {
-                            ctx: self,
-                            sheets: &sheets,
-                        };
-                        // Both sheets must pass near the cell (values are lengths): most pairs
-                        // are a kink switching off the surface, and fail here cheaply.
-                        if !pair.values(center).iter().all(|v| v.abs() <= 1.5 * reach) {
-                            return None;
-                        }
-                        let seed = newton2(&pair, center, self.diag)?;
-                        (seed.distance(center) <= reach && pair.keep(seed))
-                            .then_some((seed, sheets))
-                    })
-            })
-            .collect();
-        // Traces, in order: a seed that an earlier trace passed is dropped.
+        // In chunks: seeds in parallel, then traces in order; a cell that a trace crossed is
+        // not seeded again (a crease runs through many cells, and its seeds cost most).
+        let mut crossed = vec![false; grid.n.iter().product()];
         let mut out: Vec<Candidate> = Vec::new();
-        let mut boxes: Vec<Aabb> = Vec::new();
-        let near = 1e-4 * self.diag;
-        for (seed, sheets) in seeds {
-            let passed = out.iter().zip(&boxes).any(|(c, b)| {
-                b.expanded(near).contains(seed) && near_polyline(&c.points, seed, near)
-            });
-            if passed {
-                continue;
+        for chunk in cells.chunks(SEED_CHUNK) {
+            let todo: Vec<u32> = chunk
+                .iter()
+                .copied()
+                .filter(|&c| !crossed[c as usize])
+                .collect();
+            let seeds: Vec<(DVec3, [Sheet; 2])> = todo
+                .par_iter()
+                .flat_map_iter(|&cell| self.seeds(&grid, cell))
+                .collect();
+            for (seed, sheets) in seeds {
+                if let Some(c) = self.traced(seed, sheets, &out) {
+                    grid.mark_crossed(&c.points, &mut crossed);
+                    out.push(c);
+                }
             }
-            let pair = Pair {
-                ctx: self,
-                sheets: &sheets,
-            };
-            let (points, closed) = trace(&pair, seed, &bounds, self.diag);
-            if points.len() < 2 {
-                continue;
-            }
-            boxes.push(Aabb::from_points(points.iter().copied()).expect("two points"));
-            out.push(Candidate {
-                points,
-                closed,
-                sheets,
-            });
         }
         out
+    }
+
+    /// The crease seeds of `cell`: for each pair of sheets its edges' roots lie on, the
+    /// point on both near the cell, where it is a crease.
+    fn seeds(&self, grid: &Grid, cell: u32) -> Vec<(DVec3, [Sheet; 2])> {
+        let center = grid.center(cell);
+        let reach = 2.0 * grid.cell.max_element();
+        self.cell_pairs(grid, cell)
+            .into_iter()
+            .filter_map(|sheets| {
+                let pair = Pair {
+                    ctx: self,
+                    sheets: &sheets,
+                };
+                // Both sheets must pass near the cell (values are lengths): most pairs are a
+                // kink switching off the surface, and fail here cheaply.
+                if !pair.values(center).iter().all(|v| v.abs() <= 1.5 * reach) {
+                    return None;
+                }
+                let seed = newton2(&pair, center, self.diag)?;
+                (seed.distance(center) <= reach && pair.keep(seed)).then_some((seed, sheets))
+            })
+            .collect()
+    }
+
+    /// The trace from `seed` on `sheets`, unless a trace of `done` passed the seed.
+    fn traced(&self, seed: DVec3, sheets: [Sheet; 2], done: &[Candidate]) -> Option<Candidate> {
+        let near = 1e-4 * self.diag;
+        if done
+            .iter()
+            .any(|c| c.bounds.expanded(near).contains(seed) && near_polyline(&c.points, seed, near))
+        {
+            return None;
+        }
+        let pair = Pair {
+            ctx: self,
+            sheets: &sheets,
+        };
+        let bounds = self.bbox.expanded(0.05 * self.diag);
+        let (points, closed) = trace(&pair, seed, &bounds, self.diag);
+        let bounds = Aabb::from_points(points.iter().copied()).filter(|_| points.len() >= 2)?;
+        Some(Candidate {
+            points,
+            closed,
+            sheets,
+            bounds,
+        })
     }
 
     /// A hash of the sheet (the kinks' branches) at every node of `grid`, in its node order.
@@ -242,25 +268,28 @@ impl<'a> Ctx<'a> {
             .collect()
     }
 
-    /// The distinct pairs of sheets of the roots on the edges of `cell`.
+    /// The distinct pairs of sheets of the surface's crossings of the edges of `cell`.
+    /// A crossing is placed by linear interpolation: it only has to be nearer the surface
+    /// than any switch of sheet that the surface does not cross there.
     fn cell_pairs(&self, grid: &Grid, cell: u32) -> Vec<[Sheet; 2]> {
         let o = grid.node_of(cell);
-        let corner = |c: usize| {
+        let corners: [DVec3; 8] = std::array::from_fn(|c| {
             o + DVec3::new((c & 1) as f64, ((c >> 1) & 1) as f64, (c >> 2) as f64) * grid.cell
-        };
+        });
+        let values = corners.map(|p| self.expr.eval(p));
         let mut sheets: Vec<Sheet> = Vec::new();
+        let mut s = Vec::new();
         for a in 0..8usize {
             for axis in 0..3 {
                 let b = a | (1 << axis);
-                if b == a {
+                let (fa, fb) = (values[a], values[b]);
+                if b == a || !(fa.is_finite() && fb.is_finite()) || (fa < 0.0) == (fb < 0.0) {
                     continue;
                 }
-                if let Some(root) = self.root(corner(a), corner(b)) {
-                    let mut s = Vec::new();
-                    self.expr.eval_branches(root, &mut s);
-                    if !sheets.contains(&s) {
-                        sheets.push(s);
-                    }
+                let crossing = corners[a].lerp(corners[b], fa / (fa - fb));
+                self.expr.eval_branches(crossing, &mut s);
+                if !sheets.contains(&s) {
+                    sheets.push(s.clone());
                 }
             }
         }
@@ -276,25 +305,6 @@ impl<'a> Ctx<'a> {
         pairs
     }
 
-    /// A root of the expression on the segment `a`–`b` when it changes sign there.
-    fn root(&self, a: DVec3, b: DVec3) -> Option<DVec3> {
-        let (fa, fb) = (self.expr.eval(a), self.expr.eval(b));
-        if !(fa.is_finite() && fb.is_finite()) || (fa < 0.0) == (fb < 0.0) {
-            return None;
-        }
-        let (mut lo, mut hi) = (a, b);
-        // To 2^-30 of the edge: enough to tell which sheet the root is on.
-        for _ in 0..30 {
-            let mid = lo.lerp(hi, 0.5);
-            if (self.expr.eval(mid) < 0.0) == (fa < 0.0) {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        Some(lo.lerp(hi, 0.5))
-    }
-
     /// The kept pieces of a candidate, those sharper than the feature angle somewhere (see
     /// the module docs).
     fn clip(&self, c: &Candidate) -> Vec<Piece> {
@@ -302,7 +312,7 @@ impl<'a> Ctx<'a> {
             ctx: self,
             sheets: &c.sheets,
         };
-        cut_to(&pair, &c.points, c.closed, SAMPLING * self.diag)
+        cut_to(&pair, &c.points, c.closed, SAMPLING * self.diag, BISECTIONS)
             .into_iter()
             .filter(|piece| piece.points.iter().any(|&x| pair.sharp(x, self.cos_angle)))
             .collect()
@@ -316,6 +326,18 @@ struct Pair<'a, 'b> {
 }
 
 impl Pair<'_, '_> {
+    /// The sheets' normals at `x` when [`Keep::keep_point`] holds there: `x` is on the
+    /// surface and the normals differ by more than the floor (the cheaper test first, most
+    /// points of a candidate traced on the sheets' extensions fail it).
+    fn normals_if_kept(&self, x: DVec3) -> Option<(DVec3, DVec3)> {
+        let (_, na, norm) = self.ctx.sheet(&self.sheets[0], x);
+        if !self.ctx.on_surface(x, norm) {
+            return None;
+        }
+        let (_, nb, _) = self.ctx.sheet(&self.sheets[1], x);
+        (na.dot(nb) < self.ctx.cos_floor).then_some((na, nb))
+    }
+
     /// Both sheets at `x` (see [`Ctx::sheet`]).
     fn at(&self, x: DVec3) -> [(f64, DVec3, f64); 2] {
         self.sheets.each_ref().map(|s| self.ctx.sheet(s, x))
@@ -355,19 +377,19 @@ impl TwoSheets for Pair<'_, '_> {
     fn gradients(&self, x: DVec3) -> [DVec3; 2] {
         self.sheets.each_ref().map(|s| self.ctx.sheet(s, x).1)
     }
+    fn values_and_gradients(&self, x: DVec3) -> ([f64; 2], [DVec3; 2]) {
+        let [(va, na, _), (vb, nb, _)] = self.at(x);
+        ([va, vb], [na, nb])
+    }
 }
 
 impl Keep for Pair<'_, '_> {
     fn keep(&self, x: DVec3) -> bool {
-        let [(_, na, norm), (_, nb, _)] = self.at(x);
-        self.ctx.on_surface(x, norm)
-            && na.dot(nb) < self.ctx.cos_floor
-            && self.one_side(0, x, na, nb)
-            && self.one_side(1, x, nb, na)
+        self.normals_if_kept(x)
+            .is_some_and(|(na, nb)| self.one_side(0, x, na, nb) && self.one_side(1, x, nb, na))
     }
     fn keep_point(&self, x: DVec3) -> bool {
-        let [(_, na, norm), (_, nb, _)] = self.at(x);
-        self.ctx.on_surface(x, norm) && na.dot(nb) < self.ctx.cos_floor
+        self.normals_if_kept(x).is_some()
     }
     fn project(&self, x: DVec3) -> DVec3 {
         newton2(self, x, self.ctx.diag).unwrap_or(x)

@@ -59,6 +59,9 @@ pub(super) enum On {
 /// fraction: protection could not resolve it anyway).
 const SAMPLING: f64 = 1e-3;
 
+/// Bisection steps for a cut (the parameter ends up within 2^-60 of the change).
+const BISECTIONS: usize = 60;
+
 impl Ctx<'_> {
     /// The tree's value at `p`, with the deciding leaves pushed onto `out`; `None` inside
     /// a smooth union's blend.
@@ -223,7 +226,7 @@ impl Ctx<'_> {
             ctx: self,
             on: c.on,
         };
-        cut_to(&keep, &c.points, c.closed, SAMPLING * self.diag)
+        cut_to(&keep, &c.points, c.closed, SAMPLING * self.diag, BISECTIONS)
     }
 }
 
