@@ -72,7 +72,8 @@ if [ -x "$PY" ]; then
   "$PY" -c 'import manifold3d' 2>/dev/null || "$PY" -m pip install --quiet manifold3d
   "$PY" scripts/bench_inputs.py "$S" "$O/in"
   echo "== CAD parts and scans: size 1.5% / distance 0.15% / angle 30, --threads 1 vs CGAL"
-  for m in plate lbracket flange wedge twoboxes lens135-fine lens135-scan; do
+  for m in plate lbracket flange wedge twoboxes lens135-fine lens135-scan \
+           gear nut thinbox spherebox bushing cone slot notched cross cup; do
     IN="$O/in/$m.obj"
     DIAG=$("$PY" -c "
 import sys; sys.path.insert(0, 'validation'); import validate, numpy as np
