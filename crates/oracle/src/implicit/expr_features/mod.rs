@@ -8,14 +8,16 @@
 //!
 //! # Method
 //!
-//! * **Seeds.** On a grid of [`SEED_CELLS`] cells along the bbox's longest side, the roots
-//!   of the expression on the edges of every cell it changes sign in are found by bisection,
-//!   each with the branches that hold there. A cell whose roots lie on different sheets may
-//!   hold their crease: its center is projected onto both sheets by Gauss–Newton (sheets that
+//! * **Seeds.** On a grid of [`SEED_CELLS`] cells along the bbox's longest side, the cells
+//!   the expression changes sign in whose corners lie on different sheets (a crease lies where
+//!   a kink switches) are searched: where the surface crosses their edges (by linear
+//!   interpolation) the branches that hold there say which sheets it is on. For each pair of
+//!   different sheets, the cell's center is projected onto both by Gauss–Newton (sheets that
 //!   are the same function, as when only a kink that does not decide the value differs, fail
-//!   here at once).
-//! * **Traces.** A seed that is a crease is traced on the two sheets' extensions (the
-//!   shared tracer of [`super::crease_curves`]), unless an earlier trace passed it.
+//!   here at once); the point is a seed where it is a crease.
+//! * **Traces.** A seed is traced on the two sheets' extensions (the shared tracer of
+//!   [`super::crease_curves`]), unless an earlier trace passed it. Seeds are found in chunks
+//!   of cells in parallel, traces made in order between chunks.
 //! * **Cuts.** A traced curve is kept where it is on the surface (the expression is zero
 //!   there, not just the two sheets), where each sheet is the surface on exactly one side
 //!   (probed a hair away: a sheet on both sides is a seam of coplanar pieces, on neither a
@@ -30,7 +32,9 @@
 //! # Limits
 //!
 //! A crease loop that fits in one seed cell may be missed, and a crease whose two sheets meet
-//! tangentially is not traced. Non-smooth functions other than the kinks (`floor`, `sign`,
+//! tangentially is not traced. A cell that a traced crease crosses is not seeded again, so a
+//! crease that only runs through cells other creases cross (shorter than a cell or two, next to
+//! them) may be missed too. Non-smooth functions other than the kinks (`floor`, `sign`,
 //! `%`, ...) are not split into sheets: their creases and jumps are not found.
 
 use std::hash::{Hash, Hasher};
