@@ -37,18 +37,7 @@ impl Grid {
 
     /// The center of cell number `cell` (x fastest).
     pub(in crate::implicit) fn center(&self, cell: u32) -> DVec3 {
-        self.node_of(cell) + 0.5 * self.cell
-    }
-
-    /// The minimum node of cell number `cell`.
-    pub(in crate::implicit) fn node_of(&self, cell: u32) -> DVec3 {
-        let c = cell as usize;
-        let (i, j, k) = (
-            c % self.n[0],
-            (c / self.n[0]) % self.n[1],
-            c / (self.n[0] * self.n[1]),
-        );
-        self.node(i, j, k)
+        self.node_at(self.cell_nodes(cell)[0]) + 0.5 * self.cell
     }
 
     /// The indices (x fastest) of the 8 nodes of cell number `cell`.
@@ -86,35 +75,35 @@ impl Grid {
         }
     }
 
+    /// Number of nodes.
+    pub(in crate::implicit) fn node_count(&self) -> usize {
+        self.n.iter().map(|n| n + 1).product()
+    }
+
+    /// The node of index `n` (x fastest, as [`Grid::cell_nodes`] numbers them).
+    pub(in crate::implicit) fn node_at(&self, n: usize) -> DVec3 {
+        let [mx, my, _] = self.n.map(|n| n + 1);
+        self.node(n % mx, (n / mx) % my, n / (mx * my))
+    }
+
     /// The cells (sorted) where `f` changes sign at the corners.
     pub(in crate::implicit) fn sign_change_cells(&self, f: impl Fn(DVec3) -> f64) -> Vec<u32> {
-        let [nx, ny, nz] = self.n;
-        let (mx, my) = (nx + 1, ny + 1);
-        let mut values = Vec::with_capacity(mx * my * (nz + 1));
-        for k in 0..=nz {
-            for j in 0..=ny {
-                for i in 0..=nx {
-                    values.push(f(self.node(i, j, k)));
+        let values: Vec<f64> = (0..self.node_count()).map(|n| f(self.node_at(n))).collect();
+        self.sign_change_cells_of(&values)
+    }
+
+    /// The cells (sorted) whose corners' `values` (one per node, in node order) change sign.
+    pub(in crate::implicit) fn sign_change_cells_of(&self, values: &[f64]) -> Vec<u32> {
+        let cells = self.n.iter().product::<usize>() as u32;
+        (0..cells)
+            .filter(|&c| {
+                let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+                for n in self.cell_nodes(c) {
+                    lo = lo.min(values[n]);
+                    hi = hi.max(values[n]);
                 }
-            }
-        }
-        let mut out = Vec::new();
-        for k in 0..nz {
-            for j in 0..ny {
-                for i in 0..nx {
-                    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-                    for c in 0..8 {
-                        let (di, dj, dk) = (c & 1, (c >> 1) & 1, c >> 2);
-                        let v = values[(i + di) + mx * ((j + dj) + my * (k + dk))];
-                        lo = lo.min(v);
-                        hi = hi.max(v);
-                    }
-                    if lo <= 0.0 && hi >= 0.0 {
-                        out.push((i + nx * (j + ny * k)) as u32);
-                    }
-                }
-            }
-        }
-        out
+                lo <= 0.0 && hi >= 0.0
+            })
+            .collect()
     }
 }

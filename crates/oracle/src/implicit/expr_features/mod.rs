@@ -173,13 +173,13 @@ impl<'a> Ctx<'a> {
         let grid = Grid::new(&self.bbox, SEED_CELLS);
         // A crease lies where a kink switches, so a cell it crosses (but perhaps a few where
         // it only grazes the switch) has corners on different sheets.
-        let nodes = self.node_sheets(&grid);
+        let (values, sheets) = self.at_nodes(&grid);
         let cells: Vec<u32> = grid
-            .sign_change_cells(|x| self.expr.eval(x))
+            .sign_change_cells_of(&values)
             .into_iter()
             .filter(|&c| {
                 let [first, rest @ ..] = grid.cell_nodes(c);
-                rest.iter().any(|&n| nodes[n] != nodes[first])
+                rest.iter().any(|&n| sheets[n] != sheets[first])
             })
             .collect();
         // In chunks: seeds in parallel, then traces in order; a cell that a trace crossed is
@@ -194,7 +194,7 @@ impl<'a> Ctx<'a> {
                 .collect();
             let seeds: Vec<(DVec3, [Sheet; 2])> = todo
                 .par_iter()
-                .flat_map_iter(|&cell| self.seeds(&grid, cell))
+                .flat_map_iter(|&cell| self.seeds(&grid, &values, cell))
                 .collect();
             for (seed, sheets) in seeds {
                 if let Some(c) = self.traced(seed, sheets, &out) {
@@ -208,10 +208,10 @@ impl<'a> Ctx<'a> {
 
     /// The crease seeds of `cell`: for each pair of sheets its edges' roots lie on, the
     /// point on both near the cell, where it is a crease.
-    fn seeds(&self, grid: &Grid, cell: u32) -> Vec<(DVec3, [Sheet; 2])> {
+    fn seeds(&self, grid: &Grid, values: &[f64], cell: u32) -> Vec<(DVec3, [Sheet; 2])> {
         let center = grid.center(cell);
         let reach = 2.0 * grid.cell.max_element();
-        self.cell_pairs(grid, cell)
+        self.cell_pairs(grid, values, cell)
             .into_iter()
             .filter_map(|sheets| {
                 let pair = Pair {
@@ -253,44 +253,37 @@ impl<'a> Ctx<'a> {
         })
     }
 
-    /// A hash of the sheet (the kinks' branches) at every node of `grid`, in its node order.
-    fn node_sheets(&self, grid: &Grid) -> Vec<u64> {
-        let [nx, ny, nz] = grid.n;
-        (0..(nx + 1) * (ny + 1) * (nz + 1))
+    /// The expression's value and a hash of its sheet (the kinks' branches) at every node of
+    /// `grid`, in node order, from one evaluation each.
+    fn at_nodes(&self, grid: &Grid) -> (Vec<f64>, Vec<u64>) {
+        (0..grid.node_count())
             .into_par_iter()
             .map_init(Vec::new, |sheet, n| {
-                let (i, j, k) = (
-                    n % (nx + 1),
-                    (n / (nx + 1)) % (ny + 1),
-                    n / ((nx + 1) * (ny + 1)),
-                );
-                self.expr.eval_branches(grid.node(i, j, k), sheet);
+                let value = self.expr.eval_branches(grid.node_at(n), sheet);
                 let mut h = std::collections::hash_map::DefaultHasher::new();
                 sheet.hash(&mut h);
-                h.finish()
+                (value, h.finish())
             })
-            .collect()
+            .unzip()
     }
 
     /// The distinct pairs of sheets of the surface's crossings of the edges of `cell`.
     /// A crossing is placed by linear interpolation: it only has to be nearer the surface
     /// than any switch of sheet that the surface does not cross there.
-    fn cell_pairs(&self, grid: &Grid, cell: u32) -> Vec<[Sheet; 2]> {
-        let o = grid.node_of(cell);
-        let corners: [DVec3; 8] = std::array::from_fn(|c| {
-            o + DVec3::new((c & 1) as f64, ((c >> 1) & 1) as f64, (c >> 2) as f64) * grid.cell
-        });
-        let values = corners.map(|p| self.expr.eval(p));
+    /// `values` are the expression's at the grid's nodes.
+    fn cell_pairs(&self, grid: &Grid, values: &[f64], cell: u32) -> Vec<[Sheet; 2]> {
+        let nodes = grid.cell_nodes(cell);
         let mut sheets: Vec<Sheet> = Vec::new();
         let mut s = Vec::new();
         for a in 0..8usize {
             for axis in 0..3 {
                 let b = a | (1 << axis);
-                let (fa, fb) = (values[a], values[b]);
+                let (fa, fb) = (values[nodes[a]], values[nodes[b]]);
                 if b == a || !(fa.is_finite() && fb.is_finite()) || (fa < 0.0) == (fb < 0.0) {
                     continue;
                 }
-                let crossing = corners[a].lerp(corners[b], fa / (fa - fb));
+                let (pa, pb) = (grid.node_at(nodes[a]), grid.node_at(nodes[b]));
+                let crossing = pa.lerp(pb, fa / (fa - fb));
                 self.expr.eval_branches(crossing, &mut s);
                 if !sheets.contains(&s) {
                     sheets.push(s.clone());
