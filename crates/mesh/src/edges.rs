@@ -35,21 +35,41 @@ pub struct EdgeTable {
 }
 
 impl EdgeTable {
-    /// The table of `triangles` over `num_vertices` vertices (sorting, `O(F log F)`).
+    /// The table of `triangles` over `num_vertices` vertices, in `O(V + F)` plus the
+    /// sorting of each vertex's few edges.
     pub fn new(num_vertices: usize, triangles: &[[u32; 3]]) -> Self {
-        let mut keyed: Vec<(u32, u32, u32, u8)> = Vec::with_capacity(3 * triangles.len());
-        for (f, t) in triangles.iter().enumerate() {
-            if t.iter().any(|&i| i as usize >= num_vertices) {
-                continue;
-            }
-            for k in 0..3 {
-                let (a, b) = (t[k], t[(k + 1) % 3]);
-                if a != b {
-                    keyed.push((a.min(b), a.max(b), f as u32, k as u8));
-                }
-            }
+        // A counting sort by the smaller vertex, then each vertex's bucket sorted by
+        // (larger vertex, face, corner): the lexicographic order a sort of all uses would
+        // give, without sorting millions of them at once.
+        let corners = || {
+            triangles
+                .iter()
+                .enumerate()
+                .filter(|(_, t)| t.iter().all(|&i| (i as usize) < num_vertices))
+                .flat_map(|(f, t)| {
+                    (0..3).filter_map(move |k| {
+                        let (a, b) = (t[k], t[(k + 1) % 3]);
+                        (a != b).then_some((a.min(b), a.max(b), f as u32, k as u8))
+                    })
+                })
+        };
+        let mut bucket_start = vec![0u32; num_vertices + 1];
+        for (lo, ..) in corners() {
+            bucket_start[lo as usize + 1] += 1;
         }
-        keyed.sort_unstable();
+        for v in 0..num_vertices {
+            bucket_start[v + 1] += bucket_start[v];
+        }
+        let mut fill = bucket_start.clone();
+        let mut keyed = vec![(0u32, 0u32, 0u32, 0u8); bucket_start[num_vertices] as usize];
+        for use_ in corners() {
+            let slot = &mut fill[use_.0 as usize];
+            keyed[*slot as usize] = use_;
+            *slot += 1;
+        }
+        for v in 0..num_vertices {
+            keyed[bucket_start[v] as usize..bucket_start[v + 1] as usize].sort_unstable();
+        }
         let mut table = EdgeTable {
             edges: Vec::new(),
             starts: Vec::new(),

@@ -2,7 +2,7 @@
 //! removal), normals, volume and box. Its diagnostics live beside it:
 //! [`crate::topology`], [`crate::quality`], [`crate::defect`].
 
-use std::collections::HashMap;
+use rustc_hash::FxHashMap;
 
 use glam::DVec3;
 
@@ -133,7 +133,8 @@ impl TriMesh {
                 (p.z + 0.0).to_bits(),
             ]
         };
-        let mut by_pos: HashMap<[u64; 3], u32> = HashMap::with_capacity(n);
+        let mut by_pos: FxHashMap<[u64; 3], u32> =
+            FxHashMap::with_capacity_and_hasher(n, Default::default());
         let mut map = vec![None; n];
         let mut positions = Vec::new();
         for (i, &p) in self.positions.iter().enumerate() {
@@ -167,7 +168,8 @@ impl TriMesh {
     /// Returns `(degenerate_removed, duplicates_removed)`.
     pub fn remove_degenerate_and_duplicate_faces(&mut self) -> (usize, usize) {
         let n = self.positions.len();
-        let mut seen: HashMap<[u32; 3], ()> = HashMap::with_capacity(self.triangles.len());
+        let mut seen: FxHashMap<[u32; 3], ()> =
+            FxHashMap::with_capacity_and_hasher(self.triangles.len(), Default::default());
         let (mut degenerate, mut duplicate) = (0, 0);
         let positions = &self.positions;
         self.triangles.retain(|&[a, b, c]| {

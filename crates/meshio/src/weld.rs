@@ -5,9 +5,10 @@
 //! the part's size for doubles, one f32 step for binary STL). An exact weld
 //! leaves those copies apart and the mesh reads as hundreds of open edges.
 
-use std::collections::HashMap;
+use std::collections::hash_map::Entry;
 
 use glam::DVec3;
+use rustc_hash::FxHashMap;
 
 /// Default weld tolerance, as a fraction of the bounding-box diagonal.
 ///
@@ -23,9 +24,11 @@ pub const DEFAULT_WELD_TOLERANCE: f64 = 1e-6;
 /// used vertex onto that vertex's position, so that the exact weld merges them.
 /// Returns how many vertices moved.
 ///
-/// The representative of a vertex is the first earlier representative within
-/// the tolerance (in file order), so welds do not chain: no vertex moves farther
-/// than `tolerance`, and the result does not depend on hash order.
+/// The representative of a vertex is the earliest representative (in file order)
+/// within the tolerance, so welds do not chain: no vertex moves farther than
+/// `tolerance`, and the result does not depend on hash order. Copies of one position
+/// all go where its first copy went (an STL repeats each vertex per face: the grid
+/// search runs once per distinct position, not once per copy).
 /// Only vertices marked in `used` take part (an unused vertex is dropped later
 /// and must not attract used ones).
 pub(crate) fn snap_near_duplicates(
@@ -51,36 +54,54 @@ pub(crate) fn snap_near_duplicates(
         let c = (p / tolerance).floor();
         [c.x as i64, c.y as i64, c.z as i64]
     };
-    let mut cells: HashMap<[i64; 3], Vec<u32>> = HashMap::new();
+    // Adding 0.0 maps -0.0 to +0.0, as the exact weld does.
+    let exact_key = |p: DVec3| {
+        [
+            (p.x + 0.0).to_bits(),
+            (p.y + 0.0).to_bits(),
+            (p.z + 0.0).to_bits(),
+        ]
+    };
+    let mut first_copy: FxHashMap<[u64; 3], u32> = FxHashMap::default();
+    let mut cells: FxHashMap<[i64; 3], Vec<u32>> = FxHashMap::default();
     let mut moved = 0;
     for i in 0..n {
         if !used[i] {
             continue;
         }
         let p = positions[i];
-        let c = cell_of(p);
-        let mut rep = None;
-        'search: for dx in -1..=1 {
-            for dy in -1..=1 {
-                for dz in -1..=1 {
-                    let key = [c[0] + dx, c[1] + dy, c[2] + dz];
-                    for &j in cells.get(&key).map(Vec::as_slice).unwrap_or(&[]) {
-                        if (positions[j as usize] - p).length() <= tolerance {
-                            rep = Some(j);
-                            break 'search;
+        let target = match first_copy.entry(exact_key(p)) {
+            Entry::Occupied(first) => positions[*first.get() as usize],
+            Entry::Vacant(slot) => {
+                slot.insert(i as u32);
+                let c = cell_of(p);
+                let mut rep: Option<u32> = None;
+                for dx in -1..=1 {
+                    for dy in -1..=1 {
+                        for dz in -1..=1 {
+                            let key = [c[0] + dx, c[1] + dy, c[2] + dz];
+                            for &j in cells.get(&key).map(Vec::as_slice).unwrap_or(&[]) {
+                                if rep.is_none_or(|r| j < r)
+                                    && (positions[j as usize] - p).length() <= tolerance
+                                {
+                                    rep = Some(j);
+                                }
+                            }
                         }
                     }
                 }
-            }
-        }
-        match rep {
-            Some(j) => {
-                if positions[j as usize] != p {
-                    positions[i] = positions[j as usize];
-                    moved += 1;
+                match rep {
+                    Some(j) => positions[j as usize],
+                    None => {
+                        cells.entry(c).or_default().push(i as u32);
+                        p
+                    }
                 }
             }
-            None => cells.entry(c).or_default().push(i as u32),
+        };
+        if target != p {
+            positions[i] = target;
+            moved += 1;
         }
     }
     moved
@@ -142,5 +163,27 @@ mod tests {
         let mut p = vec![DVec3::new(5e-7, 0.0, 0.0), DVec3::ZERO, DVec3::X, DVec3::Y];
         snap_near_duplicates(&mut p, &[false, true, true, true], 1e-6);
         assert_eq!(p[1], DVec3::ZERO);
+    }
+
+    #[test]
+    fn the_earliest_representative_wins_and_copies_follow_their_first() {
+        // 1 is within the tolerance of both representatives 0 and 2 (0.9 from each); 0 is
+        // earlier in the file, though 2 lies in the grid cell searched first.
+        let mut p = vec![
+            DVec3::new(1.8, 0.0, 0.0),
+            DVec3::new(0.9, 0.0, 0.0),
+            DVec3::ZERO,
+            DVec3::new(0.9, 0.0, 0.0),
+        ];
+        let mut q = p.clone();
+        q[2] = DVec3::new(0.0, 5.0, 0.0);
+        let moved = snap_near_duplicates(&mut p, &[true; 4], 1.0);
+        assert_eq!(moved, 2);
+        assert_eq!(p[1], DVec3::new(1.8, 0.0, 0.0));
+        // The copy 3 of 1 goes where 1 went, so the exact weld makes them one vertex.
+        assert_eq!(p[3], p[1]);
+        // Without the competing representative the result is the same.
+        snap_near_duplicates(&mut q, &[true; 4], 1.0);
+        assert_eq!((q[1], q[3]), (p[1], p[3]));
     }
 }

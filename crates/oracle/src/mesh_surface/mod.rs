@@ -357,7 +357,14 @@ impl MeshSurface {
 
     /// Per edge-connected component, its largest face among those `keep`
     /// accepts (components without one give none), in face order.
-    pub(crate) fn largest_face_per_component(&self, keep: impl Fn(usize) -> bool) -> Vec<usize> {
+    ///
+    /// `keep` is asked largest face first and only until it accepts one (for the winding
+    /// solid it costs winding-number evaluations, and the largest face nearly always passes);
+    /// ties in area go to the lower face index.
+    pub(crate) fn largest_face_per_component(
+        &self,
+        keep: impl Fn(usize) -> bool + Sync,
+    ) -> Vec<usize> {
         let nf = self.mesh.triangles.len();
         let mut uf = UnionFind::new(nf);
         for (f, nb) in self.neighbors.iter().enumerate() {
@@ -367,16 +374,40 @@ impl MeshSurface {
                 }
             }
         }
-        let mut best: HashMap<u32, (f64, usize)> = HashMap::new();
-        for f in (0..nf).filter(|&f| keep(f)) {
-            let r = uf.find(f as u32);
-            let area = self.face_area(f);
-            let e = best.entry(r).or_insert((area, f));
-            if area > e.0 {
-                *e = (area, f);
+        let areas: Vec<f64> = (0..nf).into_par_iter().map(|f| self.face_area(f)).collect();
+        // Larger area first, then lower index.
+        let before = |f: usize, g: usize| areas[f].total_cmp(&areas[g]).then(g.cmp(&f)).is_gt();
+        let mut largest: HashMap<u32, usize> = HashMap::new();
+        for f in 0..nf {
+            let best = largest.entry(uf.find(f as u32)).or_insert(f);
+            if before(f, *best) {
+                *best = f;
             }
         }
-        let mut faces: Vec<usize> = best.values().map(|&(_, f)| f).collect();
+        let mut faces = Vec::with_capacity(largest.len());
+        let mut rejected = Vec::new();
+        for (&root, &f) in &largest {
+            if keep(f) {
+                faces.push(f);
+            } else {
+                rejected.push(root);
+            }
+        }
+        if !rejected.is_empty() {
+            // Components whose largest face is not kept (for the solid: shells inside or
+            // outside it) are searched further, in the same order.
+            let mut members: HashMap<u32, Vec<usize>> =
+                rejected.into_iter().map(|r| (r, Vec::new())).collect();
+            for f in 0..nf {
+                if let Some(m) = members.get_mut(&uf.find(f as u32)) {
+                    m.push(f);
+                }
+            }
+            for mut component in members.into_values() {
+                component.sort_unstable_by(|&f, &g| areas[g].total_cmp(&areas[f]).then(f.cmp(&g)));
+                faces.extend(component.into_par_iter().skip(1).find_first(|&f| keep(f)));
+            }
+        }
         faces.sort_unstable();
         faces
     }
