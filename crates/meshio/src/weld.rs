@@ -50,9 +50,22 @@ pub(crate) fn snap_near_duplicates(
     if tolerance < max_abs * f64::EPSILON * 4.0 {
         return 0;
     }
+    // Cells four tolerances wide: a ball of the tolerance reaches into a neighbouring cell
+    // only across a face it lies within the tolerance of, so most searches read one cell.
+    let cell_size = 4.0 * tolerance;
     let cell_of = |p: DVec3| {
-        let c = (p / tolerance).floor();
+        let c = (p / cell_size).floor();
         [c.x as i64, c.y as i64, c.z as i64]
+    };
+    // The cell offsets along one axis the ball around coordinate `x` (in cell `c`) reaches.
+    // The rounding of the cell bounds is below a quarter tolerance (the guard above), so a
+    // reach of 1.25 tolerances never misses a cell the ball meets.
+    let r = 1.25 * tolerance;
+    let reach = |x: f64, c: i64| {
+        let lo = c as f64 * cell_size;
+        let below = x - r < lo;
+        let above = x + r >= lo + cell_size;
+        (if below { -1 } else { 0 })..=(if above { 1 } else { 0 })
     };
     // Adding 0.0 maps -0.0 to +0.0, as the exact weld does.
     let exact_key = |p: DVec3| {
@@ -76,9 +89,9 @@ pub(crate) fn snap_near_duplicates(
                 slot.insert(i as u32);
                 let c = cell_of(p);
                 let mut rep: Option<u32> = None;
-                for dx in -1..=1 {
-                    for dy in -1..=1 {
-                        for dz in -1..=1 {
+                for dx in reach(p.x, c[0]) {
+                    for dy in reach(p.y, c[1]) {
+                        for dz in reach(p.z, c[2]) {
                             let key = [c[0] + dx, c[1] + dy, c[2] + dz];
                             for &j in cells.get(&key).map(Vec::as_slice).unwrap_or(&[]) {
                                 if rep.is_none_or(|r| j < r)

@@ -1,15 +1,13 @@
 //! A conservative lower bound of the distance to a triangle set, on a grid of cubes:
 //! [`crate::Surface::clearance`] for mesh surfaces.
 //!
-//! Every cell that a triangle's bounding box overlaps is marked; a breadth-first pass
+//! Every cell that a triangle's bounding box overlaps is marked; a distance transform
 //! over the 26-neighbourhood then gives each cell its Chebyshev distance `k` (in cells)
 //! to the nearest marked cell. A point in a cell at distance `k` is at least `(k − 1)`
 //! cell sizes from every triangle (the cells between them are empty along one axis);
 //! one more cell is given up so that a point rounded into the neighbouring cell is
 //! still bounded correctly. Cheap to build (the triangles' boxes, one pass over the
 //! cells) and one array read per query, against a BVH nearest-point search.
-
-use std::collections::VecDeque;
 
 use glam::DVec3;
 
@@ -54,52 +52,18 @@ impl ClearanceGrid {
             steps: vec![FAR; dims[0] * dims[1] * dims[2]],
             bbox,
         };
-        let mut queue = VecDeque::new();
         for t in triangles {
             let [a, b, c] = t.map(|i| positions[i as usize]);
             let lo = grid.cell_of(a.min(b).min(c));
             let hi = grid.cell_of(a.max(b).max(c));
             for k in lo[2]..=hi[2] {
                 for j in lo[1]..=hi[1] {
-                    for i in lo[0]..=hi[0] {
-                        let idx = grid.index([i, j, k]);
-                        if grid.steps[idx] != 0 {
-                            grid.steps[idx] = 0;
-                            queue.push_back(idx as u32);
-                        }
-                    }
+                    let row = grid.index([0, j, k]);
+                    grid.steps[row + lo[0]..=row + hi[0]].fill(0);
                 }
             }
         }
-        // Multi-source breadth-first search: Chebyshev distance in cells.
-        while let Some(ci) = queue.pop_front() {
-            let ci = ci as usize;
-            let c = [
-                ci % dims[0],
-                (ci / dims[0]) % dims[1],
-                ci / (dims[0] * dims[1]),
-            ];
-            let next = grid.steps[ci].saturating_add(1);
-            if next == FAR {
-                continue;
-            }
-            for dk in -1i64..=1 {
-                for dj in -1i64..=1 {
-                    for di in -1i64..=1 {
-                        let n = [c[0] as i64 + di, c[1] as i64 + dj, c[2] as i64 + dk];
-                        if n.iter().zip(&dims).any(|(&x, &d)| x < 0 || x >= d as i64) {
-                            continue;
-                        }
-                        let n = n.map(|x| x as usize);
-                        let idx = grid.index(n);
-                        if grid.steps[idx] > next {
-                            grid.steps[idx] = next;
-                            queue.push_back(idx as u32);
-                        }
-                    }
-                }
-            }
-        }
+        chessboard_transform(&mut grid.steps, dims);
         grid
     }
 
@@ -136,6 +100,68 @@ impl ClearanceGrid {
 
     fn index(&self, c: [usize; 3]) -> usize {
         c[0] + self.dims[0] * (c[1] + self.dims[1] * c[2])
+    }
+}
+
+/// Replaces every value of the `dims` grid `steps` (0 at marked cells, [`FAR`] elsewhere)
+/// by the Chebyshev (26-neighbour) distance in cells to the nearest marked cell, capped at
+/// [`FAR`].
+///
+/// Two raster passes of the 26-neighbourhood, forward then backward (Rosenfeld and
+/// Pfaltz's sequential transform). Exact: the steps of a shortest path to a cell can be
+/// reordered so that those going forward in raster order come first, and the grid is a
+/// box, so the reordered path stays in it; the forward pass finds the best such prefix and
+/// the backward pass the rest.
+fn chessboard_transform(steps: &mut [u8], dims: [usize; 3]) {
+    let [nx, ny, nz] = dims;
+    let row_start = |y: usize, z: usize| nx * (y + ny * z);
+    // Row by row: the 12 neighbours in other rows are the 3-wide minimum of four rows'
+    // element-wise minimum (vectorised), and the one in the same row is a running value.
+    let mut other = vec![FAR; nx];
+    let mut widened = vec![FAR; nx];
+    for backward in [false, true] {
+        let s: i64 = if backward { -1 } else { 1 };
+        for zi in 0..nz {
+            for yi in 0..ny {
+                let (y, z) = if backward {
+                    (ny - 1 - yi, nz - 1 - zi)
+                } else {
+                    (yi, zi)
+                };
+                other.fill(FAR);
+                // The rows earlier in this pass's order: the plane before (three rows) and
+                // the row before in this plane.
+                for (dy, dz) in [(-s, -s), (0, -s), (s, -s), (-s, 0)] {
+                    let (v, w) = (y as i64 + dy, z as i64 + dz);
+                    if v < 0 || w < 0 || v >= ny as i64 || w >= nz as i64 {
+                        continue;
+                    }
+                    let start = row_start(v as usize, w as usize);
+                    for (o, &n) in other.iter_mut().zip(&steps[start..start + nx]) {
+                        *o = (*o).min(n);
+                    }
+                }
+                for x in 0..nx {
+                    let lo = x.saturating_sub(1);
+                    let hi = (x + 1).min(nx - 1);
+                    widened[x] = other[lo].min(other[x]).min(other[hi]);
+                }
+                let row = &mut steps[row_start(y, z)..row_start(y, z) + nx];
+                let mut run = FAR;
+                let mut relax = |x: usize| {
+                    let v = row[x]
+                        .min(widened[x].saturating_add(1))
+                        .min(run.saturating_add(1));
+                    row[x] = v;
+                    run = v;
+                };
+                if backward {
+                    (0..nx).rev().for_each(&mut relax);
+                } else {
+                    (0..nx).for_each(&mut relax);
+                }
+            }
+        }
     }
 }
 
@@ -200,5 +226,43 @@ mod tests {
         }
         // Not trivially zero: most of the box is far from both triangles.
         assert!(positive * 2 > n, "{positive} of {n}");
+    }
+
+    #[test]
+    fn the_transform_gives_the_chebyshev_distance_to_the_nearest_marked_cell() {
+        // Corners and scattered cells of an uneven box, so paths of every direction meet.
+        let dims = [23, 11, 17];
+        let marked = [
+            [0, 0, 0],
+            [22, 10, 16],
+            [3, 1, 14],
+            [21, 0, 1],
+            [11, 9, 3],
+            [7, 5, 8],
+        ];
+        let mut steps = vec![FAR; dims[0] * dims[1] * dims[2]];
+        for &[x, y, z] in &marked {
+            steps[x + dims[0] * (y + dims[1] * z)] = 0;
+        }
+        chessboard_transform(&mut steps, dims);
+        for z in 0..dims[2] {
+            for y in 0..dims[1] {
+                for x in 0..dims[0] {
+                    let want = marked
+                        .iter()
+                        .map(|m| {
+                            [x, y, z]
+                                .iter()
+                                .zip(m)
+                                .map(|(&a, &b)| a.abs_diff(b))
+                                .max()
+                                .unwrap_or(0)
+                        })
+                        .min()
+                        .unwrap_or(0);
+                    assert_eq!(steps[x + dims[0] * (y + dims[1] * z)] as usize, want);
+                }
+            }
+        }
     }
 }
