@@ -361,8 +361,7 @@ pub fn sample_surface<S: Surface + ?Sized>(
             .par_iter()
             .map(|c| {
                 let x = root_min + cell * (DVec3::new(c[0] as f64, c[1] as f64, c[2] as f64) + 0.5);
-                let (q, nrm) = surface.closest_point(x);
-                ((x - q).length() <= 1.5 * half_diag).then_some((q, nrm))
+                surface.closest_point_within(x, 1.5 * half_diag)
             })
             .collect();
         let kept: Vec<usize> = (0..cells.len()).filter(|&i| results[i].is_some()).collect();

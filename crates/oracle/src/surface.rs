@@ -74,6 +74,14 @@ pub trait Surface: Send + Sync {
     /// The closest surface point to `p` and the unit outward normal there.
     fn closest_point(&self, p: DVec3) -> (DVec3, DVec3);
 
+    /// [`Surface::closest_point`] where it lies within `radius` of `p`, `None` otherwise.
+    /// A surface that can rule out far points early overrides it (a mesh prunes its BVH
+    /// at the radius); the answer is the same.
+    fn closest_point_within(&self, p: DVec3, radius: f64) -> Option<(DVec3, DVec3)> {
+        let (q, n) = self.closest_point(p);
+        ((p - q).length() <= radius).then_some((q, n))
+    }
+
     /// Whether `p` lies strictly inside the volume the surface bounds.
     fn is_inside(&self, p: DVec3) -> bool;
 

@@ -413,6 +413,46 @@ fn icosphere_crossings_through_all_vertices_and_edges() {
 }
 
 #[test]
+fn closest_point_within_a_radius_is_the_closest_point_or_none() {
+    let s = MeshSurface::new(read_obj("spot.obj")).unwrap();
+    let bb = s.bbox();
+    let diag = bb.diagonal();
+    let mut rng = Pcg64::seed_from_u64(3);
+    let (mut found, mut none) = (0, 0);
+    for _ in 0..2000 {
+        let p = DVec3::new(
+            rng.gen_range(bb.min.x..bb.max.x),
+            rng.gen_range(bb.min.y..bb.max.y),
+            rng.gen_range(bb.min.z..bb.max.z),
+        );
+        let (q, n) = s.closest_point(p);
+        let d = (p - q).length();
+        // Radii around the distance, and exactly at it.
+        for radius in [
+            0.5 * d,
+            d,
+            d * (1.0 + 1e-12),
+            2.0 * d,
+            rng.gen_range(0.0..0.2) * diag,
+        ] {
+            let within = s.closest_point_within(p, radius);
+            if d <= radius {
+                assert_eq!(
+                    within,
+                    Some((q, n)),
+                    "{p} at {radius}: the closest point is within"
+                );
+                found += 1;
+            } else {
+                assert_eq!(within, None, "{p}: nothing within {radius} < {d}");
+                none += 1;
+            }
+        }
+    }
+    assert!(found > 1000 && none > 1000, "{found} {none}");
+}
+
+#[test]
 fn crossings_match_brute_force_on_spot() {
     let s = MeshSurface::new(read_obj("spot.obj")).unwrap();
     let m = s.mesh().clone();

@@ -62,7 +62,14 @@ fn closest_on_triangle(p: DVec3, a: DVec3, b: DVec3, c: DVec3) -> (DVec3, Region
 impl MeshSurface {
     /// Nearest face to `p`: (squared distance, point, region, face).
     pub(super) fn nearest(&self, p: DVec3) -> (f64, DVec3, Region, usize) {
-        let mut best = (f64::INFINITY, p, Region::Interior, 0usize);
+        self.nearest_below(p, f64::INFINITY)
+    }
+
+    /// [`MeshSurface::nearest`] among the faces closer than `bound2` (a squared distance):
+    /// subtrees farther than that are never opened. Without such a face the squared
+    /// distance returned is `bound2`, and the point is `p` itself.
+    pub(super) fn nearest_below(&self, p: DVec3, bound2: f64) -> (f64, DVec3, Region, usize) {
+        let mut best = (bound2, p, Region::Interior, 0usize);
         if self.bvh.nodes.is_empty() {
             return best;
         }
@@ -98,5 +105,26 @@ impl MeshSurface {
             }
         }
         best
+    }
+
+    /// The normal of the surface at a closest point in `region` of face `f`: the face
+    /// normal inside it, the mean of the two face normals on an edge, the angle-weighted
+    /// vertex normal at a vertex.
+    pub(super) fn normal_at(&self, region: Region, f: usize) -> DVec3 {
+        let tri = self.mesh.triangles[f];
+        match region {
+            Region::Interior => self.face_normals[f],
+            Region::Vertex(k) => self.vertex_normals[tri[k] as usize],
+            Region::Edge(k) => {
+                let g = self.neighbors[f][k];
+                if g == u32::MAX {
+                    self.face_normals[f]
+                } else {
+                    (self.face_normals[f] + self.face_normals[g as usize])
+                        .try_normalize()
+                        .unwrap_or(self.face_normals[f])
+                }
+            }
+        }
     }
 }

@@ -69,7 +69,6 @@ use del3d::rng::SplitMix64;
 
 use crate::clearance_grid::ClearanceGrid;
 use crate::surface::{Crossing, Surface};
-use closest_point::Region;
 
 pub(crate) mod bvh;
 mod closest_point;
@@ -502,22 +501,17 @@ impl Surface for MeshSurface {
     /// vertex.
     fn closest_point(&self, p: DVec3) -> (DVec3, DVec3) {
         let (_, q, region, f) = self.nearest(p);
-        let tri = self.mesh.triangles[f];
-        let normal = match region {
-            Region::Interior => self.face_normals[f],
-            Region::Vertex(k) => self.vertex_normals[tri[k] as usize],
-            Region::Edge(k) => {
-                let g = self.neighbors[f][k];
-                if g == u32::MAX {
-                    self.face_normals[f]
-                } else {
-                    (self.face_normals[f] + self.face_normals[g as usize])
-                        .try_normalize()
-                        .unwrap_or(self.face_normals[f])
-                }
-            }
-        };
-        (q, normal)
+        (q, self.normal_at(region, f))
+    }
+
+    /// The BVH search starts with the radius as its bound, so far points are answered
+    /// after a few boxes.
+    fn closest_point_within(&self, p: DVec3, radius: f64) -> Option<(DVec3, DVec3)> {
+        // A bound a little above the radius: the nearest face is found whenever it is
+        // within the radius, and the test below is the default's, to the last bit.
+        let bound = radius * (1.0 + 1e-9);
+        let (d2, q, region, f) = self.nearest_below(p, bound * bound);
+        (d2 < bound * bound && (p - q).length() <= radius).then(|| (q, self.normal_at(region, f)))
     }
 
     /// Ray parity with exact, perturbation-consistent edge/vertex handling. Watertight
