@@ -525,6 +525,7 @@ pub fn remesh_job(
         "weld_distance": read.weld_distance,
         "merged_in_cracks": read.merged_in_cracks,
         "crack_weld_distance": read.crack_weld_distance,
+        "t_junction_vertices": read.t_junction_vertices,
     });
     extra.insert("input_report", input_report);
     if !opts.quiet && !opts.json && read.merged_within_tolerance > 0 {
@@ -537,6 +538,13 @@ pub fn remesh_job(
         eprintln!(
             "note: {} boundary vertices welded to another within {:.3e} to close cracks",
             read.merged_in_cracks, read.crack_weld_distance
+        );
+    }
+    if !opts.quiet && !opts.json && read.t_junction_vertices > 0 {
+        eprintln!(
+            "note: {} vertices lay on another triangle's open edge (T-junctions); those edges \
+             were split at them",
+            read.t_junction_vertices
         );
     }
     let job = |surface: Box<dyn Surface>, resolved: Resolved| Job {

@@ -263,3 +263,83 @@ fn two_spheres_a_hair_apart_are_sealed_closed_and_the_report_says_so() {
         "{text}"
     );
 }
+
+/// A 2 × 1 × 1 box whose top face is a 4 × 4 grid of squares (two triangles each) while
+/// its side faces are two triangles each: the top rim's 12 grid vertices touch the sides'
+/// edges without being their vertices (T-junctions), as when an editor or a CAD exporter
+/// subdivides one face alone.
+fn box_with_a_finer_top() -> mesh::TriMesh {
+    let (sx, n) = (2.0, 4usize);
+    let mut m = mesh::TriMesh::cuboid(glam::DVec3::ZERO, glam::DVec3::new(sx, 1.0, 1.0));
+    // Drop the two top triangles (all three vertices at z = 1).
+    m.triangles
+        .retain(|t| !t.iter().all(|&v| m.positions[v as usize].z == 1.0));
+    let mut grid = |i: usize, j: usize| {
+        let p = glam::DVec3::new(sx * i as f64 / n as f64, j as f64 / n as f64, 1.0);
+        match m.positions.iter().position(|&q| q == p) {
+            Some(v) => v as u32,
+            None => {
+                m.positions.push(p);
+                (m.positions.len() - 1) as u32
+            }
+        }
+    };
+    let mut top = Vec::new();
+    for i in 0..n {
+        for j in 0..n {
+            let (a, b, c, d) = (
+                grid(i, j),
+                grid(i + 1, j),
+                grid(i + 1, j + 1),
+                grid(i, j + 1),
+            );
+            // Outward (+z): counter-clockwise seen from above.
+            top.push([a, b, c]);
+            top.push([a, c, d]);
+        }
+    }
+    m.triangles.extend(top);
+    m
+}
+
+#[test]
+fn t_junctions_are_split_and_the_part_is_meshed_as_the_surface_it_is() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("box.obj");
+    meshio::write_mesh(&input, &box_with_a_finer_top()).unwrap();
+    let out = dir.path().join("out.obj");
+    let v = json_ok(&remesh(&input, &out, &["--json"]), "box with T-junctions");
+    let r = &v["input_report"];
+    assert_eq!(r["read"]["t_junction_vertices"], 12, "{r}");
+    assert_eq!(r["meshed_as"], "surface", "{r}");
+    assert!(
+        v["complete"].as_bool().unwrap() && v["closed"].as_bool().unwrap(),
+        "{v}"
+    );
+    assert_eq!(v["genus"], 0, "{v}");
+    // The box's own creases, not the rim pieces between T-vertices: 12 edges, 8 corners.
+    assert_eq!(v["params"]["features"]["curves"], 12, "{v}");
+    assert_eq!(v["params"]["features"]["corners"], 8, "{v}");
+    let mesh = meshio::read_mesh(&out).unwrap();
+    for corner in
+        mesh::TriMesh::cuboid(glam::DVec3::ZERO, glam::DVec3::new(2.0, 1.0, 1.0)).positions
+    {
+        let nearest = mesh
+            .positions
+            .iter()
+            .map(|p| p.distance(corner))
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            nearest < 1e-9,
+            "corner {corner} is {nearest} from the output"
+        );
+    }
+    // An explicit weld tolerance is the whole repair: the T-junctions stay, and the input
+    // is meshed as a dirty soup's solid.
+    let exact = json_ok(
+        &remesh(&input, &out, &["--json", "--weld-tolerance", "0"]),
+        "box with T-junctions, no repair",
+    );
+    assert_eq!(exact["input_report"]["read"]["t_junction_vertices"], 0);
+    assert_eq!(exact["input_report"]["meshed_as"], "winding_number_solid");
+}

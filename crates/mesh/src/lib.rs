@@ -38,6 +38,7 @@ pub mod geometry;
 pub mod quality;
 pub mod repair;
 pub mod summary;
+pub mod t_junctions;
 pub mod topology;
 pub mod trimesh;
 pub mod union_find;

@@ -425,7 +425,9 @@ pub struct ReadOptions {
     /// Whether boundary vertices left by that weld are also welded to one another within
     /// [`CRACK_WELD_TOLERANCE`] of the diagonal, when that closes at least half of the
     /// boundary edges: a soup whose copies of a vertex differ by more than the weld
-    /// tolerance reads as one crack per edge otherwise. Default true.
+    /// tolerance reads as one crack per edge otherwise. Also whether open edges are split
+    /// at the boundary vertices that lie on them within that tolerance (T-junctions), when
+    /// that leaves fewer open edges. Default true.
     pub close_cracks: bool,
 }
 
@@ -475,6 +477,10 @@ pub struct ReadReport {
     pub merged_in_cracks: usize,
     /// The crack weld tolerance in the mesh's units (0 when not used).
     pub crack_weld_distance: f64,
+    /// Vertices that lay on an open edge of another triangle (T-junctions, within the
+    /// crack weld tolerance) and now split it ([`mesh::t_junctions::split_t_junctions`];
+    /// 0 when none was found or the split was not kept).
+    pub t_junction_vertices: usize,
 }
 
 /// [`read_mesh`] with explicit options, also reporting what the weld did.
@@ -588,6 +594,12 @@ fn finish(
             mesh = closed;
             report.merged_in_cracks = merged;
             report.crack_weld_distance = CRACK_WELD_TOLERANCE * diagonal;
+        }
+        let tolerance = CRACK_WELD_TOLERANCE * diagonal;
+        if let Some((split, inserted)) = mesh::t_junctions::split_t_junctions(&mesh, tolerance) {
+            mesh = split;
+            report.t_junction_vertices = inserted;
+            report.crack_weld_distance = tolerance;
         }
     }
     Ok((mesh, report))
