@@ -461,6 +461,10 @@ const HIDE_MARGIN: f64 = 1.1;
 /// about 5° (then the first side ball's radius is ~3.5% of its distance to the corner).
 const CORNER_MARGIN: f64 = 1.02;
 
+/// A ball that does not close a chain has a radius below this fraction of the gap between
+/// its center and the end ball (so the check's disjointness holds with a margin).
+const END_CLEARANCE: f64 = 0.98;
+
 /// Consecutive balls overlap by this factor of their centers' distance at least.
 const OVERLAP: f64 = 1.1;
 /// The radius a new ball gets at most, as a fraction of the distance to its neighbours'
@@ -541,10 +545,12 @@ fn place_on_curve(
                 break;
             }
             let to_end = p.distance(end);
-            // A next ball inside the end ball would leave no room for the link after it.
-            // (Only in the second half: the end of a loop is its start.)
-            let clear_of_end = a.arc[j] < 0.5 * length || to_end > r_end;
             let rr = rho[j].min(RADIUS_CAP * d).max(min_radius);
+            // A ball that does not close the chain is not the end ball's neighbour, so it
+            // must not meet the end ball (the check's disjointness), with a margin. (Only in
+            // the second half: the end of a loop is its start.) Shrinking it to fit instead
+            // leaves the ball that must close the chain too little to link to.
+            let clear_of_end = a.arc[j] < 0.5 * length || rr < END_CLEARANCE * (to_end - r_end);
             let bends = !chord_ok(a, i, j, chord_tolerance);
             if bends && farthest.is_some() {
                 // The chord only gets worse farther along a bend.

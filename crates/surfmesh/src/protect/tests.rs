@@ -244,3 +244,45 @@ fn balls_at_missing_links_and_defects_are_halved_for_the_next_run() {
     assert!(again.max_radius() < 0.9 * p.max_radius());
     assert!(again.balls.len() > p.balls.len());
 }
+
+#[test]
+fn how_a_straight_edge_is_tessellated_does_not_change_its_balls() {
+    // The gear of a CAD export and the same gear subdivided once gave 688 and 988 balls: a
+    // ball placed just outside the end corner's ball but meeting it (not its neighbour, so
+    // a violation), whose fix halved the radii around it. Every edge of a box, whole or cut
+    // at uneven points, must get the same protection at every size.
+    let plain = detect_features(&cube(1.0), &FeatureOptions::default());
+    let cut = Features {
+        curves: plain
+            .curves
+            .iter()
+            .enumerate()
+            .map(|(k, c)| {
+                let (a, b) = (c.points[0], *c.points.last().unwrap());
+                let mut points = vec![a];
+                for s in [0.5, 0.13 + 0.05 * (k % 3) as f64, 0.71] {
+                    points.push(a.lerp(b, s));
+                }
+                points.sort_by(|p, q| p.distance(a).total_cmp(&q.distance(a)));
+                points.push(b);
+                FeatureCurve {
+                    points,
+                    closed: false,
+                }
+            })
+            .collect(),
+        corners: plain.corners.clone(),
+    };
+    for k in 0..40 {
+        let max_r = 0.02 + 0.006 * k as f64;
+        let whole = place_balls(&plain, (max_r, 1e-6), None, &[]);
+        let pieces = place_balls(&cut, (max_r, 1e-6), None, &[]);
+        assert_valid(&whole);
+        assert_valid(&pieces);
+        let (n, m) = (whole.balls.len() as f64, pieces.balls.len() as f64);
+        assert!(
+            (m - n).abs() <= 0.05 * n + 12.0,
+            "size {max_r}: {n} balls on whole edges, {m} on cut ones"
+        );
+    }
+}
