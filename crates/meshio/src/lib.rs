@@ -590,39 +590,33 @@ fn finish(
         - report.merged_within_tolerance
         - mesh.positions.len();
     if options.close_cracks && options.weld_tolerance > 0.0 {
-        if let Some((closed, merged)) = close_cracks(&mesh, CRACK_WELD_TOLERANCE * diagonal) {
-            mesh = closed;
-            report.merged_in_cracks = merged;
-            report.crack_weld_distance = CRACK_WELD_TOLERANCE * diagonal;
-        }
-        let tolerance = CRACK_WELD_TOLERANCE * diagonal;
-        if let Some((split, inserted)) = mesh::t_junctions::split_t_junctions(&mesh, tolerance) {
-            mesh = split;
-            report.t_junction_vertices = inserted;
-            report.crack_weld_distance = tolerance;
+        let open = boundary_edges(&mesh);
+        // A closed mesh (the common case) has no crack or T-junction to look for.
+        if !open.is_empty() {
+            let tolerance = CRACK_WELD_TOLERANCE * diagonal;
+            if let Some((closed, merged)) = close_cracks(&mesh, &open, tolerance) {
+                mesh = closed;
+                report.merged_in_cracks = merged;
+                report.crack_weld_distance = tolerance;
+            }
+            if let Some((split, inserted)) = mesh::t_junctions::split_t_junctions(&mesh, tolerance)
+            {
+                mesh = split;
+                report.t_junction_vertices = inserted;
+                report.crack_weld_distance = tolerance;
+            }
         }
     }
     Ok((mesh, report))
 }
 
-/// The mesh with its boundary vertices welded to one another within `tolerance`, and how
-/// many moved, when that closes at least half of its boundary edges and leaves no
+/// The mesh with its boundary vertices (the ends of `before`, its boundary edges) welded to
+/// one another within `tolerance`, and how many moved, when that closes at least half of its boundary edges and leaves no
 /// triangle with a repeated vertex; `None` otherwise (nothing to close, or zipping would
 /// change more than cracks).
-fn close_cracks(mesh: &TriMesh, tolerance: f64) -> Option<(TriMesh, usize)> {
-    let boundary_edges = |m: &TriMesh| {
-        let edges = mesh::EdgeTable::new(m.positions.len(), &m.triangles);
-        (0..edges.len() as u32)
-            .filter(|&e| edges.uses(e).len() == 1)
-            .map(|e| edges.edge(e))
-            .collect::<Vec<_>>()
-    };
-    let before = boundary_edges(mesh);
-    if before.is_empty() {
-        return None;
-    }
+fn close_cracks(mesh: &TriMesh, before: &[[u32; 2]], tolerance: f64) -> Option<(TriMesh, usize)> {
     let mut on_boundary = vec![false; mesh.positions.len()];
-    for [a, b] in &before {
+    for [a, b] in before {
         on_boundary[*a as usize] = true;
         on_boundary[*b as usize] = true;
     }
@@ -638,6 +632,15 @@ fn close_cracks(mesh: &TriMesh, tolerance: f64) -> Option<(TriMesh, usize)> {
         .any(|t| t[0] == t[1] || t[1] == t[2] || t[0] == t[2]);
     let after = boundary_edges(&zipped).len();
     (!collapsed && 2 * after <= before.len()).then_some((zipped, moved))
+}
+
+/// The edges of `m` that only one triangle uses.
+fn boundary_edges(m: &TriMesh) -> Vec<[u32; 2]> {
+    let edges = mesh::EdgeTable::new(m.positions.len(), &m.triangles);
+    (0..edges.len() as u32)
+        .filter(|&e| edges.uses(e).len() == 1)
+        .map(|e| edges.edge(e))
+        .collect()
 }
 
 fn used_vertices(positions: &[DVec3], triangles: &[[u32; 3]]) -> Vec<bool> {
