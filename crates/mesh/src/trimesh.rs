@@ -168,31 +168,38 @@ impl TriMesh {
     /// Returns `(degenerate_removed, duplicates_removed)`.
     pub fn remove_degenerate_and_duplicate_faces(&mut self) -> (usize, usize) {
         let n = self.positions.len();
-        let mut seen: FxHashMap<[u32; 3], ()> =
-            FxHashMap::with_capacity_and_hasher(self.triangles.len(), Default::default());
-        let (mut degenerate, mut duplicate) = (0, 0);
         let positions = &self.positions;
-        self.triangles.retain(|&[a, b, c]| {
+        let is_degenerate = |&[a, b, c]: &[u32; 3]| {
             if a == b || b == c || a == c || [a, b, c].iter().any(|&i| i as usize >= n) {
-                degenerate += 1;
-                return false;
+                return true;
             }
-            let (pa, pb, pc) = (
-                positions[a as usize],
-                positions[b as usize],
-                positions[c as usize],
-            );
-            if (pb - pa).cross(pc - pa) == DVec3::ZERO {
-                degenerate += 1;
-                return false;
-            }
-            let mut key = [a, b, c];
-            key.sort_unstable();
-            if seen.insert(key, ()).is_some() {
+            let [pa, pb, pc] = [a, b, c].map(|i| positions[i as usize]);
+            (pb - pa).cross(pc - pa) == DVec3::ZERO
+        };
+        // Duplicates by sorting (vertex set, face): each set's first face is kept. A sort
+        // of a million keys is several times faster than as many hash insertions.
+        let mut keep: Vec<bool> = self.triangles.iter().map(|t| !is_degenerate(t)).collect();
+        let degenerate = keep.iter().filter(|&&k| !k).count();
+        let mut keys: Vec<([u32; 3], u32)> = (0..self.triangles.len())
+            .filter(|&f| keep[f])
+            .map(|f| {
+                let mut key = self.triangles[f];
+                key.sort_unstable();
+                (key, f as u32)
+            })
+            .collect();
+        keys.sort_unstable();
+        let mut duplicate = 0;
+        for w in keys.windows(2) {
+            if w[0].0 == w[1].0 {
+                keep[w[1].1 as usize] = false;
                 duplicate += 1;
-                return false;
             }
-            true
+        }
+        let mut f = 0;
+        self.triangles.retain(|_| {
+            f += 1;
+            keep[f - 1]
         });
         (degenerate, duplicate)
     }

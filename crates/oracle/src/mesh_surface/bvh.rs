@@ -108,11 +108,19 @@ pub(super) fn node_box(node: &obvhs::bvh2::Bvh2Node) -> Aabb {
 /// obvhs PLOC BVH over outward-rounded f32 triangle boxes (also the
 /// hierarchy of [`crate::winding::FastWinding`]).
 pub(crate) fn build_bvh(mesh: &TriMesh) -> Bvh2 {
-    let aabbs: Vec<obvhs::aabb::Aabb> = mesh
-        .triangles
+    build_bvh_of_boxes(triangle_boxes(mesh))
+}
+
+/// The boxes of `mesh`'s triangles, rounded outward to f32, in face order.
+pub(crate) fn triangle_boxes(mesh: &TriMesh) -> Vec<obvhs::aabb::Aabb> {
+    mesh.triangles
         .iter()
         .map(|t| outward_box(t.map(|i| mesh.positions[i as usize])))
-        .collect();
+        .collect()
+}
+
+/// [`build_bvh`] from the triangles' boxes (primitive `k` is box `k`).
+pub(crate) fn build_bvh_of_boxes(aabbs: Vec<obvhs::aabb::Aabb>) -> Bvh2 {
     let indices: Vec<u32> = (0..aabbs.len() as u32).collect();
     let mut bvh = obvhs::ploc::PlocSearchDistance::Medium.build(
         &aabbs,

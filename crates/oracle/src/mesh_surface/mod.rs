@@ -220,14 +220,30 @@ impl MeshSurface {
         clean = clean.merge_duplicate_positions();
         let unused_after_cleanup = before - clean.positions.len();
 
-        // Each shell consistently oriented, closed ones outward (cavities inward).
-        let orientation = mesh::repair::orient_shells(&mut clean);
+        // The BVH needs only the faces' boxes, which orienting the shells does not change:
+        // it is built while the rest of the set-up runs (most of the set-up time of a
+        // million-face input).
+        let boxes = bvh::triangle_boxes(&clean);
+        let (bvh, (orientation, topology, face_normals, vertex_normals, neighbors)) = rayon::join(
+            || bvh::build_bvh_of_boxes(boxes),
+            || {
+                // Each shell consistently oriented, closed ones outward (cavities inward).
+                let orientation = mesh::repair::orient_shells(&mut clean);
+                let topology = clean.topology();
+                let face_normals = clean.face_normals();
+                let vertex_normals = clean.vertex_normals();
+                let neighbors =
+                    EdgeTable::new(clean.positions.len(), &clean.triangles).face_neighbors();
+                (
+                    orientation,
+                    topology,
+                    face_normals,
+                    vertex_normals,
+                    neighbors,
+                )
+            },
+        );
         let flipped = orientation.shells_inverted > 0;
-        let topology = clean.topology();
-        let face_normals = clean.face_normals();
-        let vertex_normals = clean.vertex_normals();
-        let neighbors = EdgeTable::new(clean.positions.len(), &clean.triangles).face_neighbors();
-        let bvh = bvh::build_bvh(&clean);
         let bbox = clean.bbox();
         let margin = 1e-9 * bbox.diagonal().max(f64::MIN_POSITIVE) + 1e-300;
         let clip_box = bbox.expanded(margin);
