@@ -231,14 +231,7 @@ mod tests {
         assert!(topology.closed && topology.edge_manifold, "{topology:?}");
         assert_eq!(split.triangles.len(), mesh.triangles.len() + 1);
         // Same surface: the areas add up, and the orientation is kept (volume 1).
-        let volume: f64 = split
-            .triangles
-            .iter()
-            .map(|t| {
-                let [a, b, c] = t.map(|i| split.positions[i as usize]);
-                a.dot(b.cross(c)) / 6.0
-            })
-            .sum();
+        let volume = split.signed_volume();
         assert!((volume - 1.0).abs() < 1e-12, "{volume}");
     }
 

@@ -14,6 +14,15 @@ use common::{icosphere, octahedron, random_unit};
 
 /// Positions-only OBJ reader (polygons fan-triangulated, negative indices, no splitting
 /// at texture seams).
+/// A uniformly random point of the box `bb`.
+fn random_point(rng: &mut Pcg64, bb: &oracle::Aabb) -> DVec3 {
+    DVec3::new(
+        rng.gen_range(bb.min.x..bb.max.x),
+        rng.gen_range(bb.min.y..bb.max.y),
+        rng.gen_range(bb.min.z..bb.max.z),
+    )
+}
+
 fn read_obj(name: &str) -> TriMesh {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../../../shared/meshes")
@@ -420,11 +429,7 @@ fn closest_point_within_a_radius_is_the_closest_point_or_none() {
     let mut rng = Pcg64::seed_from_u64(3);
     let (mut found, mut none) = (0, 0);
     for _ in 0..2000 {
-        let p = DVec3::new(
-            rng.gen_range(bb.min.x..bb.max.x),
-            rng.gen_range(bb.min.y..bb.max.y),
-            rng.gen_range(bb.min.z..bb.max.z),
-        );
+        let p = random_point(&mut rng, &bb);
         let (q, n) = s.closest_point(p);
         let d = (p - q).length();
         // Radii around the distance, and exactly at it.
@@ -461,14 +466,7 @@ fn crossings_match_brute_force_on_spot() {
     let mut out = Vec::new();
     let mut total = 0;
     for _ in 0..300 {
-        let r = |rng: &mut Pcg64| {
-            DVec3::new(
-                rng.gen_range(bb.min.x..bb.max.x),
-                rng.gen_range(bb.min.y..bb.max.y),
-                rng.gen_range(bb.min.z..bb.max.z),
-            )
-        };
-        let (a, b) = (r(&mut rng), r(&mut rng));
+        let (a, b) = (random_point(&mut rng, &bb), random_point(&mut rng, &bb));
         s.segment_crossings(a, b, &mut out);
         // Brute force in f64 (random segments meet no edge or vertex).
         let mut brute = Vec::new();
@@ -515,11 +513,7 @@ fn inside_agrees_with_winding_number_and_rays_from_inside_are_odd() {
         let mut inside = 0;
         let mut out = Vec::new();
         for _ in 0..150 {
-            let p = DVec3::new(
-                rng.gen_range(bb.min.x..bb.max.x),
-                rng.gen_range(bb.min.y..bb.max.y),
-                rng.gen_range(bb.min.z..bb.max.z),
-            );
+            let p = random_point(&mut rng, &bb);
             let w = winding_number(&m, p);
             assert!((w - w.round()).abs() < 1e-6, "{w}");
             let expect = w.round() as i64 == 1;
@@ -575,11 +569,7 @@ fn closest_point_matches_brute_force() {
     let bb = s.bbox().expanded(0.2 * s.bbox().diagonal());
     let mut rng = Pcg64::seed_from_u64(3);
     for _ in 0..40 {
-        let p = DVec3::new(
-            rng.gen_range(bb.min.x..bb.max.x),
-            rng.gen_range(bb.min.y..bb.max.y),
-            rng.gen_range(bb.min.z..bb.max.z),
-        );
+        let p = random_point(&mut rng, &bb);
         let (q, n) = s.closest_point(p);
         assert!((n.length() - 1.0).abs() < 1e-9);
         let mut best = f64::INFINITY;
