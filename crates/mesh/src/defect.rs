@@ -94,9 +94,7 @@ impl TriMesh {
         let topo = self.topology();
         let table = EdgeTable::new(self.positions.len(), &self.triangles);
         if !topo.closed {
-            let example = (0..table.len() as u32)
-                .find(|&e| table.uses(e).len() == 1)
-                .map_or([0, 0], |e| table.edge(e));
+            let example = table.open_edges().next().map_or([0, 0], |e| table.edge(e));
             return Err(MeshDefect::Open {
                 boundary_edges: topo.boundary_edges,
                 boundary_loops: topo.boundary_loops,

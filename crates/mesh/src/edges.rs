@@ -114,6 +114,11 @@ impl EdgeTable {
         &self.edges
     }
 
+    /// The edges exactly one triangle uses (boundary edges), in edge order.
+    pub fn open_edges(&self) -> impl Iterator<Item = u32> + '_ {
+        (0..self.len() as u32).filter(|&e| self.uses(e).len() == 1)
+    }
+
     /// The uses of edge `e`, by face then corner.
     #[inline]
     pub fn uses(&self, e: u32) -> &[EdgeUse] {

@@ -94,9 +94,7 @@ fn edge_splits(
     tolerance: f64,
 ) -> Vec<(usize, usize, Vec<u32>)> {
     let edges = EdgeTable::new(positions.len(), triangles);
-    let open: Vec<u32> = (0..edges.len() as u32)
-        .filter(|&e| edges.uses(e).len() == 1)
-        .collect();
+    let open: Vec<u32> = edges.open_edges().collect();
     if open.is_empty() {
         return Vec::new();
     }

@@ -104,6 +104,16 @@ impl TriMesh {
         Ok(())
     }
 
+    /// The key under which [`TriMesh::merge_duplicate_positions`] welds a position: its
+    /// coordinates' bits, with -0.0 taken as +0.0 (adding 0.0 maps one to the other).
+    pub fn position_key(p: DVec3) -> [u64; 3] {
+        [
+            (p.x + 0.0).to_bits(),
+            (p.y + 0.0).to_bits(),
+            (p.z + 0.0).to_bits(),
+        ]
+    }
+
     /// Welds vertices with bitwise-identical positions (−0.0 and 0.0 count as equal) and
     /// drops vertices no triangle uses. Triangles with out-of-range indices are dropped.
     /// Vertex order follows the first occurrence in `positions`; triangle order is kept.
@@ -125,14 +135,6 @@ impl TriMesh {
                 triangles.push(*tri);
             }
         }
-        let key = |p: DVec3| {
-            // Adding 0.0 maps -0.0 to +0.0 so both weld.
-            [
-                (p.x + 0.0).to_bits(),
-                (p.y + 0.0).to_bits(),
-                (p.z + 0.0).to_bits(),
-            ]
-        };
         let mut by_pos: FxHashMap<[u64; 3], u32> =
             FxHashMap::with_capacity_and_hasher(n, Default::default());
         let mut map = vec![None; n];
@@ -141,7 +143,7 @@ impl TriMesh {
             if !used[i] {
                 continue;
             }
-            let id = *by_pos.entry(key(p)).or_insert_with(|| {
+            let id = *by_pos.entry(Self::position_key(p)).or_insert_with(|| {
                 positions.push(p);
                 (positions.len() - 1) as u32
             });

@@ -611,9 +611,9 @@ fn finish(
 }
 
 /// The mesh with its boundary vertices (the ends of `before`, its boundary edges) welded to
-/// one another within `tolerance`, and how many moved, when that closes at least half of its boundary edges and leaves no
-/// triangle with a repeated vertex; `None` otherwise (nothing to close, or zipping would
-/// change more than cracks).
+/// one another within `tolerance`, and how many moved, when that closes at least half of
+/// its boundary edges and leaves no triangle with a repeated vertex; `None` otherwise
+/// (nothing to close, or zipping would change more than cracks).
 fn close_cracks(mesh: &TriMesh, before: &[[u32; 2]], tolerance: f64) -> Option<(TriMesh, usize)> {
     let mut on_boundary = vec![false; mesh.positions.len()];
     for [a, b] in before {
@@ -637,10 +637,7 @@ fn close_cracks(mesh: &TriMesh, before: &[[u32; 2]], tolerance: f64) -> Option<(
 /// The edges of `m` that only one triangle uses.
 fn boundary_edges(m: &TriMesh) -> Vec<[u32; 2]> {
     let edges = mesh::EdgeTable::new(m.positions.len(), &m.triangles);
-    (0..edges.len() as u32)
-        .filter(|&e| edges.uses(e).len() == 1)
-        .map(|e| edges.edge(e))
-        .collect()
+    edges.open_edges().map(|e| edges.edge(e)).collect()
 }
 
 fn used_vertices(positions: &[DVec3], triangles: &[[u32; 3]]) -> Vec<bool> {

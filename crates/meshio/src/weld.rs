@@ -8,6 +8,7 @@
 use std::collections::hash_map::Entry;
 
 use glam::DVec3;
+use mesh::TriMesh;
 use rustc_hash::FxHashMap;
 
 /// Default weld tolerance, as a fraction of the bounding-box diagonal.
@@ -67,14 +68,7 @@ pub(crate) fn snap_near_duplicates(
         let above = x + r >= lo + cell_size;
         (if below { -1 } else { 0 })..=(if above { 1 } else { 0 })
     };
-    // Adding 0.0 maps -0.0 to +0.0, as the exact weld does.
-    let exact_key = |p: DVec3| {
-        [
-            (p.x + 0.0).to_bits(),
-            (p.y + 0.0).to_bits(),
-            (p.z + 0.0).to_bits(),
-        ]
-    };
+    // Copies are found under the exact weld's key, so both agree on what a copy is.
     let mut first_copy: FxHashMap<[u64; 3], u32> = FxHashMap::default();
     let mut cells: FxHashMap<[i64; 3], Vec<u32>> = FxHashMap::default();
     let mut moved = 0;
@@ -83,7 +77,7 @@ pub(crate) fn snap_near_duplicates(
             continue;
         }
         let p = positions[i];
-        let target = match first_copy.entry(exact_key(p)) {
+        let target = match first_copy.entry(TriMesh::position_key(p)) {
             Entry::Occupied(first) => positions[*first.get() as usize],
             Entry::Vacant(slot) => {
                 slot.insert(i as u32);

@@ -391,11 +391,11 @@ impl MeshSurface {
         }
         let areas: Vec<f64> = (0..nf).into_par_iter().map(|f| self.face_area(f)).collect();
         // Larger area first, then lower index.
-        let before = |f: usize, g: usize| areas[f].total_cmp(&areas[g]).then(g.cmp(&f)).is_gt();
+        let order = |f: &usize, g: &usize| areas[*g].total_cmp(&areas[*f]).then(f.cmp(g));
         let mut largest: HashMap<u32, usize> = HashMap::new();
         for f in 0..nf {
             let best = largest.entry(uf.find(f as u32)).or_insert(f);
-            if before(f, *best) {
+            if order(&f, best).is_lt() {
                 *best = f;
             }
         }
@@ -419,7 +419,7 @@ impl MeshSurface {
                 }
             }
             for mut component in members.into_values() {
-                component.sort_unstable_by(|&f, &g| areas[g].total_cmp(&areas[f]).then(f.cmp(&g)));
+                component.sort_unstable_by(order);
                 faces.extend(component.into_par_iter().skip(1).find_first(|&f| keep(f)));
             }
         }
