@@ -302,11 +302,17 @@ fn mesh_and_write(job: &Job, opts: &MeshOpts, output: &Path) -> Result<u8, CliEr
             "the mesher produced no triangles ({why}); {} was not written",
             output.display()
         ))
-        .hint(
-            "with --algo delsmsurf2: it needs a smooth surface; for sharp edges and corners use \
-             delsmsurf1 (the default), which protects them. Otherwise a smaller --size lets the \
-             sample find a thin surface",
-        ));
+        .hint(match opts.algo {
+            AlgoArg::Delsmsurf2 => {
+                "DelSmSurf2 needs a smooth surface; for sharp edges and corners use delsmsurf1 \
+                 (the default), which protects them. Otherwise a smaller --size lets the sample \
+                 find a thin surface"
+            }
+            AlgoArg::Delsmsurf1 => {
+                "a smaller --size (or --min-size) lets the sample find a surface thinner or \
+                 smaller than the size bound"
+            }
+        }));
     }
     bar.message(format!("writing {}", output.display()));
     meshio::write_mesh(output, &mesh).map_err(|e| {

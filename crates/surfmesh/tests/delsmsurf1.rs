@@ -186,11 +186,14 @@ fn an_open_surface_stops_at_the_minimum_size_instead_of_looping() {
 fn a_thin_torus_keeps_its_handle_at_a_coarse_size_thanks_to_the_topology_checks() {
     use oracle::implicit::ImplicitSurface;
     use oracle::Aabb;
-    // R = 1, r = 0.05: a size of 1/40 of the diagonal (~0.07) is larger
-    // than the tube radius, so size alone cannot see the handle.
+    // R = 1, r = 0.03: a size of 1/40 of the diagonal (~0.08) is larger
+    // than the tube's diameter, so size alone cannot see the handle. (At
+    // r = 0.05 the initial ring alone now finds it.) Coverage inserts the
+    // witnesses whose nearest sample is on no restricted facet until the tube
+    // is meshed.
     let f = |p: DVec3| {
         let q = (p.x * p.x + p.y * p.y).sqrt() - 1.0;
-        (q * q + p.z * p.z).sqrt() - 0.05
+        (q * q + p.z * p.z).sqrt() - 0.03
     };
     let s = ImplicitSurface::new(
         f,
@@ -227,6 +230,34 @@ fn tiny_components_give_clean_triangles_or_a_clear_error() {
     let tiny = ImplicitSurface::new(|p: DVec3| p.length() - 0.001, bbox).with_lipschitz(1.0);
     let err = mesh_surface(&tiny, &MeshingParams::default(), &mut |_| {}).unwrap_err();
     assert!(err.to_string().contains("minimum size"), "{err}");
+}
+
+#[test]
+fn a_cloud_of_specks_smaller_than_the_size_gives_one_component_per_speck() {
+    use oracle::implicit::ImplicitSurface;
+    use oracle::Aabb;
+    // Nine spheres of radius 0.02 (below the default size, 2% of the diagonal 1.73), 0.022
+    // apart: 1.4 seed cells (1/64 of the box). The initial ring around each seed must shrink
+    // to meet its speck, and the seeds' clustering must not join neighbours.
+    let centers: Vec<DVec3> = (0..9)
+        .map(|k| {
+            let (i, j) = ((k % 3) as f64 - 1.0, (k / 3) as f64 - 1.0);
+            DVec3::new(0.062 * i, 0.062 * j, 0.01 * (k as f64 - 4.0))
+        })
+        .collect();
+    let f = move |p: DVec3| {
+        centers
+            .iter()
+            .map(|c| (p - *c).length() - 0.02)
+            .fold(f64::INFINITY, f64::min)
+    };
+    let s = ImplicitSurface::new(f, Aabb::new(DVec3::splat(-0.5), DVec3::splat(0.5)));
+    let (mesh, report) = run(&s, MeshingParams::default());
+    assert!(report.complete, "{:?}", report.stop_reason);
+    assert!(report.closed && report.manifold, "{report:?}");
+    assert_eq!(report.components, 9, "{report:?}");
+    assert_eq!(report.genus, Some(0));
+    mesh.validate().unwrap();
 }
 
 #[test]
@@ -334,4 +365,37 @@ fn a_coarse_sphere_keeps_every_vertex_on_the_surface() {
         "{}",
         report.min_angle_deg
     );
+}
+
+#[test]
+fn a_mesh_with_a_part_smaller_than_the_size_keeps_the_part() {
+    use oracle::MeshSurface;
+    // The unit sphere as a mesh, and a copy of radius 0.08 beside it, below the default
+    // size (2% of the diagonal, 0.1). The initial ring around the small part's seed used to
+    // miss it, so its seed stayed alone, without restricted facets, and the part was dropped
+    // without a word. (The ring now shrinks to meet it; coverage would catch it too.)
+    let sphere = run(
+        &builtin::sphere(),
+        DelSmSurf1Params::default()
+            .with_uniform_size(Length::Relative(0.03))
+            .with_distance(Length::Relative(0.002)),
+    )
+    .0;
+    let n = sphere.positions.len() as u32;
+    let mut positions = sphere.positions.clone();
+    positions.extend(
+        sphere
+            .positions
+            .iter()
+            .map(|p| *p * 0.08 + DVec3::new(3.0, 0.5, 0.0)),
+    );
+    let mut triangles = sphere.triangles.clone();
+    triangles.extend(sphere.triangles.iter().map(|t| t.map(|i| i + n)));
+    let input = MeshSurface::new(TriMesh::new(positions, triangles)).expect("a clean mesh");
+    let (mesh, report) = run(&input, MeshingParams::default());
+    assert!(report.complete, "{:?}", report.stop_reason);
+    assert!(report.closed && report.manifold, "{report:?}");
+    assert_eq!(report.components, 2, "{report:?}");
+    assert_eq!(report.genus, Some(0));
+    mesh.validate().unwrap();
 }

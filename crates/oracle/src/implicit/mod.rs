@@ -618,11 +618,13 @@ impl Surface for ImplicitSurface {
     /// surface. Every component that crosses an edge of the grid gets a seed; so does a
     /// component hidden inside cells (crossing no grid edge) that crosses an edge of the
     /// [`ImplicitParams::seed_subdivision`]-times refined grid, provided it lies more than
-    /// one cell away from other surface. Components more than one cell apart get separate
-    /// seeds. Components smaller than a refined cell may be missed, and components closer
-    /// than a cell (two for hidden ones) may share one seed: raise the resolution for such
-    /// surfaces. Seeds lie on f = 0 to the
-    /// root tolerance (bisection on a sign-change edge). Computed once and cached.
+    /// one cell away from other surface. Cells are clustered through the faces whose corners
+    /// differ in sign (hidden cells also through faces that may hold surface), so components
+    /// that cross no common cell get separate seeds, and a component may get more than one.
+    /// Components smaller than a refined cell may be missed, and components that cross a
+    /// common cell (two cells for hidden ones) may share one seed: raise the resolution for
+    /// such surfaces. Seeds lie on f = 0 to the root tolerance (bisection on a sign-change
+    /// edge). Computed once and cached.
     fn seed_points(&self) -> Vec<DVec3> {
         // get/set rather than get_or_init, for the re-entrancy reason given in `estimate`.
         if let Some(s) = self.seeds.get() {

@@ -162,11 +162,40 @@ fn subdivide(s: &ImplicitSurface, a: DVec3, d: DVec3, t_lo: f64, t_hi: f64) -> S
         let stop = ell <= min_len || depth >= 60 || processed >= MAX_INTERVALS;
         let same_sign = inside(f0) == inside(f1);
         if same_sign {
-            // No zero when |f0| + |f1| > L ℓ. NaN values are discarded (no information).
-            // A bound over a box is valid over every sub-box: try the ancestor's bound
-            // first, and compute a fresh (tighter) local one only when that fails.
+            // NaN counts as outside, and a NaN value says nothing about its neighbourhood:
+            // an interval with NaN at both ends is taken to hold no surface (a region where
+            // f is undefined, `sqrt` of a negative number); with NaN at one end it is split
+            // until its finite end's side is found, since surface may lie between (an inside
+            // region next to the undefined one), and dropped at the stop length (a jump to
+            // NaN is no zero of f, and the bracket beside it, if any, was found).
+            let nan = (f0.is_nan(), f1.is_nan());
+            if nan.0 && nan.1 {
+                continue;
+            }
+            if nan.0 || nan.1 {
+                if !stop {
+                    let tm = 0.5 * (t0 + t1);
+                    let fm = g(tm);
+                    stack.push(Interval {
+                        t0: tm,
+                        f0: fm,
+                        depth: depth + 1,
+                        ..iv
+                    });
+                    stack.push(Interval {
+                        t1: tm,
+                        f1: fm,
+                        depth: depth + 1,
+                        ..iv
+                    });
+                }
+                continue;
+            }
+            // No zero when |f0| + |f1| > L ℓ. A bound over a box is valid over every
+            // sub-box: try the ancestor's bound first, and compute a fresh (tighter) local
+            // one only when that fails. A NaN bound proves nothing.
             let sum = f0.abs() + f1.abs();
-            let culls = |bound: f64| !(sum <= bound * ell * (1.0 + 1e-12));
+            let culls = |bound: f64| sum > bound * ell * (1.0 + 1e-12);
             if iv.bound.is_finite() && culls(iv.bound) {
                 continue;
             }

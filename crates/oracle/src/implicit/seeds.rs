@@ -171,11 +171,18 @@ pub(crate) fn seed_points(s: &ImplicitSurface, resolution: usize, levels: u32) -
             subdivide(s, lo, cell, &v, levels).map(|e| (c, e))
         })
         .collect();
+    let mut is_hidden = vec![false; num_cells];
     for (c, e) in hidden {
         edges[c] = Some(e);
+        is_hidden[c] = true;
     }
 
-    // Cluster surface cells through shared faces the surface may cross.
+    // Cluster surface cells through shared faces the surface crosses: faces whose corners
+    // differ in sign. A face that merely may hold surface (not culled) joins only hidden
+    // cells, which have no sign change at their corners at all; between grid cells it would
+    // join two components a cell or so apart (specks of a cloud), and one of them would get
+    // no seed. A component that crosses a face between its corners only gets two seeds,
+    // which costs a few initial points.
     let mut uf = UnionFind::new(num_cells);
     let cid = |i: usize, j: usize, k: usize| i + n[0] * (j + n[1] * k);
     for k in 0..n[2] {
@@ -210,7 +217,8 @@ pub(crate) fn seed_points(s: &ImplicitSurface, resolution: usize, levels: u32) -
                         o[axis] = cell[axis];
                         o
                     };
-                    if mixed || !culled(s, flo, fsize, &fv) {
+                    let both_hidden = is_hidden[c] && is_hidden[nc];
+                    if mixed || (both_hidden && !culled(s, flo, fsize, &fv)) {
                         uf.union(c as u32, nc as u32);
                     }
                 }

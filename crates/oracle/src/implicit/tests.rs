@@ -553,3 +553,56 @@ fn lipschitz_bounds_of_builtins_hold() {
         }
     }
 }
+
+#[test]
+fn an_undefined_region_counts_as_outside_and_hides_no_crossing_beside_it() {
+    // sqrt(r² − 1/4) − 1/2: NaN for r < 1/2, negative up to r = √2/2, positive beyond. The
+    // solid { f < 0 } is the shell between the two radii: a line through the center meets
+    // the outer sphere (a zero) and the inner one (the jump to NaN, which counts as outside)
+    // twice each. Intervals with one NaN end used to be culled, and the line met nothing.
+    let s = ImplicitSurface::from_expression(
+        "sqrt(x^2+y^2+z^2-0.25)-0.5",
+        Aabb::new(DVec3::splat(-1.0), DVec3::splat(1.0)),
+    )
+    .unwrap();
+    let (a, b) = (DVec3::new(-1.0, 0.01, 0.02), DVec3::new(1.0, 0.01, 0.02));
+    let mut out = Vec::new();
+    s.segment_crossings(a, b, &mut out);
+    let radii: Vec<f64> = out.iter().map(|c| c.point.length()).collect();
+    assert_eq!(radii.len(), 4, "{radii:?}");
+    let outer = 0.5f64.sqrt();
+    for (r, want) in radii.iter().zip([outer, 0.5, 0.5, outer]) {
+        assert!((r - want).abs() < 1e-3, "{radii:?}");
+    }
+    // A line inside the undefined core meets nothing.
+    s.segment_crossings(
+        DVec3::new(-0.4, 0.0, 0.0),
+        DVec3::new(0.4, 0.0, 0.0),
+        &mut out,
+    );
+    assert!(out.is_empty(), "{out:?}");
+}
+
+#[test]
+fn components_a_cell_and_a_half_apart_get_a_seed_each() {
+    // Two spheres of radius 0.1 whose gap is 1.4 cells of a 16-cell grid: cells of the two
+    // meet across faces that may hold surface, but the surface crosses none of them.
+    let cell = 2.0 / 16.0;
+    let gap = 1.4 * cell;
+    let c = 0.1 + 0.5 * gap;
+    let s = ImplicitSurface::new(
+        move |p: DVec3| {
+            let a = (p - DVec3::new(-c, 0.013, 0.021)).length() - 0.1;
+            let b = (p - DVec3::new(c, 0.013, 0.021)).length() - 0.1;
+            a.min(b)
+        },
+        Aabb::new(DVec3::splat(-1.0), DVec3::splat(1.0)),
+    )
+    .with_params(ImplicitParams::default().with_seed_resolution(16));
+    let seeds = s.seed_points();
+    assert_on_surface(&s, &seeds);
+    assert!(
+        seeds.iter().any(|p| p.x < 0.0) && seeds.iter().any(|p| p.x > 0.0),
+        "{seeds:?}"
+    );
+}

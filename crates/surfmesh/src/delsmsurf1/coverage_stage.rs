@@ -1,8 +1,12 @@
 //! DelSmSurf1's coverage stage: once the criteria and the manifold repair
-//! hold, every part of the surface must be near a sample. A witness (an even
-//! spread of surface points sampled in the background) far from all of them
-//! lies on a piece the restricted triangulation never saw — a thin tube
-//! crossing a big Voronoi facet — and is inserted.
+//! hold, every part of the surface must be near a sample of the output. A
+//! witness (an even spread of surface points sampled in the background) far
+//! from all samples lies on a piece the restricted triangulation never saw — a
+//! thin tube crossing a big Voronoi facet — and is inserted. So is a witness
+//! whose nearest sample is on no restricted facet (a *lonely* sample: a point
+//! of a tube thinner than the spacing around it, whose Voronoi edges miss the
+//! tube): the piece is seen but not yet meshed, and the sample must get denser
+//! there until it is.
 
 use std::sync::Mutex;
 
@@ -75,11 +79,17 @@ impl<'scope> Coverage<'scope> {
 
     /// Witnesses farther than `SLACK` size bounds from every sample, farthest
     /// first, none of them within the size bound of an earlier one (so one
-    /// missed piece gets one new point per pass, not dozens).
+    /// missed piece gets one new point per pass, not dozens); then witnesses
+    /// whose nearest sample is lonely (on no restricted facet, unweighted) and
+    /// at least `min_size` away, each at least half that distance from an
+    /// earlier one, so the spacing there halves pass by pass. A witness is
+    /// inserted at most once (it is then its own nearest sample), so the passes
+    /// end.
     fn uncovered<S: Surface + ?Sized>(
         &mut self,
         rd: &RestrictedDelaunay<'_, S>,
         size_at: &dyn Fn(DVec3) -> Option<f64>,
+        min_size: f64,
     ) -> Vec<DVec3> {
         match self.pending.take() {
             Some(Pending::Task(slot)) => self.witnesses = wait_for_sampler(slot),
@@ -87,33 +97,42 @@ impl<'scope> Coverage<'scope> {
             None => {}
         }
         let dt = rd.triangulation();
+        let lonely = |v: VertexId| rd.vertex_facets(v).is_empty() && dt.weight(v) == 0.0;
+        // (distance, witness, exclusion radius)
         let mut far: Vec<(f64, DVec3, f64)> = Vec::new();
+        let mut unmeshed: Vec<(f64, DVec3, f64)> = Vec::new();
         for &w in &self.witnesses {
             let Some(h) = size_at(w) else { continue };
-            // Most witnesses have a vertex of their own tet close enough; only
-            // the others need the walk to their true nearest sample.
+            // Most witnesses have a meshed vertex of their own tet close enough,
+            // and nearest among the tet's; only the others need the walk to their
+            // true nearest sample.
             let t = dt.locate(w, self.hint);
             self.hint = Some(t);
-            let near_enough = dt
+            let closest_of_tet = dt
                 .tet_vertices(t)
                 .into_iter()
-                .any(|v| !v.is_infinite() && (dt.point(v) - w).length() <= Self::SLACK * h);
-            if near_enough {
+                .filter(|v| !v.is_infinite())
+                .map(|v| (v, (dt.point(v) - w).length()))
+                .min_by(|a, b| a.1.total_cmp(&b.1));
+            if closest_of_tet.is_some_and(|(v, d)| d <= Self::SLACK * h && !lonely(v)) {
                 continue;
             }
-            let (_, d) = nearest_vertex(dt, w, Some(t), &mut self.scratch);
+            let (v, d) = nearest_vertex(dt, w, Some(t), &mut self.scratch);
             if d > Self::SLACK * h {
-                far.push((d, w, h));
+                far.push((d, w, Self::SLACK * h));
+            } else if lonely(v) && d >= min_size {
+                unmeshed.push((d, w, 0.5 * d));
             }
         }
         far.sort_by(|a, b| b.0.total_cmp(&a.0));
-        let mut chosen: Vec<DVec3> = Vec::new();
-        for (_, w, h) in far {
-            if chosen.iter().all(|c| (*c - w).length() > Self::SLACK * h) {
-                chosen.push(w);
+        unmeshed.sort_by(|a, b| b.0.total_cmp(&a.0));
+        let mut chosen: Vec<(DVec3, f64)> = Vec::new();
+        for (_, w, r) in far.into_iter().chain(unmeshed) {
+            if chosen.iter().all(|&(c, rc)| (c - w).length() > r.max(rc)) {
+                chosen.push((w, r));
             }
         }
-        chosen
+        chosen.into_iter().map(|(w, _)| w).collect()
     }
 }
 
@@ -160,6 +179,7 @@ fn nearest_vertex(
 pub(super) struct CoverageStage<'scope> {
     coverage: Coverage<'scope>,
     size: Option<SizeBound>,
+    min_size: f64,
     /// The pass's witnesses not yet proposed, farthest first.
     pending: std::vec::IntoIter<DVec3>,
     /// Witnesses found by the pass, and how many were proposed.
@@ -169,10 +189,11 @@ pub(super) struct CoverageStage<'scope> {
 }
 
 impl<'scope> CoverageStage<'scope> {
-    pub fn new(coverage: Coverage<'scope>, size: Option<SizeBound>) -> Self {
+    pub fn new(coverage: Coverage<'scope>, size: Option<SizeBound>, min_size: f64) -> Self {
         CoverageStage {
             coverage,
             size,
+            min_size,
             pending: Vec::new().into_iter(),
             pass_len: 0,
             proposed: 0,
@@ -188,9 +209,9 @@ impl<S: Surface + ?Sized> Stage<RestrictedDelaunay<'_, S>> for CoverageStage<'_>
 
     fn plan(&mut self, rd: &RestrictedDelaunay<'_, S>) -> StepPlan {
         let size = &self.size;
-        let missed = self
-            .coverage
-            .uncovered(rd, &|p| size.as_ref().map(|s| s.at(p)));
+        let missed =
+            self.coverage
+                .uncovered(rd, &|p| size.as_ref().map(|s| s.at(p)), self.min_size);
         if missed.is_empty() {
             return StepPlan::Idle;
         }

@@ -21,7 +21,7 @@ pub(super) fn insert_initial_sample<S: Surface + ?Sized>(
     min_size: f64,
 ) -> Result<usize, MeshingError> {
     let surface = rd.surface();
-    let initial = initial_sample(surface, spacing, seed);
+    let initial = initial_sample(surface, spacing, seed, min_size);
     if initial.is_empty() {
         return Err(MeshingError::NoSurface);
     }
@@ -79,10 +79,15 @@ impl Spread {
 /// `spacing(s)`, projected back onto the surface along the normal. A flat
 /// ring around a surface point has Voronoi edges that cross the surface near
 /// `s`, so the component is seen by the restricted triangulation at once.
+/// A component smaller than the spacing (a speck, a thin bar) is missed by the
+/// projecting segments, so a ring point that finds no surface is tried again at
+/// half the distance, down to `min_size`: one seed without neighbours has no
+/// restricted facet, and the component would be lost.
 pub(super) fn initial_sample<S: Surface + ?Sized>(
     surface: &S,
     spacing: &dyn Fn(DVec3) -> f64,
     seed: u64,
+    min_size: f64,
 ) -> Vec<DVec3> {
     const RING: usize = 6;
     let mut points = Vec::new();
@@ -100,17 +105,27 @@ pub(super) fn initial_sample<S: Surface + ?Sized>(
             DVec3::Z
         };
         let (t1, t2) = n.any_orthonormal_pair();
-        let rho = spacing(p);
         for k in 0..RING {
             let theta = phase + std::f64::consts::TAU * k as f64 / RING as f64;
-            let q = p + rho * (theta.cos() * t1 + theta.sin() * t2);
-            surface.segment_crossings(q - rho * n, q + rho * n, &mut crossings);
-            if let Some(c) = crossings.iter().min_by(|a, b| {
-                (a.point - q)
-                    .length_squared()
-                    .total_cmp(&(b.point - q).length_squared())
-            }) {
-                points.push(c.point);
+            let dir = theta.cos() * t1 + theta.sin() * t2;
+            let mut rho = spacing(p);
+            // At most 30 halvings (a billionth of the spacing), whatever `min_size` is.
+            for _ in 0..30 {
+                let q = p + rho * dir;
+                surface.segment_crossings(q - rho * n, q + rho * n, &mut crossings);
+                let nearest = crossings.iter().min_by(|a, b| {
+                    (a.point - q)
+                        .length_squared()
+                        .total_cmp(&(b.point - q).length_squared())
+                });
+                if let Some(c) = nearest {
+                    points.push(c.point);
+                    break;
+                }
+                rho *= 0.5;
+                if rho < min_size {
+                    break;
+                }
             }
         }
     }

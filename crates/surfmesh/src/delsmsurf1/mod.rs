@@ -359,7 +359,7 @@ fn refine<S: Surface + ?Sized>(
     } = settings;
     let mut criteria = CriteriaStage::new(criteria);
     let mut manifold = ManifoldStage::new(min_size, allow_boundary);
-    let mut coverage = coverage.map(|c| CoverageStage::new(c, size.clone()));
+    let mut coverage = coverage.map(|c| CoverageStage::new(c, size.clone(), min_size));
     let stop = {
         let mut stages: Vec<&mut dyn Stage<RestrictedDelaunay<'_, S>>> =
             vec![&mut criteria, &mut manifold];
