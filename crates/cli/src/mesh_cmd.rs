@@ -553,7 +553,7 @@ pub fn remesh_job(
             read.t_junction_vertices
         );
     }
-    let job = |surface: Box<dyn Surface>, resolved: Resolved| Job {
+    let job = |surface: Box<dyn Surface>, resolved: Resolved, extra| Job {
         command: "remesh",
         surface,
         resolved,
@@ -563,7 +563,7 @@ pub fn remesh_job(
         let source = FeatureSource::Mesh(surface.mesh(), allow_open);
         let protected = protect_features(features, opts, source, scale, &mut resolved)?;
         write_features_beside(protected.as_ref(), write_features, opts)?;
-        return Ok(job(Box::new(surface), resolved));
+        return Ok(job(Box::new(surface), resolved, extra));
     };
     let solid = WindingSolid::from_mesh_surface(surface, WindingParams::default());
     if solid.is_empty() {
@@ -573,6 +573,29 @@ pub fn remesh_job(
             input.display()
         ))
         .hint("pass --allow-open --input exact to remesh it as a surface with boundary"));
+    }
+    // An open sheet that is not flat has a solid too, but only slivers where w creeps over
+    // 1/2 along its concave bends: meshing them takes long and gives junk of high genus.
+    let enclosure = solid.enclosure();
+    if enclosure < MIN_ENCLOSURE {
+        return Err(CliError::input_msg(format!(
+            "{}: the input encloses almost no volume: {:.1}% of its area has the winding \
+             number near 1 on one side and near 0 on the other (an open sheet, or open sheets, \
+             rather than the skin of a solid)",
+            input.display(),
+            100.0 * enclosure
+        ))
+        .hint("pass --allow-open --input exact to remesh it as a surface with boundary"));
+    }
+    if let Some(report) = extra.get_mut("input_report") {
+        report["solid_enclosure"] = json!(enclosure);
+    }
+    if !opts.quiet && !opts.json && enclosure < 0.5 {
+        eprintln!(
+            "note: only {:.0}% of the input's area bounds its winding-number solid clearly; the \
+             rest (open sheets?) gives slivers of solid at most",
+            100.0 * enclosure
+        );
     }
     if !opts.quiet && !opts.json {
         eprintln!("note: meshing the boundary of the input's winding-number solid ({why})");
@@ -588,8 +611,13 @@ pub fn remesh_job(
         );
     }
     write_features_beside(protected.as_ref(), write_features, opts)?;
-    Ok(job(Box::new(solid), resolved))
+    Ok(job(Box::new(solid), resolved, extra))
 }
+
+/// Below this share of the input's area bounding the winding-number solid clearly
+/// ([`WindingSolid::enclosure`]), the input is refused as having no inside: open sheets
+/// give 0, closed and holed solids 0.7 to 1 (overlapping shells and inner walls lower it).
+const MIN_ENCLOSURE: f64 = 0.05;
 
 /// `--write-features`: writes the protected curves to `path` (the CLI's is beside the output).
 fn write_features_beside(

@@ -111,6 +111,46 @@ fn an_open_sheet_has_no_solid_to_mesh() {
     assert!(!out.exists(), "no output is written");
 }
 
+#[test]
+fn a_wavy_open_sheet_is_refused_as_enclosing_almost_no_volume() {
+    // z = 0.15 sin(3x) cos(2y) over a 40 × 40 grid: its winding number crosses 1/2 by a
+    // little in its concave bends, so its solid is not empty, only slivers (meshing them gave
+    // genus 19 in 13 components after 36 s).
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("wavy.obj");
+    let n = 40;
+    let mut obj = String::new();
+    for j in 0..=n {
+        for i in 0..=n {
+            let (x, y) = (
+                i as f64 / n as f64 * 2.0 - 1.0,
+                j as f64 / n as f64 * 2.0 - 1.0,
+            );
+            let z = 0.15 * (3.0 * x).sin() * (2.0 * y).cos();
+            obj.push_str(&format!("v {x} {y} {z}\n"));
+        }
+    }
+    for j in 0..n {
+        for i in 0..n {
+            let v = |a: usize, b: usize| 1 + a + (n + 1) * b;
+            let (a, b, c, d) = (v(i, j), v(i + 1, j), v(i + 1, j + 1), v(i, j + 1));
+            obj.push_str(&format!("f {a} {b} {c}\nf {a} {c} {d}\n"));
+        }
+    }
+    std::fs::write(&input, obj).unwrap();
+    let out = dir.path().join("out.obj");
+    let o = remesh(&input, &out, &[]);
+    let err = assert_error(&o, 2, "solid of a wavy sheet");
+    assert!(
+        err.contains("encloses almost no volume") && err.contains("--allow-open"),
+        "{err}"
+    );
+    assert!(!out.exists(), "no output is written");
+    // As the hint says, it is a surface with boundary.
+    let o = remesh(&input, &out, &["--allow-open", "--input", "exact"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
 /// A unit cube with its low corner at `lo` (12 triangles, outward).
 fn unit_cube(lo: [f64; 3]) -> mesh::TriMesh {
     let lo = glam::DVec3::from_array(lo);

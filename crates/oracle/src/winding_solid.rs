@@ -24,6 +24,7 @@
 
 use glam::DVec3;
 use mesh::{Aabb, TriMesh};
+use rayon::prelude::*;
 
 use crate::mesh_surface::{MeshSurface, MeshSurfaceError};
 use crate::surface::{Crossing, CrossingKind, Surface};
@@ -104,6 +105,54 @@ impl WindingSolid {
     /// (a single open sheet, say). Such an input has no inside to mesh.
     pub fn is_empty(&self) -> bool {
         self.seeds.is_empty()
+    }
+
+    /// The share of the input's area that bounds the solid clearly: faces whose two sides
+    /// have `w ≥ ¾` and `w ≤ ¼` (a closed shell's faces, 1 and 0; a face near a small hole,
+    /// nearly so). An open sheet's faces have `w` near `±½` on their two sides, so that `w`
+    /// crosses `½` only by a little, in slivers along the sheet's concave bends: there is
+    /// no inside to speak of, and the share is near 0. Estimated from up to
+    /// [`ENCLOSURE_SAMPLES`] faces picked by area (stratified along the faces' cumulative
+    /// area, so the estimate is deterministic).
+    pub fn enclosure(&self) -> f64 {
+        let m = self.surface.mesh();
+        let nf = m.triangles.len();
+        let areas: Vec<f64> = (0..nf)
+            .map(|f| {
+                let [a, b, c] = m.triangle_positions(f);
+                0.5 * (b - a).cross(c - a).length()
+            })
+            .collect();
+        let total: f64 = areas.iter().sum();
+        if !(total > 0.0) {
+            return 0.0;
+        }
+        let k = ENCLOSURE_SAMPLES.min(nf);
+        let mut picks = Vec::with_capacity(k);
+        let mut acc = 0.0;
+        let mut next = 0usize;
+        for (f, &a) in areas.iter().enumerate() {
+            acc += a;
+            while next < k && (next as f64 + 0.5) / k as f64 * total <= acc {
+                picks.push(f);
+                next += 1;
+            }
+        }
+        let clear = picks
+            .par_iter()
+            .filter(|&&f| {
+                let [a, b, c] = m.triangle_positions(f);
+                let n = self.surface.face_normals()[f];
+                if n == DVec3::ZERO {
+                    return false;
+                }
+                let centroid = (a + b + c) / 3.0;
+                let w0 = self.winding_number(centroid - self.probe * n);
+                let w1 = self.winding_number(centroid + self.probe * n);
+                w0.max(w1) >= 0.75 && w0.min(w1) <= 0.25
+            })
+            .count();
+        clear as f64 / picks.len().max(1) as f64
     }
 
     /// Whether the soup has open edges, so that `w` also changes away from its triangles
@@ -191,6 +240,9 @@ impl WindingSolid {
         }
     }
 }
+
+/// Faces sampled by [`WindingSolid::enclosure`].
+pub const ENCLOSURE_SAMPLES: usize = 1024;
 
 impl WindingSolid {
     /// Crossings of `[a, b]` from the integer part of the winding number, when no film can

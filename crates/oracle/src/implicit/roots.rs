@@ -195,6 +195,12 @@ fn subdivide(s: &ImplicitSurface, a: DVec3, d: DVec3, t_lo: f64, t_hi: f64) -> S
             // sub-box: try the ancestor's bound first, and compute a fresh (tighter) local
             // one only when that fails. A NaN bound proves nothing.
             let sum = f0.abs() + f1.abs();
+            if sum == 0.0 && plateau(&g, t0, t1) {
+                // f is exactly 0 all along (`min(0, g)` outside g's solid): no bound can
+                // cull it, and splitting it down to the stop length cost thousands of
+                // evaluations per query. Zero counts as outside, so a plateau is no surface.
+                continue;
+            }
             let culls = |bound: f64| sum > bound * ell * (1.0 + 1e-12);
             if iv.bound.is_finite() && culls(iv.bound) {
                 continue;
@@ -261,6 +267,16 @@ fn subdivide(s: &ImplicitSurface, a: DVec3, d: DVec3, t_lo: f64, t_hi: f64) -> S
     }
     leaves
 }
+
+/// Whether `g` is exactly 0 at [`PLATEAU_PROBES`] evenly spaced points inside `[t0, t1]`
+/// (its ends are): a plateau of zeros, not a surface. Exact zeros at many points are not
+/// generic, so this takes only fields that are 0 on a whole region.
+fn plateau(g: &impl Fn(f64) -> f64, t0: f64, t1: f64) -> bool {
+    (1..=PLATEAU_PROBES).all(|k| g(t0 + (t1 - t0) * k as f64 / (PLATEAU_PROBES + 1) as f64) == 0.0)
+}
+
+/// Interior probes of [`plateau`].
+const PLATEAU_PROBES: usize = 7;
 
 /// Looks for a same-sign minimum of |f| in a run of undecided intervals.
 #[allow(clippy::too_many_arguments)]
@@ -331,7 +347,9 @@ fn examine_run(
     let p = a + t_star * d;
     let grad = s.gradient(p);
     let gl = grad.length();
-    if !(m <= gl * tan_tol) {
+    // A minimum of 0 where the gradient vanishes too is a flat touch (or a plateau of
+    // zeros), not a grazed surface: nothing there is inside.
+    if !(m <= gl * tan_tol) || !(gl > 0.0) {
         return;
     }
     let first = nodes[0].0;
@@ -423,7 +441,7 @@ pub(crate) fn refine_root(
                 side = 0;
                 let tm = 0.5 * (t0 + t1);
                 let fm = g(tm);
-                if fm == 0.0 {
+                if fm == 0.0 && r0 != 0.0 && r1 != 0.0 {
                     return tm;
                 }
                 if inside(fm) == inside(r0) {
@@ -445,7 +463,10 @@ pub(crate) fn refine_root(
             tm = 0.5 * (t0 + t1);
         }
         let fm = g(tm);
-        if fm == 0.0 {
+        // An exact zero is the root, unless the outside end is 0 too: then f may be 0 on a
+        // whole stretch (a plateau, `min(0, g)`), which counts as outside, and the root is
+        // where the inside ends.
+        if fm == 0.0 && r0 != 0.0 && r1 != 0.0 {
             return tm;
         }
         if inside(fm) == inside(r0) {

@@ -606,3 +606,32 @@ fn components_a_cell_and_a_half_apart_get_a_seed_each() {
         "{seeds:?}"
     );
 }
+
+#[test]
+fn a_plateau_of_zeros_is_outside_and_no_surface() {
+    // min(0, r² − 1/2): negative in the ball of radius √2/2, exactly 0 outside it. Zero
+    // counts as outside, so the surface is the sphere; the plateau used to give tangential
+    // "crossings" wherever a query ran through it, and refinement filled it with vertices.
+    let s = ImplicitSurface::from_expression(
+        "min(0, x^2+y^2+z^2-0.5)",
+        Aabb::new(DVec3::splat(-1.0), DVec3::splat(1.0)),
+    )
+    .unwrap();
+    let mut out = Vec::new();
+    s.segment_crossings(
+        DVec3::new(-1.0, 0.01, 0.02),
+        DVec3::new(1.0, 0.01, 0.02),
+        &mut out,
+    );
+    assert_eq!(out.len(), 2, "{out:?}");
+    for c in &out {
+        assert_eq!(c.kind, CrossingKind::Transversal);
+        assert!((c.point.length() - 0.5f64.sqrt()).abs() < 1e-6, "{c:?}");
+    }
+    s.segment_crossings(
+        DVec3::new(0.8, -0.9, 0.3),
+        DVec3::new(0.85, 0.9, -0.2),
+        &mut out,
+    );
+    assert!(out.is_empty(), "{out:?}");
+}
