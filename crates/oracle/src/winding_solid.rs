@@ -124,7 +124,7 @@ impl WindingSolid {
             })
             .collect();
         let total: f64 = areas.iter().sum();
-        if !(total > 0.0) {
+        if total.is_nan() || total <= 0.0 {
             return 0.0;
         }
         let k = ENCLOSURE_SAMPLES.min(nf);
