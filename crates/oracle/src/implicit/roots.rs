@@ -174,20 +174,7 @@ fn subdivide(s: &ImplicitSurface, a: DVec3, d: DVec3, t_lo: f64, t_hi: f64) -> S
             }
             if nan.0 || nan.1 {
                 if !stop {
-                    let tm = 0.5 * (t0 + t1);
-                    let fm = g(tm);
-                    stack.push(Interval {
-                        t0: tm,
-                        f0: fm,
-                        depth: depth + 1,
-                        ..iv
-                    });
-                    stack.push(Interval {
-                        t1: tm,
-                        f1: fm,
-                        depth: depth + 1,
-                        ..iv
-                    });
+                    push_halves(&mut stack, iv, &g);
                 }
                 continue;
             }
@@ -250,22 +237,28 @@ fn subdivide(s: &ImplicitSurface, a: DVec3, d: DVec3, t_lo: f64, t_hi: f64) -> S
             stack.push(piece(t0, f0, ta, fa));
             continue;
         }
-        let tm = 0.5 * (t0 + t1);
-        let fm = g(tm);
-        stack.push(Interval {
-            t0: tm,
-            f0: fm,
-            depth: depth + 1,
-            ..iv
-        });
-        stack.push(Interval {
-            t1: tm,
-            f1: fm,
-            depth: depth + 1,
-            ..iv
-        });
+        push_halves(&mut stack, iv, &g);
     }
     leaves
+}
+
+/// Bisects `iv`: its two halves go on the stack, the left one on top (leaves come out sorted).
+fn push_halves(stack: &mut SmallVec<[Interval; 64]>, iv: Interval, g: &impl Fn(f64) -> f64) {
+    let tm = 0.5 * (iv.t0 + iv.t1);
+    let fm = g(tm);
+    let depth = iv.depth + 1;
+    stack.push(Interval {
+        t0: tm,
+        f0: fm,
+        depth,
+        ..iv
+    });
+    stack.push(Interval {
+        t1: tm,
+        f1: fm,
+        depth,
+        ..iv
+    });
 }
 
 /// Whether `g` is exactly 0 at [`PLATEAU_PROBES`] evenly spaced points inside `[t0, t1]`
