@@ -142,17 +142,7 @@ impl CriteriaSet {
         // VorEdge (the topological ball property for Voronoi edges): a dual
         // edge that meets the surface twice or tangentially means the sample
         // misses local topology. Queued behind every criterion violation.
-        // Crossings closer together than the minimum size are parts of the surface closer
-        // than that (a plate thinner than the minimum size): no sample within the bounds
-        // separates them, and refining for them only filled the whole plate with points at
-        // the minimum size. They are left to the manifold check and to sealing.
-        let apart = |balls: &[crate::criteria::SurfaceBall]| {
-            balls
-                .windows(2)
-                .any(|w| (w[1].center - w[0].center).length() >= self.min_size)
-        };
-        let twice = f.balls.len() > 1 && apart(&f.balls);
-        if self.check_dual_edges && (twice || f.balls.iter().any(|b| b.tangential)) {
+        if self.check_dual_edges && (f.balls.len() > 1 || f.balls.iter().any(|b| b.tangential)) {
             let b = f.largest_ball();
             if b.squared_radius > center_r2 {
                 center_r2 = b.squared_radius;
