@@ -590,7 +590,7 @@ pub fn remesh_job(
     if let Some(report) = extra.get_mut("input_report") {
         report["solid_enclosure"] = json!(enclosure);
     }
-    if !opts.quiet && !opts.json && enclosure < 0.5 {
+    if !opts.quiet && !opts.json && enclosure < NOTE_ENCLOSURE {
         eprintln!(
             "note: only {:.0}% of the input's area bounds its winding-number solid clearly; the \
              rest (open sheets?) gives slivers of solid at most",
@@ -618,6 +618,8 @@ pub fn remesh_job(
 /// ([`WindingSolid::enclosure`]), the input is refused as having no inside: open sheets
 /// give 0, closed and holed solids 0.7 to 1 (overlapping shells and inner walls lower it).
 const MIN_ENCLOSURE: f64 = 0.05;
+/// Below this share a note says that the rest of the input bounds no solid.
+const NOTE_ENCLOSURE: f64 = 0.5;
 
 /// `--write-features`: writes the protected curves to `path` (the CLI's is beside the output).
 fn write_features_beside(

@@ -117,12 +117,7 @@ impl WindingSolid {
     pub fn enclosure(&self) -> f64 {
         let m = self.surface.mesh();
         let nf = m.triangles.len();
-        let areas: Vec<f64> = (0..nf)
-            .map(|f| {
-                let [a, b, c] = m.triangle_positions(f);
-                0.5 * (b - a).cross(c - a).length()
-            })
-            .collect();
+        let areas: Vec<f64> = (0..nf).map(|f| self.surface.face_area(f)).collect();
         let total: f64 = areas.iter().sum();
         if total.is_nan() || total <= 0.0 {
             return 0.0;

@@ -313,7 +313,8 @@ impl MeshSurface {
             .sum()
     }
 
-    fn face_area(&self, f: usize) -> f64 {
+    /// Area of face `f`.
+    pub(crate) fn face_area(&self, f: usize) -> f64 {
         let [a, b, c] = self.tri(f);
         0.5 * (b - a).cross(c - a).length()
     }

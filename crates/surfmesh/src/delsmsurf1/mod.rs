@@ -72,8 +72,9 @@ impl Settings {
 /// budget or cancellation (a ball vertex whose facets cannot become a disk at the minimum
 /// size, a missing link) is run again with the balls there halved, up to [`BALL_RETRIES`]
 /// times while each retry has at most half the topological defects (boundary and
-/// non-manifold edges and vertices) of the one before. If the retries made progress but still fail, the surface is
-/// meshed once more without protection; `report.protection.abandoned` says why. When that run
+/// non-manifold edges and vertices) of the one before; a retry with no fewer defects ends
+/// the retries without a fallback (below). If the retries made progress but still fail, the
+/// surface is meshed once more without protection; `report.protection.abandoned` says why. When that run
 /// stops incomplete too, the protected output is kept if it has no more defects: it also keeps
 /// the features, and the failure was then not the protection's doing.
 ///
@@ -129,23 +130,25 @@ fn run_attempts<S: Surface + ?Sized>(
         caps.extend(shrink);
         let next = run_once(surface, params, &caps, progress, cancel)?;
         seconds += next.report.seconds;
-        let progressed = defects(&next.report) < defects(&attempt.report);
+        let (before, after) = (defects(&attempt.report), defects(&next.report));
         let failed = std::mem::replace(&mut attempt, next);
-        let failed_defects = defects(&failed.report);
         if best_failed
             .as_ref()
-            .is_none_or(|b| defects(&failed.report) < defects(&b.report))
+            .is_none_or(|b| before < defects(&b.report))
         {
             best_failed = Some(failed);
         }
-        if !progressed && !attempt.report.complete {
+        if attempt.report.complete {
+            continue;
+        }
+        if after >= before {
             balls_fail = false;
             break;
         }
         // A retry that does not halve the defects is not converging on a protection that
         // holds: another one costs a whole run for little (a noisy scan: 853, 480, then 475
         // defects in three protected runs of 56, 50 and 81 s), so go on to the fallback.
-        if !attempt.report.complete && 2 * defects(&attempt.report) > failed_defects {
+        if 2 * after > before {
             break;
         }
     }
