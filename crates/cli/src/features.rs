@@ -76,18 +76,21 @@ impl FeatureArg {
 
     /// The features of the winding-number solid's boundary this argument selects: for an
     /// angle, its creases (see [`oracle::solid_creases`]), described with what the search
-    /// found and how long it took.
+    /// found and how long it took. `size` is the run's size bound, if uniform: steps across
+    /// cracks narrower than it are no creases ([`CreaseOptions::film_scale`]).
     ///
     /// # Errors
     /// An unreadable or malformed polylines file (exit 2).
     pub fn resolve_solid(
         &self,
         solid: &WindingSolid,
+        size: Option<f64>,
     ) -> Result<(Option<Features>, Value), CliError> {
         self.resolve_with(|angle_deg| {
             let start = Instant::now();
             let options = CreaseOptions {
                 angle_deg,
+                film_scale: size.unwrap_or(0.0),
                 ..Default::default()
             };
             let (features, r) = oracle::crease_features(solid, &options);
@@ -95,6 +98,7 @@ impl FeatureArg {
             let described = json!({
                 "creases_of": "winding_number_solid",
                 "edge_pieces": r.edge_pieces,
+                "crack_steps": r.crack_steps,
                 "crossing_pairs": r.crossing_pairs,
                 "crossing_pieces": r.crossing_pieces,
                 "contact_pieces": r.contact_pieces,

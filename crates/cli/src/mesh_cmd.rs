@@ -361,7 +361,7 @@ fn protect_features(
     let arg = requested.cloned().unwrap_or(default);
     let (mut features, mut described) = match source {
         FeatureSource::Mesh(mesh, boundary) => arg.resolve(mesh, boundary)?,
-        FeatureSource::Solid(solid) => arg.resolve_solid(solid)?,
+        FeatureSource::Solid(solid) => arg.resolve_solid(solid, resolved.json["size"].as_f64())?,
     };
     // Detected creases are kept as the scale resolves them. A file's curves are the user's,
     // and an open input's boundary curves must all stay: both are taken as given.

@@ -383,3 +383,73 @@ fn t_junctions_are_split_and_the_part_is_meshed_as_the_surface_it_is() {
     assert_eq!(exact["input_report"]["read"]["t_junction_vertices"], 0);
     assert_eq!(exact["input_report"]["meshed_as"], "winding_number_solid");
 }
+
+/// A coarse unit-sphere mesh whose faces with `x > 0.3` are split in four, the new edge
+/// midpoints pushed out onto the sphere: where a split face meets an unsplit one, the
+/// midpoint leaves the unsplit face's edge, and a thin crack opens (a graded mesh written
+/// by a tool that refines and projects without mending its neighbours).
+fn sphere_with_projected_t_junctions(dir: &std::path::Path) -> mesh::TriMesh {
+    let coarse = dir.join("coarse.obj");
+    let o = surfmesh([
+        "implicit".as_ref(),
+        "sphere".as_ref(),
+        "--size".as_ref(),
+        "0.4".as_ref(),
+        "-o".as_ref(),
+        coarse.as_os_str(),
+    ]);
+    assert!(o.status.success(), "{}", common::stderr(&o));
+    let m = meshio::read_mesh(&coarse).unwrap();
+    let mut positions = m.positions.clone();
+    let mut mid = std::collections::HashMap::new();
+    let mut midpoint = |a: u32, b: u32, positions: &mut Vec<glam::DVec3>| {
+        *mid.entry((a.min(b), a.max(b))).or_insert_with(|| {
+            let p = 0.5 * (positions[a as usize] + positions[b as usize]);
+            positions.push(p.normalize());
+            (positions.len() - 1) as u32
+        })
+    };
+    let mut triangles = Vec::new();
+    for &[a, b, c] in &m.triangles {
+        let centre =
+            (m.positions[a as usize] + m.positions[b as usize] + m.positions[c as usize]) / 3.0;
+        if centre.x <= 0.3 {
+            triangles.push([a, b, c]);
+            continue;
+        }
+        let (ab, bc, ca) = (
+            midpoint(a, b, &mut positions),
+            midpoint(b, c, &mut positions),
+            midpoint(c, a, &mut positions),
+        );
+        triangles.extend([[a, ab, ca], [ab, b, bc], [ca, bc, c], [ab, bc, ca]]);
+    }
+    mesh::TriMesh::new(positions, triangles)
+}
+
+#[test]
+fn cracks_at_projected_t_junctions_close_smoothly_without_creases() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("graded.obj");
+    meshio::write_mesh(&input, &sphere_with_projected_t_junctions(dir.path())).unwrap();
+    let out = dir.path().join("out.obj");
+    let v = json_ok(&remesh(&input, &out, &["--json"]), "sphere with cracks");
+    assert_eq!(
+        v["input_report"]["meshed_as"], "winding_number_solid",
+        "{v}"
+    );
+    // The cracks are steps of about 0.02 (the sagitta of an edge 0.4 long) between patches
+    // of one smooth sphere: up close the solid turns by a right angle there, seen from the
+    // size (2% of the diagonal, 0.07) not at all, so nothing is protected.
+    let features = &v["params"]["features"];
+    assert!(features["crack_steps"].as_u64().unwrap() > 0, "{features}");
+    assert_eq!(features["curves"], 0, "{features}");
+    assert!(
+        v["complete"].as_bool().unwrap() && v["closed"].as_bool().unwrap(),
+        "{v}"
+    );
+    assert_eq!(v["genus"], 0, "{v}");
+    assert_eq!(v["components"], 1, "{v}");
+    // Unprotected, every triangle meets the default angle bound.
+    assert!(v["min_angle_deg"].as_f64().unwrap() >= 29.9, "{v}");
+}

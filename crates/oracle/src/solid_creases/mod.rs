@@ -39,6 +39,13 @@ pub struct CreaseOptions {
     pub angle_deg: f64,
     /// At most this many candidate triangle pairs are tested for crossings.
     pub pair_budget: usize,
+    /// The scale at which a crease at an open edge must still be one (0: no check). Where
+    /// the boundary leaves an open edge onto a film, the film may span a crack between
+    /// patches that do not quite meet (T-junctions whose vertices moved, mismatched seams):
+    /// seen from this far away, the boundary passes from the patch on one side to the patch
+    /// on the other, and turns only as much as they do. The run's size bound is a good value:
+    /// a step narrower than an output edge is no shape the output can keep.
+    pub film_scale: f64,
 }
 
 impl Default for CreaseOptions {
@@ -46,6 +53,7 @@ impl Default for CreaseOptions {
         CreaseOptions {
             angle_deg: 60.0,
             pair_budget: MeshSurfaceParams::default().self_intersection_budget,
+            film_scale: 0.0,
         }
     }
 }
@@ -55,6 +63,10 @@ impl Default for CreaseOptions {
 pub struct CreaseReport {
     /// Pieces of input edges on the boundary that are creases.
     pub edge_pieces: usize,
+    /// Pieces of open edges where the boundary turns onto a film, but turns by no more
+    /// than the angle seen from [`CreaseOptions::film_scale`] away: steps across cracks,
+    /// not protected.
+    pub crack_steps: usize,
     /// Crossing triangle pairs, and the pieces of their chords that are creases.
     pub crossing_pairs: usize,
     /// Pieces of crossing chords that are creases of the boundary.
@@ -119,32 +131,39 @@ pub fn crease_features(solid: &WindingSolid, options: &CreaseOptions) -> (Featur
     let probe: f64 = 1e-6 * diag;
     let smooth = solid.is_open();
     let inside = |p: DVec3| solid.winding_number(p) >= 0.5;
-    let classes: Vec<Around> = pieces
+    let classes: Vec<(Around, bool)> = pieces
         .par_iter()
         .map(|piece| {
             let len = (piece.b - piece.a).length();
             // Split points can round onto each other: such a piece is no curve.
             if !(len > 0.0 && len.is_finite()) {
-                return Around::Flat;
+                return (Around::Flat, false);
             }
             let dir = (piece.b - piece.a) / len;
             let r = probe.min(0.1 * len);
             // Between two sheets w is constant without holes; with holes, only a lone sheet
             // (an open edge) can have a film leaving it that the samples must find.
             let lone = smooth && piece.sheets.len() == 1;
-            classify(
-                0.5 * (piece.a + piece.b),
-                dir,
-                &piece.sheets,
-                r,
-                lone,
-                &inside,
-            )
+            let mid = 0.5 * (piece.a + piece.b);
+            let near = classify(mid, dir, &piece.sheets, r, lone, &inside);
+            let sharp = matches!(near, Around::Crease(deg) if deg > options.angle_deg);
+            if lone && sharp && options.film_scale > r {
+                // Only a clear verdict from afar (the two sides of one wedge, gentle)
+                // overrides: other parts within the scale make it no verdict at all.
+                let far = classify(mid, dir, &piece.sheets, options.film_scale, true, &inside);
+                if matches!(far, Around::Crease(deg) if deg <= options.angle_deg) {
+                    return (near, true);
+                }
+            }
+            (near, false)
         })
         .collect();
     let mut creases = Vec::new();
-    for (piece, class) in pieces.iter().zip(classes) {
+    for (piece, (class, crack_step)) in pieces.iter().zip(classes) {
         match class {
+            Around::Crease(deg) if deg > options.angle_deg && crack_step => {
+                report.crack_steps += 1;
+            }
             Around::Crease(deg) if deg > options.angle_deg => {
                 if piece.from_edge {
                     report.edge_pieces += 1;

@@ -156,3 +156,65 @@ fn an_open_box_has_its_rim_as_a_crease_where_the_film_leaves_it() {
     );
     assert!(blunt.0.is_empty(), "{:?}", blunt.0);
 }
+
+/// The unit cube without its top face, closed by a lid in two halves: `x < ½` at z = 1,
+/// `x > ½` at z = 1 + `step`, none of the lid's vertices shared with the walls or each other
+/// (a CAD export whose patches do not quite meet).
+fn box_with_a_stepped_lid(step: f64) -> TriMesh {
+    let cube = TriMesh::cuboid(DVec3::ZERO, DVec3::ONE);
+    let walls: Vec<[u32; 3]> = cube
+        .triangles
+        .iter()
+        .copied()
+        .filter(|t| !t.iter().all(|&v| cube.positions[v as usize].z == 1.0))
+        .collect();
+    let mut m = TriMesh::new(cube.positions, walls);
+    for (x0, x1, z) in [(0.0, 0.5, 1.0), (0.5, 1.0, 1.0 + step)] {
+        let n = m.positions.len() as u32;
+        m.positions.extend([
+            DVec3::new(x0, 0.0, z),
+            DVec3::new(x1, 0.0, z),
+            DVec3::new(x1, 1.0, z),
+            DVec3::new(x0, 1.0, z),
+        ]);
+        m.triangles.extend([[n, n + 1, n + 2], [n, n + 2, n + 3]]);
+    }
+    m
+}
+
+#[test]
+fn a_step_across_a_crack_is_no_crease_seen_from_the_film_scale() {
+    let step = 0.005;
+    let solid = WindingSolid::new(box_with_a_stepped_lid(step), WindingParams::default()).unwrap();
+    assert!(solid.is_open());
+    // Points of curves along the step (x = ½ on the lid, away from the sides).
+    let on_step = |f: &Features| {
+        curve_points(f)
+            .into_iter()
+            .filter(|p| (p.x - 0.5).abs() < 1e-9 && p.y > 0.05 && p.y < 0.95)
+            .count()
+    };
+    // The lid's raised edge at x = 1 over the wall's rim at z = 1.
+    let on_raised_edge = |f: &Features| {
+        curve_points(f)
+            .into_iter()
+            .filter(|p| (p.x - 1.0).abs() < 1e-9 && (p.z - 1.0 - step).abs() < 1e-9)
+            .count()
+    };
+    // Close up, the boundary turns by a right angle at both edges of the step.
+    let (close, report) = crease_features(&solid, &CreaseOptions::default());
+    assert_eq!(report.crack_steps, 0);
+    assert!(on_step(&close) > 0, "{close:?}");
+    assert!(on_raised_edge(&close) > 0, "{close:?}");
+    // From 0.1 away the two halves are one flat lid; the box's edge stays a crease.
+    let options = CreaseOptions {
+        film_scale: 0.1,
+        ..Default::default()
+    };
+    let (far, report) = crease_features(&solid, &options);
+    assert!(report.crack_steps > 0, "{report:?}");
+    assert_eq!(on_step(&far), 0, "{far:?}");
+    assert!(on_raised_edge(&far) > 0, "{far:?}");
+    // The wall's four vertical edges and four lid edges at least.
+    assert!(far.curves.len() >= 8, "{far:?}");
+}
