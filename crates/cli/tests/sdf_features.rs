@@ -203,3 +203,24 @@ fn an_angle_needs_a_tree_or_an_expression_and_delsmsurf2_has_no_protection() {
     assert!(err.contains("delsmsurf2"), "{err}");
     assert!(!out.exists());
 }
+
+#[test]
+fn a_thin_walled_cup_keeps_its_balls_clear_of_the_other_wall() {
+    // A cup of radius 0.5 with a wall 0.01 thick and a floor 0.05 thick: the floor's inner
+    // crease is 0.01 from the outer wall but 0.05 from the nearest other crease. Balls sized
+    // by the other creases alone (radius 0.019) reached through the wall: the run stopped
+    // with 61 defects, and sealing left triangles of 3° away from the balls.
+    let cup = "max(max(sqrt(x^2+y^2)-0.5, abs(z)-0.5), -max(sqrt(x^2+y^2)-0.49, abs(z-0.55)-0.5))";
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("cup.obj");
+    let run = json_ok(
+        &implicit(cup, &out, &["--bbox", "-0.6,-0.6,-0.6,0.6,0.6,0.6"]),
+        "thin-walled cup",
+    );
+    assert_protected(&run, "thin-walled cup");
+    assert_eq!(run["sealed"], Value::Null, "{run}");
+    assert_eq!(run["genus"], 0, "{run}");
+    assert_eq!(run["components"], 1, "{run}");
+    // The rim's two circles and the outer bottom and inner floor circles.
+    assert_eq!(run["protection"]["curves"], 4, "{run}");
+}

@@ -350,7 +350,9 @@ fn refine<S: Surface + ?Sized>(
         let max_radius = BALL_PER_SIZE * spacing(surface.bbox().center());
         let chord_tolerance = settings.distance.map(|d| CHORD_PER_DISTANCE * d);
         let radii = (max_radius, 0.5 * min_size);
-        crate::protect::place_balls(f, radii, chord_tolerance, &settings.ball_caps)
+        let mut caps = crate::protect::thickness_caps(surface, f, max_radius, radii.1);
+        caps.extend_from_slice(&settings.ball_caps);
+        crate::protect::place_balls(f, radii, chord_tolerance, &caps)
     });
     if let Some(p) = &protection {
         let balls = crate::protect::insert_balls(&mut rd, p)?;

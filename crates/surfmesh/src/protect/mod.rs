@@ -12,11 +12,13 @@
 mod grid;
 mod placement;
 mod run;
+mod thickness;
 
 use glam::DVec3;
 
 pub(crate) use placement::place_balls;
 pub(crate) use run::{balls_to_shrink, describe, insert_balls};
+pub(crate) use thickness::thickness_caps;
 
 use self::grid::PointGrid;
 

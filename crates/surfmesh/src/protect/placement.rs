@@ -1,5 +1,6 @@
 //! Where protecting balls go: on every corner, then along every feature curve, sized by the
-//! size bound and by the distance to other features.
+//! size bound and by the distance to other features (and, through the radius caps, by the
+//! distance to other sheets of the surface: [`super::thickness`]).
 //!
 //! The ball conditions (Cheng, Dey & Levine 2007; Dey & Levine 2009), which
 //! [`Protection::check`] verifies:
@@ -25,7 +26,7 @@ use super::{Ball, BallKind, BallViolation, Chain, Protection};
 
 /// A radius is at most this fraction of the distance from its center to the other features
 /// (so two balls of different curves, each below 0.4 of their distance, never meet).
-const FEATURE_GAP: f64 = 0.4;
+pub(super) const FEATURE_GAP: f64 = 0.4;
 /// Largest slope of the radius function along a curve.
 const GRADING: f64 = 0.25;
 
