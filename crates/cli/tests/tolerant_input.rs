@@ -453,3 +453,33 @@ fn cracks_at_projected_t_junctions_close_smoothly_without_creases() {
     // Unprotected, every triangle meets the default angle bound.
     assert!(v["min_angle_deg"].as_f64().unwrap() >= 29.9, "{v}");
 }
+
+#[test]
+fn cubes_sharing_an_edge_are_joined_along_the_whole_edge() {
+    // Diagonal neighbours: the edge x = y = 1 has four faces. The solid's boundary is no
+    // manifold there; sealing joined the cubes at some places along the edge and not at
+    // others, and each partial bridge was a handle (genus 8).
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("cubes.obj");
+    write_soup(
+        &input,
+        &[unit_cube([0.0, 0.0, 0.0]), unit_cube([1.0, 1.0, 0.0])],
+    );
+    let out = dir.path().join("out.obj");
+    let v = json_ok(&remesh(&input, &out, &["--json"]), "cubes sharing an edge");
+    assert_eq!(v["params"]["features"]["contact_pieces"], 1, "{v}");
+    assert!(v["complete"].as_bool().unwrap(), "{v}");
+    assert!(v["sealed"].is_object(), "{v}");
+    let report = common::check(&out);
+    assert!(
+        report["closed"].as_bool().unwrap() && report["manifold"].as_bool().unwrap(),
+        "{report}"
+    );
+    assert_eq!(report["self_intersecting_pairs"], 0, "{report}");
+    assert_eq!(report["genus"], 0, "{report}");
+    assert_eq!(report["components"], 1, "{report}");
+    // The join stays at the edge: nothing of the output is farther from the input than a
+    // few minimum sizes (the default minimum size is 1e-3 of the diagonal, 3.3e-3 here).
+    let max = v["sealed"]["max_distance_changed"].as_f64().unwrap();
+    assert!(max < 0.02, "{max}");
+}

@@ -101,6 +101,14 @@ pub trait Surface: Send + Sync {
     fn as_topology_oracle(&self) -> Option<&dyn TopologyOracle> {
         None
     }
+
+    /// Segments along which parts of the solid touch, so that its boundary is no manifold
+    /// there (two cubes sharing an edge); empty for a manifold surface (the default).
+    /// Sealing joins the parts along them as a whole, rather than at some places and not at
+    /// others, which would leave handles.
+    fn contact_segments(&self) -> Vec<[DVec3; 2]> {
+        Vec::new()
+    }
 }
 
 /// An estimate of the local feature size lfs(x): the distance from x to the medial axis.

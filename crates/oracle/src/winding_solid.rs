@@ -45,6 +45,8 @@ pub struct WindingSolid {
     /// Offset used to look at both sides of a triangle, and the step of the
     /// gradient's central differences.
     probe: f64,
+    /// Where parts of the solid touch ([`Surface::contact_segments`]), found on first use.
+    contacts: std::sync::OnceLock<Vec<[DVec3; 2]>>,
 }
 
 impl std::fmt::Debug for WindingSolid {
@@ -91,6 +93,7 @@ impl WindingSolid {
             bbox,
             seeds: Vec::new(),
             probe: 1e-7 * diag,
+            contacts: std::sync::OnceLock::new(),
         };
         solid.seeds = solid.boundary_seeds();
         solid
@@ -326,6 +329,18 @@ impl WindingSolid {
 impl Surface for WindingSolid {
     fn bbox(&self) -> Aabb {
         self.bbox
+    }
+
+    /// The contact pieces of the crease analysis ([`crate::crease_features`]), run once on
+    /// the first call (a run that needs sealing asks).
+    fn contact_segments(&self) -> Vec<[DVec3; 2]> {
+        self.contacts
+            .get_or_init(|| {
+                crate::crease_features(self, &crate::CreaseOptions::default())
+                    .1
+                    .contacts
+            })
+            .clone()
     }
 
     fn segment_crossings(&self, a: DVec3, b: DVec3, out: &mut Vec<Crossing>) {

@@ -17,6 +17,10 @@
 //!   removed by relabelling the tets around them (the smaller outside parts of each pinch
 //!   turn inside, joining what the sampling cannot separate), and, should that not settle
 //!   within a budget, by filling the pinches (tets only turn inside, which must end).
+//! - Along a contact the surface reports ([`Surface::contact_segments`]: solid parts touching
+//!   along a curve), a tube of tets is labelled inside before that, so the parts are joined
+//!   along the whole contact rather than at some of its pinches (each partial bridge would
+//!   be a handle).
 //!
 //! What is lost is only what the sampling could not see: at the relabelled places, parts of the
 //! surface closer than the local sample spacing are joined or separated, and the distance and
@@ -64,6 +68,63 @@ const FLIPS_PER_PINCH: usize = 64;
 
 /// Rounds of dropping unsupported parts and resolving the pinches that leaves.
 const SUPPORT_ROUNDS: usize = 4;
+
+/// Radius, in minimum sizes, of the tube of tets joined along a contact: wider than the tets
+/// there (the facets along a contact are refined to the minimum size), so the tube has no gap.
+const CONTACT_TUBE: f64 = 3.0;
+
+/// The finite tets of `dt` whose centroid is within `radius` of one of `segments`.
+fn tets_near_segments(dt: &Triangulation, segments: &[[DVec3; 2]], radius: f64) -> Vec<TetId> {
+    // A hash grid of cells of side `radius`: each segment in every cell its box (grown by
+    // the radius) meets, so a centroid's own cell lists every segment that can be near it.
+    let cell = |p: DVec3| (p / radius).floor().as_i64vec3().to_array();
+    let mut grid: std::collections::HashMap<[i64; 3], Vec<u32>> = Default::default();
+    for (k, [a, b]) in segments.iter().enumerate() {
+        let (lo, hi) = (cell(a.min(*b) - radius), cell(a.max(*b) + radius));
+        let cells = (0..3)
+            .map(|i| (hi[i] - lo[i] + 1) as u128)
+            .product::<u128>();
+        if cells > 1 << 20 {
+            continue; // A segment far longer than any contact piece at this scale.
+        }
+        for x in lo[0]..=hi[0] {
+            for y in lo[1]..=hi[1] {
+                for z in lo[2]..=hi[2] {
+                    grid.entry([x, y, z]).or_default().push(k as u32);
+                }
+            }
+        }
+    }
+    let tets: Vec<TetId> = dt.tets().filter(|&t| !dt.is_infinite_tet(t)).collect();
+    tets.into_par_iter()
+        .filter(|&t| {
+            let c = dt
+                .tet_vertices(t)
+                .map(|v| dt.point(v))
+                .iter()
+                .sum::<DVec3>()
+                / 4.0;
+            grid.get(&cell(c)).is_some_and(|ks| {
+                ks.iter().any(|&k| {
+                    let [a, b] = segments[k as usize];
+                    point_segment_distance(c, a, b) <= radius
+                })
+            })
+        })
+        .collect()
+}
+
+/// The distance from `p` to the segment `[a, b]`.
+fn point_segment_distance(p: DVec3, a: DVec3, b: DVec3) -> f64 {
+    let d = b - a;
+    let len2 = d.length_squared();
+    let t = if len2 > 0.0 {
+        ((p - a).dot(d) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    p.distance(a + t * d)
+}
 
 /// The pinches still to check, and what resolving them has done so far.
 struct Pinches {
@@ -147,6 +208,16 @@ pub(crate) fn seal<S: Surface + ?Sized>(
     let dt = &unsealed.dt;
     let mut labels = Labels::new(dt, surface);
     let initial = labels.inside.clone();
+    // Along a contact (solid parts touching along a curve) the labels join the parts at some
+    // places and not at others, and pinches resolved one by one keep that: every partial
+    // bridge is a handle (two cubes sharing an edge: genus 8). Joining a whole tube of tets
+    // around the contact first makes it one bridge.
+    let contacts = surface.contact_segments();
+    if !contacts.is_empty() {
+        for t in tets_near_segments(dt, &contacts, CONTACT_TUBE * min_size) {
+            labels.inside[t.index()] = true;
+        }
+    }
     let restricted = &unsealed.restricted;
     let mut pinches = Pinches::new(&labels);
     let start = labels.boundary_vertices();

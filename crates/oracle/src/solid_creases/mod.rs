@@ -78,6 +78,8 @@ pub struct CreaseReport {
     pub contact_length: f64,
     /// Up to 20 midpoints of contact pieces, to look at.
     pub contact_examples: Vec<DVec3>,
+    /// Every contact piece, as its two ends.
+    pub contacts: Vec<[DVec3; 2]>,
     /// Whether every crossing pair was found (the pair budget was not reached).
     pub pairs_complete: bool,
 }
@@ -175,6 +177,7 @@ pub fn crease_features(solid: &WindingSolid, options: &CreaseOptions) -> (Featur
             Around::Contact => {
                 report.contact_pieces += 1;
                 report.contact_length += (piece.b - piece.a).length();
+                report.contacts.push([piece.a, piece.b]);
                 if report.contact_examples.len() < 20 {
                     report.contact_examples.push(0.5 * (piece.a + piece.b));
                 }
