@@ -138,6 +138,10 @@ pub fn run_json(
     m.insert("seconds".into(), json!(report.seconds));
     m.insert("complete".into(), json!(report.complete));
     m.insert("stop_reason".into(), json!(report.stop_reason));
+    m.insert(
+        "topology_matches_input".into(),
+        json!(report.topology_matches_input),
+    );
     m.insert("insertions".into(), json!(report.insertions));
     m.insert(
         "skipped_below_min_size".into(),

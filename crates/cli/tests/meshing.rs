@@ -362,3 +362,38 @@ fn lfs_relative_size() {
         "{both} vs {run}"
     );
 }
+
+#[test]
+fn a_mesh_remeshed_into_another_topology_is_reported_incomplete() {
+    // A torus of tube radius 0.02 as a mesh (genus 1): at a size four times the tube's radius
+    // the sampling joins the tube across (genus 0), which the input's own topology shows.
+    let dir = tempfile::tempdir().unwrap();
+    let torus = dir.path().join("thin-torus.obj");
+    let o = implicit(
+        "sqrt((sqrt(x^2+y^2)-1)^2+z^2)-0.02",
+        &torus,
+        &["--bbox", "-1.1,-1.1,-0.1,1.1,1.1,0.1", "--size", "0.012"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = dir.path().join("out.obj");
+    let coarse = remesh(&torus, &out, &["--size", "0.08", "--json"]);
+    assert_eq!(coarse.status.code(), Some(3), "{}", stderr(&coarse));
+    let run = one_json(&coarse, "thin torus, coarse");
+    assert_incomplete(&run, &out, "thin torus, coarse");
+    assert_eq!(run["topology_matches_input"], false, "{run}");
+    assert!(
+        run["stop_reason"]
+            .as_str()
+            .unwrap()
+            .contains("input genus 1"),
+        "{run}"
+    );
+    // Fine enough, the same input keeps its genus, and the report says it was checked.
+    let fine = json_ok(
+        &remesh(&torus, &out, &["--size", "0.03", "--json"]),
+        "thin torus",
+    );
+    assert_eq!(fine["complete"], true, "{fine}");
+    assert_eq!(fine["topology_matches_input"], true, "{fine}");
+    assert_eq!(fine["genus"], 1, "{fine}");
+}

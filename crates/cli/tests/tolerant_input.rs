@@ -272,11 +272,16 @@ fn two_spheres_a_hair_apart_are_sealed_closed_and_the_report_says_so() {
     let input = dir.path().join("two.obj");
     write_soup(&input, &[one, other]);
     let out = dir.path().join("out.obj");
-    let r = json_ok(
-        &remesh(&input, &out, &["--json"]),
-        "two spheres a hair apart",
-    );
-    assert!(r["complete"].as_bool().unwrap(), "{r}");
+    let run = remesh(&input, &out, &["--json"]);
+    // Sealing joins the spheres where they nearly touch: one component where the input has
+    // two, so the run is not complete (exit code 3), and says why.
+    assert_eq!(run.status.code(), Some(3), "{}", common::stderr(&run));
+    let r = common::one_json(&run, "two spheres a hair apart");
+    assert_eq!(r["complete"], false, "{r}");
+    assert_eq!(r["topology_matches_input"], false, "{r}");
+    assert_eq!(r["components"], 1, "{r}");
+    let why = r["stop_reason"].as_str().unwrap();
+    assert!(why.contains("--min-size"), "{why}");
     assert!(
         r["closed"].as_bool().unwrap() && r["manifold"].as_bool().unwrap(),
         "{r}"
@@ -296,7 +301,7 @@ fn two_spheres_a_hair_apart_are_sealed_closed_and_the_report_says_so() {
     assert!(report["closed"].as_bool().unwrap() && report["manifold"].as_bool().unwrap());
     // Human mode says it in one warning line.
     let human = remesh(&input, &out, &[]);
-    assert!(human.status.success());
+    assert_eq!(human.status.code(), Some(3));
     let text = common::stdout(&human) + &common::stderr(&human);
     assert!(
         text.contains("warning: sealed from the tetrahedra"),

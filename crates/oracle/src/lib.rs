@@ -29,6 +29,8 @@ pub use mesh_surface::{
     SelfIntersectionReport,
 };
 pub use solid_creases::{crease_features, CreaseOptions, CreaseReport};
-pub use surface::{Aabb, Crossing, CrossingKind, FeatureSize, Surface, TopologyOracle};
+pub use surface::{
+    Aabb, Crossing, CrossingKind, FeatureSize, KnownTopology, Surface, TopologyOracle,
+};
 pub use trimesh::{MeshDefect, QualityReport, TopologyReport, TriMesh};
 pub use winding_solid::WindingSolid;

@@ -109,6 +109,21 @@ pub trait Surface: Send + Sync {
     fn contact_segments(&self) -> Vec<[DVec3; 2]> {
         Vec::new()
     }
+
+    /// The topology the output must have, when the surface knows it (a closed, manifold
+    /// input mesh); `None` by default (an implicit surface, a winding-number solid).
+    fn known_topology(&self) -> Option<KnownTopology> {
+        None
+    }
+}
+
+/// The topology of a surface: what a mesh of it must have.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub struct KnownTopology {
+    /// Total genus (the sum over the components).
+    pub genus: i64,
+    /// Connected components.
+    pub components: usize,
 }
 
 /// An estimate of the local feature size lfs(x): the distance from x to the medial axis.

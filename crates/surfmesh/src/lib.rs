@@ -125,7 +125,7 @@ pub fn mesh_surface_cancellable<S: Surface + ?Sized>(
     // sequential work and the workers' spinning would share the cores.
     // Inside the pool the driver is one of the workers and the others steal
     // halves of its batches.
-    rayon::scope(|_| match &resolved {
+    let run = rayon::scope(|_| match &resolved {
         ResolvedParams::DelSmSurf1(p) => delsmsurf1::run(surface, p, progress, cancel),
         ResolvedParams::DelSmSurf2(p) => match surface.as_topology_oracle() {
             Some(oracle) => delsmsurf2::run(oracle, p, progress, cancel),
@@ -136,5 +136,37 @@ pub fn mesh_surface_cancellable<S: Surface + ?Sized>(
                     .into(),
             )),
         },
+    });
+    run.map(|(mesh, mut report)| {
+        check_topology(surface, &mut report);
+        (mesh, report)
     })
+}
+
+/// Compares a closed, manifold output's topology with the one the surface knows; a run whose
+/// output differs is not complete (a part thinner or smaller than the size bound, whose
+/// sampling missed it or joined it across).
+fn check_topology<S: Surface + ?Sized>(surface: &S, report: &mut Report) {
+    let (Some(want), Some(genus)) = (surface.known_topology(), report.genus) else {
+        return;
+    };
+    if !(report.closed && report.manifold) {
+        return;
+    }
+    let matches = genus == want.genus && report.components == want.components;
+    report.topology_matches_input = Some(matches);
+    if !matches && report.complete {
+        let why = if report.sealed.is_some() {
+            "parts closer than the minimum size were joined or separated by sealing (a smaller \
+             --min-size resolves them)"
+        } else {
+            "a part thinner or smaller than the size bound was not resolved (a smaller --size \
+             resolves it)"
+        };
+        report.complete = false;
+        report.stop_reason = Some(format!(
+            "the output has genus {genus} in {} component(s), the input genus {} in {}: {why}",
+            report.components, want.genus, want.components
+        ));
+    }
 }

@@ -44,6 +44,10 @@ pub struct Report {
     /// Set when the restricted facets at the minimum size were not a closed 2-manifold and
     /// the output was sealed from the tetrahedra instead (see [`SealReport`]).
     pub sealed: Option<SealReport>,
+    /// Whether the output has the genus and components of the input, when the surface knows
+    /// its own ([`oracle::Surface::known_topology`]: a closed, manifold input mesh). A run
+    /// whose output differs is not complete: the guarantee did not hold at this size.
+    pub topology_matches_input: Option<bool>,
 }
 
 /// What sealing did: where parts of the surface come closer than the minimum size (features

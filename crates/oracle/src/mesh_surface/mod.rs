@@ -448,6 +448,18 @@ impl Surface for MeshSurface {
         self.report.check_meshable(false).is_ok()
     }
 
+    /// The input's genus and components, when it bounds a solid.
+    fn known_topology(&self) -> Option<crate::KnownTopology> {
+        let t = &self.report.topology;
+        match t.genus {
+            Some(genus) if self.bounds_a_solid() => Some(crate::KnownTopology {
+                genus,
+                components: t.components,
+            }),
+            _ => None,
+        }
+    }
+
     /// A lower bound of the distance from `p` to the triangles, from a grid of Chebyshev
     /// cell distances (about 1/96 of the longest bbox side per cell): exact enough to
     /// let a mesher skip segments far from the surface, one array read per query.
