@@ -11,12 +11,13 @@
 //! * a film leaves an open edge of the input at an angle.
 //!
 //! Every such curve is cut into *pieces* (input edges split where other triangles cross
-//! them, chords of crossing triangle pairs split where a third triangle crosses them); on a
-//! piece the solid's cross-section is one wedge, so one small circle of probes of `w`
-//! around its midpoint classifies it (see `geometry::classify`). The crease pieces are
+//! them and where overlapping edges end, chords of crossing triangle pairs split where a
+//! third triangle crosses them); on a piece the solid's cross-section is one wedge, so one
+//! small circle of probes of `w` around its midpoint classifies it (see `geometry::classify`). The crease pieces are
 //! welded and chained into curves between corners with [`mesh::features::chain_edges`].
 
 mod geometry;
+mod overlaps;
 #[cfg(test)]
 mod tests;
 
@@ -128,7 +129,8 @@ pub fn crease_features(solid: &WindingSolid, options: &CreaseOptions) -> (Featur
         }
     }
     let cos_limit = options.angle_deg.to_radians().cos();
-    let mut pieces = edge_pieces(solid, &edge_cuts, cos_limit);
+    let mut pieces =
+        overlaps::split_overlaps(edge_pieces(solid, &edge_cuts, cos_limit), 1e-9 * diag);
     pieces.extend(chord_pieces(solid, &pairs, &chords));
     let probe: f64 = 1e-6 * diag;
     let smooth = solid.is_open();

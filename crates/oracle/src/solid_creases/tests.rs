@@ -122,6 +122,27 @@ fn boxes_touching_along_an_edge_are_a_contact() {
 }
 
 #[test]
+fn boxes_sharing_half_an_edge_are_a_contact_along_that_half() {
+    // The edges x = y = 1 of the two boxes overlap for z in [½, 1] only, and neither
+    // midpoint is inside the overlap's interior away from the other's end.
+    let a = TriMesh::cuboid(DVec3::ZERO, DVec3::ONE);
+    let b = TriMesh::cuboid(DVec3::new(1.0, 1.0, 0.5), DVec3::new(2.0, 2.0, 1.5));
+    let solid = WindingSolid::new(concat(a, b), WindingParams::default()).unwrap();
+    let (features, report) = crease_features(&solid, &CreaseOptions::default());
+    assert_eq!(report.contact_pieces, 1, "{report:?}");
+    let [p, q] = report.contacts[0];
+    let (lo, hi) = if p.z < q.z { (p, q) } else { (q, p) };
+    assert_eq!(lo, DVec3::new(1.0, 1.0, 0.5));
+    assert_eq!(hi, DVec3::new(1.0, 1.0, 1.0));
+    // The rest of both edges are creases of the union; the contact is not protected.
+    let on_contact = curve_points(&features)
+        .into_iter()
+        .filter(|p| p.x == 1.0 && p.y == 1.0 && p.z > 0.5 && p.z < 1.0)
+        .count();
+    assert_eq!(on_contact, 0, "{features:?}");
+}
+
+#[test]
 fn an_open_box_has_its_rim_as_a_crease_where_the_film_leaves_it() {
     // The unit cube without its top (z = 1) face: the solid's boundary spans the opening
     // with the film w = 1/2, which leaves the rim at about a right angle.
