@@ -1,5 +1,6 @@
-//! glTF 2.0 (`.gltf` and `.glb`): reading through the gltf crate, writing by hand
-//! (one mesh, one node; positions, normals, `u32` indices).
+//! glTF 2.0 (`.gltf` and `.glb`): reading through the gltf crate (the document, accessors
+//! and node transforms; the buffers are loaded here, so that the crate's image decoding is
+//! not built), writing by hand (one mesh, one node; positions, normals, `u32` indices).
 
 use std::io::{self, Write};
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -23,13 +24,6 @@ fn gltf_error(ctx: &Ctx, e: gltf::Error) -> MeshIoError {
             ctx.truncated(io.to_string())
         }
         gltf::Error::Io(io) => ctx.read_error(io),
-        gltf::Error::BufferLength {
-            buffer,
-            expected,
-            actual,
-        } => ctx.truncated(format!(
-            "buffer {buffer} should hold {expected} bytes but only {actual} are present"
-        )),
         gltf::Error::Binary(b) => ctx.malformed(format!("GLB container: {b}")),
         gltf::Error::Deserialize(j) => ctx.malformed(format!("JSON: {j}")),
         gltf::Error::Validation(errs) => ctx.malformed(format!(
@@ -40,8 +34,80 @@ fn gltf_error(ctx: &Ctx, e: gltf::Error) -> MeshIoError {
                 .collect::<Vec<_>>()
                 .join("; ")
         )),
-        other => ctx.malformed(other.to_string()),
     }
+}
+
+/// The data of every buffer of `document`: the GLB's binary chunk, a base64 data URI, or a
+/// file beside the document (its URI relative to `base`, percent-decoded), each at least as
+/// long as the buffer says.
+fn load_buffers(
+    ctx: &Ctx,
+    document: &gltf::Document,
+    base: &std::path::Path,
+    mut blob: Option<Vec<u8>>,
+) -> Result<Vec<Vec<u8>>, MeshIoError> {
+    let mut out = Vec::new();
+    for buffer in document.buffers() {
+        let i = buffer.index();
+        let data = match buffer.source() {
+            gltf::buffer::Source::Bin => blob.take().ok_or_else(|| {
+                ctx.malformed(format!(
+                    "buffer {i} is the GLB's binary chunk, which is missing"
+                ))
+            })?,
+            gltf::buffer::Source::Uri(uri) if uri.starts_with("data:") => {
+                let (_, payload) = uri.split_once(";base64,").ok_or_else(|| {
+                    ctx.malformed(format!("buffer {i}: a data URI that is not base64"))
+                })?;
+                crate::base64::decode(payload).ok_or_else(|| {
+                    ctx.malformed(format!("buffer {i}: invalid base64 in its data URI"))
+                })?
+            }
+            gltf::buffer::Source::Uri(uri) if uri.contains("://") => {
+                return Err(ctx.malformed(format!(
+                    "buffer {i} refers to {uri}: only files beside the document are read"
+                )));
+            }
+            gltf::buffer::Source::Uri(uri) => {
+                let path = base.join(percent_decode(uri));
+                std::fs::read(&path).map_err(|e| {
+                    ctx.malformed(format!(
+                        "cannot read the buffer file it refers to ({}): {e}",
+                        path.display()
+                    ))
+                })?
+            }
+        };
+        if data.len() < buffer.length() {
+            return Err(ctx.truncated(format!(
+                "buffer {i} should hold {} bytes but only {} are present",
+                buffer.length(),
+                data.len()
+            )));
+        }
+        out.push(data);
+    }
+    Ok(out)
+}
+
+/// A URI path with its `%XX` escapes decoded (a malformed escape is kept as it is).
+fn percent_decode(uri: &str) -> String {
+    let b = uri.as_bytes();
+    let mut out = Vec::with_capacity(b.len());
+    let mut i = 0;
+    while i < b.len() {
+        let hex = |c: u8| (c as char).to_digit(16);
+        if b[i] == b'%' && i + 2 < b.len() {
+            if let (Some(h), Some(l)) = (hex(b[i + 1]), hex(b[i + 2])) {
+                out.push((h * 16 + l) as u8);
+                i += 3;
+                continue;
+            }
+        }
+        out.push(b[i]);
+        i += 1;
+    }
+    String::from_utf8_lossy(&out).into_owned()
 }
 
 pub(crate) fn read(ctx: &Ctx) -> Result<RawMesh, MeshIoError> {
@@ -49,28 +115,7 @@ pub(crate) fn read(ctx: &Ctx) -> Result<RawMesh, MeshIoError> {
     let gltf = gltf::Gltf::from_slice(&bytes).map_err(|e| gltf_error(ctx, e))?;
     let base = ctx.path.parent().filter(|p| !p.as_os_str().is_empty());
     let base = base.unwrap_or(std::path::Path::new("."));
-    let buffers = gltf::import_buffers(&gltf.document, Some(base), gltf.blob.clone()).map_err(
-        |e| match e {
-            gltf::Error::Io(io) => {
-                // The file itself was read: the error is about an external buffer.
-                let uris: Vec<String> = gltf
-                    .document
-                    .buffers()
-                    .filter_map(|b| match b.source() {
-                        gltf::buffer::Source::Uri(u) if !u.starts_with("data:") => {
-                            Some(base.join(u).display().to_string())
-                        }
-                        _ => None,
-                    })
-                    .collect();
-                ctx.malformed(format!(
-                    "cannot read the buffer file it refers to ({}): {io}",
-                    uris.join(", ")
-                ))
-            }
-            other => gltf_error(ctx, other),
-        },
-    )?;
+    let buffers = load_buffers(ctx, &gltf.document, base, gltf.blob.clone())?;
     // The gltf crate validates indices and ranges, but a reader bug must never
     // crash the CLI on a hostile file: turn any panic into a "malformed" error.
     let result = catch_unwind(AssertUnwindSafe(|| collect(ctx, &gltf.document, &buffers)));
@@ -80,11 +125,7 @@ pub(crate) fn read(ctx: &Ctx) -> Result<RawMesh, MeshIoError> {
     }
 }
 
-fn collect(
-    ctx: &Ctx,
-    doc: &gltf::Document,
-    buffers: &[gltf::buffer::Data],
-) -> Result<RawMesh, MeshIoError> {
+fn collect(ctx: &Ctx, doc: &gltf::Document, buffers: &[Vec<u8>]) -> Result<RawMesh, MeshIoError> {
     let mut out = RawMesh::new(Vec::new(), Vec::new());
     let scenes: Vec<gltf::Scene> = match doc.default_scene() {
         Some(s) => vec![s],
@@ -109,7 +150,7 @@ fn add_node(
     ctx: &Ctx,
     node: &gltf::Node,
     parent: DMat4,
-    buffers: &[gltf::buffer::Data],
+    buffers: &[Vec<u8>],
     out: &mut RawMesh,
     depth: usize,
 ) -> Result<(), MeshIoError> {
@@ -131,7 +172,7 @@ fn add_mesh(
     ctx: &Ctx,
     mesh: &gltf::Mesh,
     world: DMat4,
-    buffers: &[gltf::buffer::Data],
+    buffers: &[Vec<u8>],
     out: &mut RawMesh,
 ) -> Result<(), MeshIoError> {
     // A mirroring transform flips the winding (glTF 2.0 spec, 3.7.4).
@@ -152,7 +193,7 @@ fn add_mesh(
                 prim.index()
             )));
         }
-        let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
+        let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d[..]));
         let Some(positions) = reader.read_positions() else {
             return Err(ctx.malformed(format!(
                 "{name}, primitive {}: no POSITION attribute",

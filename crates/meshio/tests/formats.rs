@@ -101,10 +101,12 @@ fn glb_round_trip_keeps_normals_and_layout() {
         u32::from_le_bytes(bytes[8..12].try_into().unwrap()) as usize,
         bytes.len()
     );
-    // The gltf crate itself validates our file and finds the normals we wrote.
-    let (doc, buffers, _) = gltf::import(&path).unwrap();
-    let prim = doc.meshes().next().unwrap().primitives().next().unwrap();
-    let reader = prim.reader(|b| Some(&buffers[b.index()].0[..]));
+    // The gltf crate itself validates our file and finds the normals we wrote (in the GLB's
+    // binary chunk, the only buffer).
+    let glb = gltf::Gltf::from_slice(&bytes).unwrap();
+    let blob = glb.blob.clone().unwrap();
+    let prim = glb.meshes().next().unwrap().primitives().next().unwrap();
+    let reader = prim.reader(|b| (b.index() == 0).then_some(&blob[..]));
     let normals: Vec<[f32; 3]> = reader.read_normals().unwrap().collect();
     assert_eq!(normals.len(), 6);
     let c = DVec3::new(1.0 / 3.0, -2.0 / 7.0, 0.3);
@@ -428,13 +430,15 @@ fn gltf_with_external_bin() {
     let idx: [u32; 12] = [0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3];
     let mut bin: Vec<u8> = pos.iter().flatten().flat_map(|c| c.to_le_bytes()).collect();
     bin.extend(idx.iter().flat_map(|i| i.to_le_bytes()));
-    std::fs::write(dir.path().join("tet.bin"), &bin).unwrap();
+    // A file name with a space, percent-encoded in the URI as glTF requires.
+    let bin_path = dir.path().join("tet one.bin");
+    std::fs::write(&bin_path, &bin).unwrap();
     let json = serde_json::json!({
         "asset": {"version": "2.0"},
         "scenes": [{"nodes": [0]}],
         "nodes": [{"mesh": 0}],
         "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
-        "buffers": [{"byteLength": bin.len(), "uri": "tet.bin"}],
+        "buffers": [{"byteLength": bin.len(), "uri": "tet%20one.bin"}],
         "bufferViews": [
             {"buffer": 0, "byteOffset": 0, "byteLength": 48},
             {"buffer": 0, "byteOffset": 48, "byteLength": 48}
@@ -450,9 +454,16 @@ fn gltf_with_external_bin() {
     let m = read_mesh(&path).unwrap();
     assert_eq!((m.positions.len(), m.triangles.len()), (4, 4));
     assert_closed_outward(&m);
-    std::fs::remove_file(dir.path().join("tet.bin")).unwrap();
+    // A buffer file shorter than its byteLength is a truncated input.
+    std::fs::write(&bin_path, &bin[..40]).unwrap();
+    let e = read_mesh(&path).unwrap_err();
+    assert!(matches!(e, MeshIoError::Truncated { .. }), "{e}");
+    std::fs::remove_file(&bin_path).unwrap();
     let e = read_mesh(&path).unwrap_err();
     let msg = e.to_string();
     assert!(matches!(e, MeshIoError::Malformed { .. }), "{msg}");
-    assert!(msg.contains("tet.bin") && msg.contains("tet.gltf"), "{msg}");
+    assert!(
+        msg.contains("tet one.bin") && msg.contains("tet.gltf"),
+        "{msg}"
+    );
 }
