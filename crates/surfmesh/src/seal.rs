@@ -75,24 +75,25 @@ const CONTACT_TUBE: f64 = 3.0;
 
 /// The finite tets of `dt` whose centroid is within `radius` of one of `segments`.
 fn tets_near_segments(dt: &Triangulation, segments: &[[DVec3; 2]], radius: f64) -> Vec<TetId> {
-    // A hash grid of cells of side `radius`: each segment in every cell its box (grown by
-    // the radius) meets, so a centroid's own cell lists every segment that can be near it.
+    // A hash grid of cells of side `radius`. A point within `radius` of a segment is within
+    // 1.25 radii of one of its samples half a radius apart, so within two cells of that
+    // sample's cell: each segment is listed in the 5 × 5 × 5 cells around each sample.
     let cell = |p: DVec3| (p / radius).floor().as_i64vec3().to_array();
     let mut grid: std::collections::HashMap<[i64; 3], Vec<u32>> = Default::default();
-    for (k, [a, b]) in segments.iter().enumerate() {
-        let (lo, hi) = (cell(a.min(*b) - radius), cell(a.max(*b) + radius));
-        let cells = (0..3)
-            .map(|i| (hi[i] - lo[i] + 1) as u128)
-            .product::<u128>();
-        if cells > 1 << 20 {
-            continue; // A segment far longer than any contact piece at this scale.
-        }
-        for x in lo[0]..=hi[0] {
-            for y in lo[1]..=hi[1] {
-                for z in lo[2]..=hi[2] {
-                    grid.entry([x, y, z]).or_default().push(k as u32);
-                }
-            }
+    for (k, &[a, b]) in segments.iter().enumerate() {
+        let steps = ((a.distance(b) / (0.5 * radius)).ceil() as usize).clamp(1, 1 << 20);
+        let mut cells: Vec<[i64; 3]> = (0..=steps)
+            .flat_map(|i| {
+                let [x, y, z] = cell(a.lerp(b, i as f64 / steps as f64));
+                (-2..=2).flat_map(move |dx| {
+                    (-2..=2).flat_map(move |dy| (-2..=2).map(move |dz| [x + dx, y + dy, z + dz]))
+                })
+            })
+            .collect();
+        cells.sort_unstable();
+        cells.dedup();
+        for c in cells {
+            grid.entry(c).or_default().push(k as u32);
         }
     }
     let tets: Vec<TetId> = dt.tets().filter(|&t| !dt.is_infinite_tet(t)).collect();
