@@ -108,23 +108,11 @@ fn tets_near_segments(dt: &Triangulation, segments: &[[DVec3; 2]], radius: f64) 
             grid.get(&cell(c)).is_some_and(|ks| {
                 ks.iter().any(|&k| {
                     let [a, b] = segments[k as usize];
-                    point_segment_distance(c, a, b) <= radius
+                    mesh::geometry::segment_distance(a, b, c) <= radius
                 })
             })
         })
         .collect()
-}
-
-/// The distance from `p` to the segment `[a, b]`.
-fn point_segment_distance(p: DVec3, a: DVec3, b: DVec3) -> f64 {
-    let d = b - a;
-    let len2 = d.length_squared();
-    let t = if len2 > 0.0 {
-        ((p - a).dot(d) / len2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    p.distance(a + t * d)
 }
 
 /// The pinches still to check, and what resolving them has done so far.
