@@ -69,6 +69,12 @@ const FLIPS_PER_PINCH: usize = 64;
 /// Rounds of dropping unsupported parts and resolving the pinches that leaves.
 const SUPPORT_ROUNDS: usize = 4;
 
+/// A void the labels leave inside the solid is dropped below the volume of a cube of this
+/// many minimum sizes: samples at the minimum size resolve no smaller hollow (suzanne's
+/// sealing left one of 10 triangles, 5.8e-8 in volume, just above the cube of the minimum
+/// size, 5.5e-8).
+const VOID_SIDE: f64 = 2.0;
+
 /// Radius, in minimum sizes, of the tube of tets joined along a contact: wider than the tets
 /// there (the facets along a contact are refined to the minimum size), so the tube has no gap.
 const CONTACT_TUBE: f64 = 3.0;
@@ -369,8 +375,9 @@ impl<'a> Labels<'a> {
     }
 
     /// Flip every part (tets of one label, connected across facets) that no restricted facet
-    /// bounds, or whose volume is less than a cube of side `min_size` (a bubble, a sliver of
-    /// void between two parts joined by the relabelling), except the outside part with the
+    /// bounds, or whose volume is less than a cube of side `min_size` (a sliver of void
+    /// between two parts joined by the relabelling), or, for a void inside the solid, of
+    /// [`VOID_SIDE`] times it (a bubble of a few tets), except the outside part with the
     /// infinite tets; the flipped tets.
     fn drop_unsupported_parts(
         &mut self,
@@ -413,7 +420,8 @@ impl<'a> Labels<'a> {
                     }
                 }
             }
-            let small = volume < min_size.powi(3);
+            let side_len = if side { min_size } else { VOID_SIDE * min_size };
+            let small = volume < side_len.powi(3);
             if (!supported || small) && !infinite {
                 for &t in &part {
                     self.inside[t.index()] = !side;
