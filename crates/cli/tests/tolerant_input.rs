@@ -487,4 +487,12 @@ fn cubes_sharing_an_edge_are_joined_along_the_whole_edge() {
     // few minimum sizes (the default minimum size is 1e-3 of the diagonal, 3.3e-3 here).
     let max = v["sealed"]["max_distance_changed"].as_f64().unwrap();
     assert!(max < 0.02, "{max}");
+    // Without feature detection the solid finds its contacts itself when sealing asks.
+    let off = json_ok(
+        &remesh(&input, &out, &["--json", "--features", "off"]),
+        "cubes sharing an edge, --features off",
+    );
+    assert!(off["sealed"].is_object(), "{off}");
+    assert_eq!(off["genus"], 0, "{off}");
+    assert_eq!(off["components"], 1, "{off}");
 }

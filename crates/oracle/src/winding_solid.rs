@@ -159,6 +159,12 @@ impl WindingSolid {
         self.open
     }
 
+    /// Keeps the contact pieces a default crease analysis found, for
+    /// [`Surface::contact_segments`] (the first ones kept stay).
+    pub(crate) fn remember_contacts(&self, contacts: &[[DVec3; 2]]) {
+        let _ = self.contacts.set(contacts.to_vec());
+    }
+
     /// The mesh surface of the soup (its report says what it is made of).
     pub fn mesh_surface(&self) -> &MeshSurface {
         &self.surface
@@ -331,12 +337,15 @@ impl Surface for WindingSolid {
         self.bbox
     }
 
-    /// The contact pieces of the crease analysis ([`crate::crease_features`]), run once on
-    /// the first call (a run that needs sealing asks).
+    /// The contact pieces of the crease analysis ([`crate::crease_features`]): those of its
+    /// first run with the default angle and budget (the CLI's feature detection), or of a
+    /// run on the first call (a run that needs sealing asks).
     fn contact_segments(&self) -> Vec<[DVec3; 2]> {
         self.contacts
             .get_or_init(|| {
-                crate::crease_features(self, &crate::CreaseOptions::default())
+                // Not `crease_features`, which would keep them in this cell while it is
+                // being filled.
+                crate::solid_creases::analyse(self, &crate::CreaseOptions::default())
                     .1
                     .contacts
             })

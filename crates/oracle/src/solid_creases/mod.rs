@@ -13,8 +13,9 @@
 //! Every such curve is cut into *pieces* (input edges split where other triangles cross
 //! them and where overlapping edges end, chords of crossing triangle pairs split where a
 //! third triangle crosses them); on a piece the solid's cross-section is one wedge, so one
-//! small circle of probes of `w` around its midpoint classifies it (see `geometry::classify`). The crease pieces are
-//! welded and chained into curves between corners with [`mesh::features::chain_edges`].
+//! small circle of probes of `w` around its midpoint classifies it (see `geometry::classify`).
+//! The crease pieces are welded and chained into curves between corners with
+//! [`mesh::features::chain_edges`].
 
 mod geometry;
 mod overlaps;
@@ -96,6 +97,20 @@ struct Piece {
 /// The creases of `solid`'s boundary sharper than `options.angle_deg`, chained into curves
 /// with their corners, and what was found on the way (see the module docs).
 pub fn crease_features(solid: &WindingSolid, options: &CreaseOptions) -> (Features, CreaseReport) {
+    let (features, report) = analyse(solid, options);
+    // The contacts are what sealing asks the solid for (`Surface::contact_segments`); with
+    // the default angle and budget they are the ones it would find itself (`film_scale`
+    // changes only creases), so it need not run the analysis again.
+    let defaults = CreaseOptions::default();
+    if options.angle_deg == defaults.angle_deg && options.pair_budget == defaults.pair_budget {
+        solid.remember_contacts(&report.contacts);
+    }
+    (features, report)
+}
+
+/// [`crease_features`] without keeping the contacts in the solid (what the solid itself
+/// runs to find them: it keeps them).
+pub(crate) fn analyse(solid: &WindingSolid, options: &CreaseOptions) -> (Features, CreaseReport) {
     let surface = solid.mesh_surface();
     let m = surface.mesh();
     let normals = surface.face_normals();

@@ -62,15 +62,14 @@ pub(crate) fn thickness_caps<S: Surface + ?Sized>(
             .iter()
             .any(|c| c.distance(p) < CORNER_REACH * max_radius)
     };
-    let caps: Vec<(DVec3, f64)> = samples
+    samples
         .par_iter()
         .filter(|(p, _)| !near_corner(*p))
         .filter_map(|&(p, tangent)| {
             let d = nearest_other_sheet(surface, p, tangent, reach, min_radius)?;
             Some((p, (FEATURE_GAP * d).max(min_radius)))
         })
-        .collect();
-    caps
+        .collect()
 }
 
 /// The distance from `p` (on a curve with unit `tangent`) to the nearest crossing between
