@@ -136,15 +136,7 @@ fn a_csg_part_written_as_an_expression_keeps_its_creases_at_the_defaults() {
     );
     let check = common::check(&out);
     assert_eq!(check["genus"], 5, "{check}");
-    let mesh = std::fs::read_to_string(&out).unwrap();
-    let verts: Vec<[f64; 3]> = mesh
-        .lines()
-        .filter_map(|l| l.strip_prefix("v "))
-        .map(|l| {
-            let v: Vec<f64> = l.split_whitespace().map(|t| t.parse().unwrap()).collect();
-            [v[0], v[1], v[2]]
-        })
-        .collect();
+    let verts = obj_vertices(&out);
     for corner in [-0.5f64, 0.5].iter().flat_map(|&a| {
         [-0.5f64, 0.5]
             .iter()
@@ -179,6 +171,81 @@ fn a_csg_part_written_as_an_expression_keeps_its_creases_at_the_defaults() {
             assert!(on_faces + on_holes >= 2, "{p:?} is on no crease");
         }
     }
+}
+
+/// The vertices of an OBJ file.
+fn obj_vertices(path: &Path) -> Vec<[f64; 3]> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .filter_map(|l| l.strip_prefix("v "))
+        .map(|l| {
+            let v: Vec<f64> = l.split_whitespace().map(|t| t.parse().unwrap()).collect();
+            [v[0], v[1], v[2]]
+        })
+        .collect()
+}
+
+#[test]
+fn an_octahedron_from_a_sum_of_abs_keeps_its_edges_and_ends() {
+    // Every crease of |x| + |y| + |z| = 1 is where a coordinate changes sign, so the
+    // coverage witnesses near an edge lie inside its protecting balls, where insertions
+    // are hidden: the coverage pass once proposed the same refused witness forever.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("octahedron.obj");
+    let args = ["--bbox", "-1.5,-1.5,-1.5,1.5,1.5,1.5"];
+    let run = json_ok(
+        &implicit("abs(x) + abs(y) + abs(z) - 1", &out, &args),
+        "octahedron",
+    );
+    assert_protected(&run, "octahedron");
+    assert_eq!(
+        (run["genus"].as_i64(), run["components"].as_i64()),
+        (Some(0), Some(1))
+    );
+    let f = &run["params"]["features"];
+    assert_eq!(
+        (f["curves"].as_u64(), f["corners"].as_u64()),
+        (Some(12), Some(6)),
+        "{f}"
+    );
+    let verts = obj_vertices(&out);
+    for axis in 0..3 {
+        for sign in [-1.0, 1.0] {
+            let mut corner = [0.0; 3];
+            corner[axis] = sign;
+            let nearest = verts
+                .iter()
+                .map(|v| {
+                    (0..3)
+                        .map(|k| (v[k] - corner[k]).powi(2))
+                        .sum::<f64>()
+                        .sqrt()
+                })
+                .fold(f64::INFINITY, f64::min);
+            assert!(nearest < 1e-6, "corner {corner:?} is no vertex ({nearest})");
+        }
+    }
+}
+
+#[test]
+fn a_sphere_cut_by_an_oblique_plane_keeps_its_rim() {
+    // The balls along the rim circle are symmetric about its axis, so Voronoi edges of many
+    // facets meet at one Voronoi vertex on the sphere's far pole; their crossings, computed
+    // apart, differed in their last bits and came in as five vertices 1e-15 apart, whose
+    // facets no refinement could shape: the protected run failed and the rim was dropped.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("cut.obj");
+    let args = ["--bbox", "-1.5,-1.5,-1.5,1.5,1.5,1.5"];
+    let run = json_ok(
+        &implicit("max(x^2 + y^2 + z^2 - 1, x + y + z - 0.5)", &out, &args),
+        "cut sphere",
+    );
+    assert_protected(&run, "cut sphere");
+    assert_eq!(run["protection"]["curves"], 1, "{run}");
+    assert_eq!(run["genus"], 0, "{run}");
+    let min = run["min_angle_deg"].as_f64().unwrap();
+    assert!(min > 1.0, "{run}");
 }
 
 #[test]

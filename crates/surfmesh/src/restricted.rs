@@ -111,6 +111,8 @@ pub(crate) struct RestrictedDelaunay<'s, S: Surface + ?Sized> {
     scratch: Vec<Crossing>,
     created_facets: Vec<u32>,
     touched_vertices: Vec<VertexId>,
+    /// An unweighted point this close to a vertex is that vertex ([`Self::insert_deferred`]).
+    merge_distance: f64,
 }
 
 impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
@@ -136,7 +138,14 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
             scratch: Vec::new(),
             created_facets: Vec::new(),
             touched_vertices: Vec::new(),
+            merge_distance: margin,
         }
+    }
+
+    /// Points inserted by [`Self::insert_deferred`] this close to an existing vertex are
+    /// taken for it (default: 1e-9 of the bounding-box diagonal).
+    pub fn set_merge_distance(&mut self, distance: f64) {
+        self.merge_distance = distance;
     }
 
     /// The surface being meshed.
@@ -269,6 +278,12 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
 
     /// Insert a point inside a batch.
     ///
+    /// A point within the merge distance ([`Self::set_merge_distance`]) of a vertex of the
+    /// tet it falls in is that vertex ([`InsertOutcome::Duplicate`]): points computed apart
+    /// for the same place (the surface crossings of several Voronoi edges through one
+    /// Voronoi vertex on the surface, where symmetric samples make it degenerate) differ in
+    /// their last bits, and as separate vertices they make facets no refinement can shape.
+    ///
     /// # Errors
     /// Fails when del3d rejects the point (non-finite coordinates).
     pub fn insert_deferred(
@@ -276,6 +291,16 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
         p: DVec3,
         hint: Option<TetId>,
     ) -> Result<InsertOutcome, MeshingError> {
+        // A point that close to a vertex lies in the vertex's star, so in a tet of it.
+        let t = self.dt.locate(p, hint);
+        if t != TetId::NONE {
+            let near = self.dt.tet_vertices(t).into_iter().find(|v| {
+                !v.is_infinite() && (self.dt.point(*v) - p).length() <= self.merge_distance
+            });
+            if let Some(v) = near {
+                return Ok(InsertOutcome::Duplicate(v));
+            }
+        }
         let out = self.dt.insert(p, hint, &mut self.changes)?;
         self.record_changes();
         Ok(out)
@@ -906,6 +931,43 @@ mod tests {
         let (ka, kb) = (facet_keys(&a), facet_keys(&b));
         assert!(ka.len() > 1000, "{}", ka.len());
         assert_eq!(ka, kb);
+    }
+
+    #[test]
+    fn a_point_within_the_merge_distance_of_a_vertex_is_that_vertex() {
+        let s = two_spheres();
+        let mut rd = RestrictedDelaunay::new(&s);
+        let mut rng = Pcg64::seed_from_u64(3);
+        for _ in 0..60 {
+            let d = DVec3::new(
+                rng.gen_range(-1.0..1.0),
+                rng.gen_range(-1.0..1.0),
+                rng.gen_range(-1.0..1.0),
+            );
+            if d.length() > 0.1 {
+                rd.insert(d.normalize(), None).unwrap();
+            }
+        }
+        let p = DVec3::new(0.6, 0.0, 0.8);
+        let InsertOutcome::Inserted(v) = rd.insert(p, None).unwrap() else {
+            panic!("a new point is a vertex");
+        };
+        let n = rd.triangulation().num_vertices();
+        // The default merge distance (1e-9 of the diagonal): the last bits differ, no more.
+        let copy = p + DVec3::new(3e-16, -2e-16, 1e-16);
+        assert!(matches!(rd.insert(copy, None).unwrap(), InsertOutcome::Duplicate(u) if u == v));
+        let apart = p + DVec3::new(1e-6, 0.0, 0.0);
+        assert!(matches!(
+            rd.insert(apart, None).unwrap(),
+            InsertOutcome::Inserted(_)
+        ));
+        rd.set_merge_distance(1e-3);
+        let near = p + DVec3::new(0.0, 5e-4, 0.0);
+        assert!(matches!(
+            rd.insert(near, None).unwrap(),
+            InsertOutcome::Duplicate(_)
+        ));
+        assert_eq!(rd.triangulation().num_vertices(), n + 1);
     }
 
     #[test]

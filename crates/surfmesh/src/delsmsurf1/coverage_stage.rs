@@ -83,8 +83,9 @@ impl<'scope> Coverage<'scope> {
     /// whose nearest sample is lonely (on no restricted facet, unweighted) and
     /// at least `min_size` away, each at least half that distance from an
     /// earlier one, so the spacing there halves pass by pass. A witness is
-    /// inserted at most once (it is then its own nearest sample), so the passes
-    /// end.
+    /// proposed at most once: the chosen ones leave the list, so the passes end
+    /// even where an insertion is refused (a witness inside a protecting ball is
+    /// hidden by it, and would otherwise be found uncovered again forever).
     fn uncovered<S: Surface + ?Sized>(
         &mut self,
         rd: &RestrictedDelaunay<'_, S>,
@@ -98,10 +99,10 @@ impl<'scope> Coverage<'scope> {
         }
         let dt = rd.triangulation();
         let lonely = |v: VertexId| rd.vertex_facets(v).is_empty() && dt.weight(v) == 0.0;
-        // (distance, witness, exclusion radius)
-        let mut far: Vec<(f64, DVec3, f64)> = Vec::new();
-        let mut unmeshed: Vec<(f64, DVec3, f64)> = Vec::new();
-        for &w in &self.witnesses {
+        // (distance, witness index, exclusion radius)
+        let mut far: Vec<(f64, usize, f64)> = Vec::new();
+        let mut unmeshed: Vec<(f64, usize, f64)> = Vec::new();
+        for (i, &w) in self.witnesses.iter().enumerate() {
             let Some(h) = size_at(w) else { continue };
             // Most witnesses have a meshed vertex of their own tet close enough,
             // and nearest among the tet's; only the others need the walk to their
@@ -119,19 +120,24 @@ impl<'scope> Coverage<'scope> {
             }
             let (v, d) = nearest_vertex(dt, w, Some(t), &mut self.scratch);
             if d > Self::SLACK * h {
-                far.push((d, w, Self::SLACK * h));
+                far.push((d, i, Self::SLACK * h));
             } else if lonely(v) && d >= min_size {
-                unmeshed.push((d, w, 0.5 * d));
+                unmeshed.push((d, i, 0.5 * d));
             }
         }
         far.sort_by(|a, b| b.0.total_cmp(&a.0));
         unmeshed.sort_by(|a, b| b.0.total_cmp(&a.0));
         let mut chosen: Vec<(DVec3, f64)> = Vec::new();
-        for (_, w, r) in far.into_iter().chain(unmeshed) {
+        let mut proposed = vec![false; self.witnesses.len()];
+        for (_, i, r) in far.into_iter().chain(unmeshed) {
+            let w = self.witnesses[i];
             if chosen.iter().all(|&(c, rc)| (c - w).length() > r.max(rc)) {
                 chosen.push((w, r));
+                proposed[i] = true;
             }
         }
+        let mut keep = proposed.iter().map(|p| !p);
+        self.witnesses.retain(|_| keep.next().unwrap_or(true));
         chosen.into_iter().map(|(w, _)| w).collect()
     }
 }

@@ -343,6 +343,9 @@ fn refine<S: Surface + ?Sized>(
     let mut report = Report::default();
     let mut rd = RestrictedDelaunay::new(surface);
     let min_size = settings.criteria.min_size;
+    // No criterion refines a ball below the minimum size, so a point a thousandth of it
+    // from a vertex is a copy of that vertex, computed apart.
+    rd.set_merge_distance((1e-3 * min_size).max(1e-9 * surface.bbox().diagonal()));
     let size = settings.criteria.size.clone();
     let spacing = initial_spacing(surface, size.as_ref());
     // Protecting balls first: the initial sample's points that fall inside one are hidden.
