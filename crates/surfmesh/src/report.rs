@@ -108,7 +108,9 @@ pub struct ProtectionReport {
     /// Smallest angle of the triangles without a ball vertex, degrees.
     pub min_angle_away_from_balls_deg: f64,
     /// Set when the protected run could not complete and the output comes from a run without
-    /// protection (creases rounded off): why.
+    /// protection (creases rounded off): why. The links, corners and angles above then
+    /// describe that output (its links and corners are mostly missing, no triangle is at a
+    /// ball), the curves and balls the protection that was abandoned.
     pub abandoned: Option<String>,
 }
 

@@ -175,7 +175,11 @@ fn run_attempts<S: Surface + ?Sized>(
         attempt.report.seconds += second.report.seconds;
         return Ok(attempt);
     }
-    let mut protection = attempt.report.protection.take().unwrap_or_default();
+    // The counts describe the output: the unprotected one's links, corners and angles.
+    let mut protection = match &attempt.protection {
+        Some(p) => crate::protect::describe(p, &second.mesh, params.angle_deg).0,
+        None => attempt.report.protection.take().unwrap_or_default(),
+    };
     protection.abandoned = Some(format!(
         "the protected run stopped incomplete ({}); meshed again without protection",
         attempt
