@@ -278,32 +278,44 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
 
     /// Insert a point inside a batch.
     ///
-    /// A point within the merge distance ([`Self::set_merge_distance`]) of a vertex of the
-    /// tet it falls in is that vertex ([`InsertOutcome::Duplicate`]): points computed apart
-    /// for the same place (the surface crossings of several Voronoi edges through one
-    /// Voronoi vertex on the surface, where symmetric samples make it degenerate) differ in
-    /// their last bits, and as separate vertices they make facets no refinement can shape.
+    /// A point within the merge distance ([`Self::set_merge_distance`]) of a vertex is that
+    /// vertex ([`InsertOutcome::Duplicate`]): points computed apart for the same place (the
+    /// surface crossings of several Voronoi edges through one Voronoi vertex on the surface,
+    /// where symmetric samples make it degenerate) differ in their last bits, and as separate
+    /// vertices they make facets no refinement can shape, and an output two vertices of
+    /// which a reader welds into one.
     ///
     /// # Errors
-    /// Fails when del3d rejects the point (non-finite coordinates).
+    /// Fails when del3d rejects the point (non-finite coordinates), or cannot take a merged
+    /// point out again.
     pub fn insert_deferred(
         &mut self,
         p: DVec3,
         hint: Option<TetId>,
     ) -> Result<InsertOutcome, MeshingError> {
-        // A point that close to a vertex lies in the vertex's star, so in a tet of it.
-        let t = self.dt.locate(p, hint);
-        if t != TetId::NONE {
-            let near = self.dt.tet_vertices(t).into_iter().find(|v| {
-                !v.is_infinite() && (self.dt.point(*v) - p).length() <= self.merge_distance
-            });
-            if let Some(v) = near {
-                return Ok(InsertOutcome::Duplicate(v));
-            }
-        }
         let out = self.dt.insert(p, hint, &mut self.changes)?;
+        // The new vertex's nearest neighbour is one of its Delaunay neighbours, all of them
+        // vertices of the tets it created. (Not the tet the point falls in: where samples
+        // are coplanar, a vertex's star can be flatter than the bits in which two copies
+        // differ, and the copy falls outside it.)
+        let copy_of = match out {
+            InsertOutcome::Inserted(v) => self.changes.created.iter().find_map(|&t| {
+                self.dt.tet_vertices(t).into_iter().find(|&u| {
+                    u != v
+                        && !u.is_infinite()
+                        && (self.dt.point(u) - p).length() <= self.merge_distance
+                })
+            }),
+            _ => None,
+        };
         self.record_changes();
-        Ok(out)
+        match (copy_of, out) {
+            (Some(u), InsertOutcome::Inserted(v)) => {
+                self.remove_deferred(v)?;
+                Ok(InsertOutcome::Duplicate(u))
+            }
+            _ => Ok(out),
+        }
     }
 
     /// Take in one change report: facets of removed tets leave (their dual
@@ -968,6 +980,55 @@ mod tests {
             InsertOutcome::Duplicate(_)
         ));
         assert_eq!(rd.triangulation().num_vertices(), n + 1);
+    }
+
+    #[test]
+    fn a_copy_outside_the_flat_star_of_a_coplanar_vertex_is_still_merged() {
+        // Samples of a flat face: a vertex's star among coplanar points is as thin as the
+        // bits in which they leave the plane, and a copy of the vertex a few units in the
+        // last place below it falls in a tet that is not in that star.
+        let s = two_spheres();
+        let mut rd = RestrictedDelaunay::new(&s);
+        let mut rng = Pcg64::seed_from_u64(5);
+        let mut originals = Vec::new();
+        for i in 0..12 {
+            for j in 0..12 {
+                let jitter = rng.gen_range(-1.0..1.0) * 1e-17;
+                let p = DVec3::new(0.1 * i as f64, 0.1 * j as f64, jitter);
+                if let InsertOutcome::Inserted(v) = rd.insert(p, None).unwrap() {
+                    originals.push((v, p));
+                }
+            }
+        }
+        for _ in 0..40 {
+            let p = DVec3::new(
+                rng.gen_range(0.0..1.1),
+                rng.gen_range(0.0..1.1),
+                rng.gen_range(0.05..0.5),
+            );
+            rd.insert(p, None).unwrap();
+            rd.insert(p * DVec3::new(1.0, 1.0, -1.0), None).unwrap();
+        }
+        assert_eq!(originals.len(), 144);
+        let mut outside_star = 0;
+        let mut merged = 0;
+        for (v, p) in originals {
+            for dz in [-6e-18, 6e-18, -3e-17] {
+                let copy = DVec3::new(p.x, p.y, p.z + dz);
+                let t = rd.triangulation().locate(copy, None);
+                if !rd.triangulation().tet_vertices(t).contains(&v) {
+                    outside_star += 1;
+                }
+                if matches!(rd.insert(copy, None).unwrap(), InsertOutcome::Duplicate(u) if u == v) {
+                    merged += 1;
+                }
+            }
+        }
+        assert_eq!(merged, 3 * 144);
+        assert!(
+            outside_star > 0,
+            "no copy fell outside its vertex's star: the test tests nothing"
+        );
     }
 
     #[test]

@@ -75,8 +75,8 @@ impl Settings {
 /// non-manifold edges and vertices) of the one before; a retry with no fewer defects ends
 /// the retries without a fallback (below). If the retries made progress but still fail, the
 /// surface is meshed once more without protection; `report.protection.abandoned` says why. When that run
-/// stops incomplete too, the protected output is kept if it has no more defects: it also keeps
-/// the features, and the failure was then not the protection's doing.
+/// stops incomplete too, the protected output is kept unless it has more than twice the defects:
+/// it also keeps the features, and the failure was then not the protection's doing.
 ///
 /// A run whose restricted facets are still not a closed manifold (parts of the surface closer
 /// than the minimum size) is then sealed ([`crate::seal`]): the output is the manifold boundary
@@ -168,9 +168,14 @@ fn run_attempts<S: Surface + ?Sized>(
         ..params.clone()
     };
     let mut second = run_once(surface, &unprotected, &[], progress, cancel)?;
+    // Without protection the run fails too: parts of the surface closer than the minimum
+    // size, whatever the balls. Both outputs are then sealed; the protected one keeps the
+    // features, so it stays unless its defects are clearly the protection's (more than
+    // twice as many: 300 small cubes, some overlapping, had 29 and 20, and comparing the
+    // counts alone threw away 3598 protected curves for nine defects sealing mends anyway).
     if !second.report.complete
         && !second.limited
-        && defects(&attempt.report) <= defects(&second.report)
+        && defects(&attempt.report) <= 2 * defects(&second.report)
     {
         attempt.report.seconds += second.report.seconds;
         return Ok(attempt);
