@@ -18,6 +18,8 @@
 //! [`GRADING`]), so consecutive balls differ by a bounded factor. Centers are placed by
 //! marching along the curve (see [`place_on_curve`]).
 
+use std::collections::HashMap;
+
 use glam::DVec3;
 use mesh::Features;
 
@@ -255,17 +257,67 @@ struct Setup<'f> {
     chord_tolerance: f64,
 }
 
-/// The smallest radius the caps allow at `p` (caps grow away from their point at the
-/// grading slope).
-fn capped(p: DVec3, caps: &[(DVec3, f64)], r: f64) -> f64 {
-    caps.iter()
-        .fold(r, |r, &(q, c)| r.min(c + GRADING * p.distance(q)))
+/// Radius caps (center, radius; each grows away from its center at the grading slope),
+/// bucketed so a lookup reads the caps near its point only: placement looks up every sample
+/// of every curve, and the thickness caps alone are several per curve (a lattice of 987
+/// curves spent 15 of its 20 s scanning all caps for each sample).
+struct Caps<'c> {
+    all: &'c [(DVec3, f64)],
+    /// Radii up to this are looked up in the grid; larger ones scan every cap.
+    reach_radius: f64,
+    cell: f64,
+    cells: HashMap<[i64; 3], Vec<(DVec3, f64)>>,
+}
+
+impl<'c> Caps<'c> {
+    /// The caps, for lookups of radii up to `max_radius`.
+    fn new(all: &'c [(DVec3, f64)], max_radius: f64) -> Self {
+        // A cap lowers a radius r only within (r − c) / GRADING < r / GRADING of its center.
+        let cell = (max_radius / GRADING).max(f64::MIN_POSITIVE);
+        let mut cells: HashMap<[i64; 3], Vec<(DVec3, f64)>> = HashMap::new();
+        for &(q, c) in all {
+            if c < max_radius {
+                cells.entry(Self::key(q, cell)).or_default().push((q, c));
+            }
+        }
+        Caps {
+            all,
+            reach_radius: max_radius,
+            cell,
+            cells,
+        }
+    }
+
+    fn key(p: DVec3, cell: f64) -> [i64; 3] {
+        let q = (p / cell).floor();
+        [q.x as i64, q.y as i64, q.z as i64]
+    }
+
+    /// The smallest radius the caps allow at `p`, at most `r`.
+    fn capped(&self, p: DVec3, r: f64) -> f64 {
+        let cap = |r: f64, &(q, c): &(DVec3, f64)| r.min(c + GRADING * p.distance(q));
+        if r > self.reach_radius || r.is_nan() {
+            return self.all.iter().fold(r, cap);
+        }
+        let [x, y, z] = Self::key(p, self.cell);
+        let mut r = r;
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                for dz in -1..=1 {
+                    if let Some(list) = self.cells.get(&[x + dx, y + dy, z + dz]) {
+                        r = list.iter().fold(r, cap);
+                    }
+                }
+            }
+        }
+        r
+    }
 }
 
 impl Setup<'_> {
     /// The corner balls: away from the features that do not end there, and small enough
     /// that the shortest incident curve has room for a ball between its two corners.
-    fn corner_balls(&self, arcs: &[Arc], grid: &PointGrid, caps: &[(DVec3, f64)]) -> Protection {
+    fn corner_balls(&self, arcs: &[Arc], grid: &PointGrid, caps: &Caps<'_>) -> Protection {
         let reach = self.max_radius / FEATURE_GAP;
         let incident: Vec<Vec<usize>> = (0..self.features.corners.len())
             .map(|c| {
@@ -276,7 +328,7 @@ impl Setup<'_> {
             .collect();
         let mut protection = Protection::default();
         for (c, &p) in self.features.corners.iter().enumerate() {
-            let mut r = capped(p, caps, self.max_radius);
+            let mut r = caps.capped(p, self.max_radius);
             if let Some(d) = grid.nearest(p, reach, |_, curve, _, _| {
                 !incident[c].contains(&(curve as usize))
             }) {
@@ -303,6 +355,7 @@ impl Setup<'_> {
 
     /// One placement under the radius caps `caps`.
     fn place(&self, caps: &[(DVec3, f64)]) -> Protection {
+        let caps = &Caps::new(caps, self.max_radius);
         // Samples: a few per max radius first; then, where the radius function of that
         // sampling is smaller, a few per local radius, so the march can stop where it must.
         let reach = self.max_radius / FEATURE_GAP;
@@ -315,7 +368,7 @@ impl Setup<'_> {
             .map(|(k, a)| {
                 let mut rho = radius_function(k, a, &coarse_grid, reach, self.max_radius, &corners);
                 for (r, &p) in rho.iter_mut().zip(&a.points) {
-                    *r = capped(p, caps, *r);
+                    *r = caps.capped(p, *r);
                 }
                 refine_arc(a, &rho, self.min_radius / 4.0)
             })
@@ -326,7 +379,7 @@ impl Setup<'_> {
         for (k, a) in arcs.iter().enumerate() {
             let mut rho = radius_function(k, a, grid, reach, self.max_radius, &protection);
             for (r, &p) in rho.iter_mut().zip(&a.points) {
-                *r = capped(p, caps, *r);
+                *r = caps.capped(p, *r);
             }
             let limits = (self.min_radius, self.chord_tolerance);
             let chain = place_on_curve(k, a, &rho, limits, &mut protection);
@@ -629,5 +682,40 @@ fn place_on_curve(
         samples: a.points.clone(),
         sample_arc: a.arc.clone(),
         ball_arc,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bucketed_caps_allow_what_scanning_every_cap_allows() {
+        // A deterministic spread of caps and points over a box 20 maximum radii wide.
+        let max_radius = 0.05;
+        let at = |i: usize, k: u64| {
+            let h = (i as u64 + 1)
+                .wrapping_mul(0x9E37_79B9_7F4A_7C15)
+                .rotate_left(k as u32 * 17);
+            (h % 10_000) as f64 / 10_000.0
+        };
+        let caps: Vec<(DVec3, f64)> = (0..400)
+            .map(|i| (DVec3::new(at(i, 1), at(i, 2), at(i, 3)), 0.08 * at(i, 4)))
+            .collect();
+        let grid = Caps::new(&caps, max_radius);
+        for i in 0..2000 {
+            let p = DVec3::new(at(i + 7, 5), at(i + 7, 6), at(i + 7, 7)) * 1.2 - 0.1;
+            for r in [max_radius, 0.3 * max_radius, 1e-4] {
+                let scanned = caps
+                    .iter()
+                    .fold(r, |r, &(q, c)| r.min(c + GRADING * p.distance(q)));
+                assert_eq!(grid.capped(p, r), scanned, "{p:?} {r}");
+            }
+            // Above the grid's radius every cap is scanned.
+            let scanned = caps
+                .iter()
+                .fold(1.0, |r: f64, &(q, c)| r.min(c + GRADING * p.distance(q)));
+            assert_eq!(grid.capped(p, 1.0), scanned);
+        }
     }
 }
