@@ -20,8 +20,9 @@
 //!   of cells in parallel, traces made in order between chunks.
 //! * **Cuts.** A traced curve is kept where it is on the surface (the expression is zero
 //!   there, not just the two sheets), where each sheet is the surface on exactly one side
-//!   (probed a hair away: a sheet on both sides is a seam of coplanar pieces, on neither a
-//!   crossing inside the solid), and where the sheets' normals differ by more than a quarter
+//!   (probed a hair away, the surface being where the expression is zero with the outside
+//!   just beyond the sheet: a sheet on both sides is a seam of coplanar pieces, on neither a
+//!   crossing inside the solid or a face shared by two operands), and where the sheets' normals differ by more than a quarter
 //!   of the feature angle; a kept piece must be sharper than the feature angle somewhere, as
 //!   for SDF trees. It is cut where that changes, by bisection: three sheets meeting at a
 //!   corner end their three creases there exactly.
@@ -61,6 +62,10 @@ const BISECTIONS: usize = 36;
 
 /// Seed cells handled at once (in parallel) between rounds of tracing.
 const SEED_CHUNK: usize = 2048;
+
+/// How far beyond a sheet, as a fraction of the probe's step along it, the outside is looked
+/// for (see `Pair::one_side`).
+const OUTWARD_PROBE: f64 = 0.05;
 
 /// Distinct sheet pairs tried per seed cell at most (a cell at a corner of n sheets has
 /// n(n-1)/2 pairs; more are the same creases again).
@@ -349,7 +354,10 @@ impl Pair<'_, '_> {
     }
 
     /// Whether sheet `k` (normal `n`; the other's `m`) is the surface on exactly one side of
-    /// the crossing at `x`.
+    /// the crossing at `x`. The surface there is where the expression is zero with the
+    /// outside just beyond the sheet: where the faces of two operands coincide (a cylinder
+    /// stacked on another's top face) the expression is zero on the shared disk too, but both
+    /// sides of it are inside, and the rim of the disk, a concave crease, is a crease.
     fn one_side(&self, k: usize, x: DVec3, n: DVec3, m: DVec3) -> bool {
         let s = &self.sheets[k];
         let along = n.cross(m).cross(n).normalize_or_zero();
@@ -360,7 +368,12 @@ impl Pair<'_, '_> {
                 // Back onto the sheet (a curved sheet leaves its tangent plane by ~κ·probe²).
                 let (v, g, norm) = self.ctx.sheet(s, y);
                 let y = y - v * g;
-                y.is_finite() && self.ctx.on_surface(y, norm)
+                // Outward by a twentieth of the probe: a groove whose other side rises at
+                // more than 3° from this one is not reached.
+                let beyond = y + OUTWARD_PROBE * self.ctx.probe * g;
+                y.is_finite()
+                    && self.ctx.on_surface(y, norm)
+                    && self.ctx.expr.eval(beyond) > self.ctx.tol * norm
             })
             .count();
         kept == 1

@@ -126,3 +126,31 @@ fn a_cavity_makes_a_concave_crease_and_a_seam_between_coplanar_boxes_none() {
         assert!(on >= 2, "{p} is not on an edge of the box");
     }
 }
+
+#[test]
+fn a_cylinder_stacked_on_another_keeps_the_concave_rim_where_they_meet() {
+    // The small cylinder's bottom face lies on the big one's top face: the expression is zero
+    // on the shared disk too (inside on both sides), and its rim, where the small cylinder's
+    // side meets the big one's top, was taken for a seam of coplanar pieces and dropped.
+    let f = features(
+        "min(max(sqrt(x^2 + y^2) - 0.8, abs(z + 0.5) - 0.3), \
+         max(sqrt(x^2 + y^2) - 0.4, abs(z - 0.1) - 0.3))",
+        60.0,
+    );
+    assert_eq!((f.curves.len(), f.corners.len()), (4, 0), "{f:?}");
+    let mut circles: Vec<(f64, f64)> = f
+        .curves
+        .iter()
+        .map(|c| {
+            assert!(c.closed);
+            let p = c.points[0];
+            (
+                ((p.x * p.x + p.y * p.y).sqrt() * 1e6).round() / 1e6,
+                (p.z * 1e6).round() / 1e6,
+            )
+        })
+        .collect();
+    circles.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    // Big bottom and top rims, the concave rim at the big top, the small top rim.
+    assert_eq!(circles, [(0.4, -0.2), (0.4, 0.4), (0.8, -0.8), (0.8, -0.2)]);
+}
