@@ -330,6 +330,39 @@ fn open_bunny_with_allow_open() {
 }
 
 #[test]
+fn an_open_tube_keeps_its_two_rims_and_no_hole_between() {
+    // A tube of 48 long slivers (as trimesh writes a cylinder without its caps): the
+    // restricted Delaunay triangulation once left out one facet in the middle, and its three
+    // vertices were taken for boundary vertices: a third boundary loop, reported complete.
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("tube.obj");
+    let mut obj = String::new();
+    for i in 0..48 {
+        let a = std::f64::consts::TAU * i as f64 / 48.0;
+        for z in [-1.0, 1.0] {
+            obj += &format!("v {:.8} {:.8} {z:.8}\n", 0.5 * a.cos(), 0.5 * a.sin());
+        }
+    }
+    for i in 0..48 {
+        let (a, b) = (2 * i + 1, 2 * ((i + 1) % 48) + 1);
+        obj += &format!("f {a} {b} {}\nf {} {b} {}\n", a + 1, a + 1, b + 1);
+    }
+    std::fs::write(&input, obj).unwrap();
+    let out = dir.path().join("tube-out.obj");
+    let args = ["--allow-open", "--input", "exact", "--json"];
+    let run = json_ok(&remesh(&input, &out, &args), "open tube");
+    assert!(b(&run, "complete"), "{run}");
+    assert_eq!(run["input_report"]["boundary_loops"], 2, "{run}");
+    let chk = check(&out);
+    assert!(b(&chk, "manifold"), "{chk}");
+    assert_eq!(chk["boundary_loops"], 2, "{chk}");
+    assert_eq!(chk["components"], 1, "{chk}");
+    // Both rims are protected boundary curves, kept whole.
+    assert_eq!(run["protection"]["curves"], 2, "{run}");
+    assert_eq!(run["protection"]["links_missing"], 0, "{run}");
+}
+
+#[test]
 fn delsmsurf2_on_built_ins() {
     let dir = tempfile::tempdir().unwrap();
     for (name, genus) in [("sphere", 0), ("torus", 1)] {

@@ -110,6 +110,14 @@ pub trait Surface: Send + Sync {
         Vec::new()
     }
 
+    /// Whether the surface's boundary (where it ends: the open edges of an open mesh) comes
+    /// within `reach` of `p`. Meshing with boundary allowed accepts an output vertex at the
+    /// end of its restricted facets only there: elsewhere that is a hole to repair. `true`
+    /// by default (a surface that cannot say accepts every output boundary).
+    fn near_boundary(&self, _p: DVec3, _reach: f64) -> bool {
+        true
+    }
+
     /// The topology the output must have, when the surface knows it (a closed, manifold
     /// input mesh); `None` by default (an implicit surface, a winding-number solid).
     fn known_topology(&self) -> Option<KnownTopology> {

@@ -454,9 +454,18 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
     /// test), also accepting one open fan when `allow_boundary`; true when
     /// there are none (then `v` is not part of the output).
     pub fn vertex_link_ok(&self, v: VertexId, allow_boundary: bool) -> bool {
+        match self.vertex_link_shape(v) {
+            None | Some(LinkShape::Disk) => true,
+            Some(LinkShape::HalfDisk) => allow_boundary,
+            Some(LinkShape::NonManifold) => false,
+        }
+    }
+
+    /// The shape of the restricted facets around `v`; `None` when there are none.
+    pub(crate) fn vertex_link_shape(&self, v: VertexId) -> Option<LinkShape> {
         let slots = self.vertex_facets(v);
         if slots.is_empty() {
-            return true;
+            return None;
         }
         let mut link: Vec<[VertexId; 2]> = Vec::with_capacity(slots.len());
         for &s in slots {
@@ -464,11 +473,7 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
             let others: Vec<VertexId> = f.vertices.iter().copied().filter(|&w| w != v).collect();
             link.push([others[0], others[1]]);
         }
-        match link_shape(&link) {
-            LinkShape::Disk => true,
-            LinkShape::HalfDisk => allow_boundary,
-            LinkShape::NonManifold => false,
-        }
+        Some(link_shape(&link))
     }
 
     /// Whether the restricted facets around `v` form one closed disk, or

@@ -70,6 +70,7 @@ use del3d::rng::SplitMix64;
 use crate::clearance_grid::ClearanceGrid;
 use crate::surface::{Crossing, Surface};
 
+mod boundary;
 pub(crate) mod bvh;
 mod closest_point;
 mod crossings;
@@ -156,6 +157,8 @@ pub struct MeshSurface {
     /// Lower bounds of the distance to the triangles ([`Surface::clearance`]), built
     /// on the first query: only meshing asks, not `check` or the other queries.
     clearance: OnceLock<ClearanceGrid>,
+    /// The open edges, bucketed on the first [`Surface::near_boundary`] query.
+    boundary: OnceLock<boundary::BoundaryGrid>,
     bbox: Aabb,
     /// A box slightly larger than `bbox`, for clipping rays.
     clip_box: Aabb,
@@ -256,6 +259,7 @@ impl MeshSurface {
             neighbors,
             bvh,
             clearance: OnceLock::new(),
+            boundary: OnceLock::new(),
             bbox,
             clip_box,
             seeds: Vec::new(),
@@ -449,6 +453,27 @@ impl Surface for MeshSurface {
     }
 
     /// The input's genus and components, when it bounds a solid.
+    fn near_boundary(&self, p: DVec3, reach: f64) -> bool {
+        // The build uses no rayon (see `clearance`).
+        let grid = self.boundary.get_or_init(|| {
+            let mut segments = Vec::new();
+            for (f, across) in self.neighbors.iter().enumerate() {
+                let t = self.mesh.triangles[f];
+                for k in 0..3 {
+                    if across[k] == u32::MAX {
+                        let (a, b) = (t[k], t[(k + 1) % 3]);
+                        segments.push([
+                            self.mesh.positions[a as usize],
+                            self.mesh.positions[b as usize],
+                        ]);
+                    }
+                }
+            }
+            boundary::BoundaryGrid::new(segments)
+        });
+        grid.near(p, reach)
+    }
+
     fn known_topology(&self) -> Option<crate::KnownTopology> {
         let t = &self.report.topology;
         match t.genus {

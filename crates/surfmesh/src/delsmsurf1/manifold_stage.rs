@@ -1,7 +1,7 @@
 //! DelSmSurf1's manifold stage: one repair at a time around the vertices
 //! whose restricted facets are not a disk (or, with boundary allowed, not a
-//! half-disk): insert the largest surface Delaunay ball center among their
-//! facets.
+//! half-disk near the surface's boundary): insert the largest surface Delaunay
+//! ball center among their facets.
 //!
 //! The candidates wait in a heap by ball radius, checked when they come out (still alive,
 //! still at a bad vertex): a repair costs the link checks of the vertices it touched, not a
@@ -15,7 +15,28 @@ use glam::DVec3;
 use oracle::Surface;
 
 use crate::refine::{Insertion, Operation, Stage, StepPlan};
-use crate::restricted::RestrictedDelaunay;
+use crate::restricted::{LinkShape, RestrictedDelaunay};
+
+/// Surface Delaunay ball radii, around an output boundary vertex, within which the surface's
+/// boundary must be: its facets end there because the surface does.
+const BOUNDARY_REACH: f64 = 3.0;
+
+/// Whether `v`, at the end of its restricted facets (a half-disk), is where the surface
+/// ends: within [`BOUNDARY_REACH`] of its facets' largest balls of the surface's boundary.
+/// Elsewhere the half-disk is a hole the restricted Delaunay triangulation left (a facet
+/// whose dual edge misses the surface between coplanar-ish samples), to be refined away as a
+/// closed surface's would be. A surface that does not know its boundary accepts every one.
+fn at_boundary<S: Surface + ?Sized>(rd: &RestrictedDelaunay<'_, S>, v: VertexId) -> bool {
+    let radius = rd
+        .vertex_facets(v)
+        .iter()
+        .filter_map(|&s| rd.facet(s))
+        .map(|f| f.largest_ball().squared_radius)
+        .fold(0.0, f64::max)
+        .sqrt();
+    let p = rd.triangulation().point(v);
+    rd.surface().near_boundary(p, BOUNDARY_REACH * radius)
+}
 
 /// The vertices to check (those whose restricted facets changed since their
 /// last check) and the repair found by the last check.
@@ -70,7 +91,11 @@ impl ManifoldStage {
         let min_size_sq = self.min_size * self.min_size;
         for v in std::mem::take(&mut self.dirty) {
             self.is_dirty[v.index()] = false;
-            let bad = !rd.vertex_link_ok(v, self.allow_boundary);
+            let bad = match rd.vertex_link_shape(v) {
+                None | Some(LinkShape::Disk) => false,
+                Some(LinkShape::HalfDisk) => !(self.allow_boundary && at_boundary(rd, v)),
+                Some(LinkShape::NonManifold) => true,
+            };
             if bad != self.bad[v.index()] {
                 self.bad[v.index()] = bad;
                 if bad {
