@@ -526,6 +526,44 @@ const OVERLAP: f64 = 1.1;
 /// sharp corners, which may, as long as they hide nothing).
 const RADIUS_CAP: f64 = 0.75;
 
+/// The start ball of closed curve `a` (also its end ball): as large as `rho` allows there,
+/// but no larger than a ball the march would place beside it, [`RADIUS_CAP`] of the distance
+/// to the farthest sample that a chord from the start reaches within the tolerance, on either
+/// side. (A start ball of the full radius on a small loop, a hole's rim of radius 0.2 with a
+/// maximum radius of 0.156, hid its neighbours: 3600 violations on a plate with 100 holes, and
+/// the rounds of caps shrank every rim's balls to 0.01 there.)
+fn closed_start_radius(a: &Arc, rho: &[f64], min_radius: f64, chord_tolerance: f64) -> f64 {
+    let n = a.points.len();
+    let start = a.points[0];
+    // Farther than this the cap no longer binds.
+    let far = 2.0 * rho[0] / RADIUS_CAP;
+    let mut forward = 0.0f64;
+    for j in 1..n - 1 {
+        let d = start.distance(a.points[j]);
+        if !chord_ok(a, 0, j, chord_tolerance) {
+            break;
+        }
+        forward = forward.max(d);
+        if d > far {
+            break;
+        }
+    }
+    let mut backward = 0.0f64;
+    for j in (1..n - 1).rev() {
+        let d = start.distance(a.points[j]);
+        if !chord_ok(a, j, n - 1, chord_tolerance) {
+            break;
+        }
+        backward = backward.max(d);
+        if d > far {
+            break;
+        }
+    }
+    rho[0]
+        .min(RADIUS_CAP * forward.min(backward))
+        .max(min_radius)
+}
+
 /// Whether the samples of `a` strictly between arc lengths `t0 < t1` lie in the union of
 /// the two balls.
 fn covered(a: &Arc, (t0, c0, r0): (f64, DVec3, f64), (t1, c1, r1): (f64, DVec3, f64)) -> bool {
@@ -571,7 +609,10 @@ fn place_on_curve(
     // The start ball and the end ball (the same one for a closed curve).
     let (r_start, r_end) = match corner_radius {
         Some([r0, r1]) => (r0, r1),
-        None => (rho[0].max(min_radius), rho[0].max(min_radius)),
+        None => {
+            let r = closed_start_radius(a, rho, min_radius, chord_tolerance);
+            (r, r)
+        }
     };
     let end = *a.points.last().expect("curves have points");
     let mut placed: Vec<(usize, f64)> = vec![(0, r_start)];

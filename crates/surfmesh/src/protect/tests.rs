@@ -286,3 +286,30 @@ fn how_a_straight_edge_is_tessellated_does_not_change_its_balls() {
         );
     }
 }
+
+#[test]
+fn a_small_loop_starts_with_a_ball_the_size_of_its_neighbours() {
+    // A hole's rim: a 48-gon of radius 0.2, with a maximum radius of 0.156 and a chord
+    // tolerance of 0.007, so the balls along it are about 0.078. The start ball once got the
+    // full 0.156, hid its neighbours, and the rounds of caps shrank the balls near it to 0.01.
+    let n = 48;
+    let points = (0..n)
+        .map(|k| {
+            let t = std::f64::consts::TAU * k as f64 / n as f64;
+            DVec3::new(0.2 * t.cos(), 0.2 * t.sin(), 0.0)
+        })
+        .collect();
+    let features = Features {
+        curves: vec![FeatureCurve {
+            points,
+            closed: true,
+        }],
+        corners: vec![],
+    };
+    let p = place_balls(&features, (0.156, 0.007), Some(0.007), &[]);
+    assert_valid(&p);
+    let radii: Vec<f64> = p.balls.iter().map(|b| b.radius).collect();
+    let smallest = radii.iter().copied().fold(f64::INFINITY, f64::min);
+    assert!(smallest > 0.05, "{radii:?}");
+    assert!(p.balls.len() <= 16, "{} balls: {radii:?}", p.balls.len());
+}
