@@ -159,6 +159,9 @@ fn check_topology<S: Surface + ?Sized>(surface: &S, report: &mut Report) {
         let why = if report.sealed.is_some() {
             "parts closer than the minimum size were joined or separated by sealing (a smaller \
              --min-size resolves them)"
+        } else if report.skipped_below_min_size > 0 {
+            "a part thinner or smaller than the size bound was not resolved (a smaller --size \
+             resolves it; facets were left at the minimum size, so a smaller --min-size too)"
         } else {
             "a part thinner or smaller than the size bound was not resolved (a smaller --size \
              resolves it)"
