@@ -142,16 +142,7 @@ fn a_csg_part_written_as_an_expression_keeps_its_creases_at_the_defaults() {
             .iter()
             .flat_map(move |&b| [-0.5f64, 0.5].map(move |c| [a, b, c]))
     }) {
-        let nearest = verts
-            .iter()
-            .map(|v| {
-                (0..3)
-                    .map(|k| (v[k] - corner[k]).powi(2))
-                    .sum::<f64>()
-                    .sqrt()
-            })
-            .fold(f64::INFINITY, f64::min);
-        assert!(nearest < 1e-6, "corner {corner:?} is no vertex ({nearest})");
+        assert_vertex_at(&verts, corner);
     }
     // Every written curve point is on two box faces, on a face and a hole, or on two holes.
     let text = std::fs::read_to_string(dir.path().join("drilled.obj.polylines.txt")).unwrap();
@@ -171,6 +162,26 @@ fn a_csg_part_written_as_an_expression_keeps_its_creases_at_the_defaults() {
             assert!(on_faces + on_holes >= 2, "{p:?} is on no crease");
         }
     }
+}
+
+/// The report of meshing `expr` at the defaults in the box [-1.5, 1.5]³ into `out`.
+fn in_box_of_3(expr: &str, out: &Path) -> Value {
+    let args = ["--bbox", "-1.5,-1.5,-1.5,1.5,1.5,1.5"];
+    json_ok(&implicit(expr, out, &args), expr)
+}
+
+/// Asserts that one of `verts` is at `corner` (within 1e-6).
+fn assert_vertex_at(verts: &[[f64; 3]], corner: [f64; 3]) {
+    let nearest = verts
+        .iter()
+        .map(|v| {
+            (0..3)
+                .map(|k| (v[k] - corner[k]).powi(2))
+                .sum::<f64>()
+                .sqrt()
+        })
+        .fold(f64::INFINITY, f64::min);
+    assert!(nearest < 1e-6, "corner {corner:?} is no vertex ({nearest})");
 }
 
 /// The vertices of an OBJ file.
@@ -193,11 +204,7 @@ fn an_octahedron_from_a_sum_of_abs_keeps_its_edges_and_ends() {
     // are hidden: the coverage pass once proposed the same refused witness forever.
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("octahedron.obj");
-    let args = ["--bbox", "-1.5,-1.5,-1.5,1.5,1.5,1.5"];
-    let run = json_ok(
-        &implicit("abs(x) + abs(y) + abs(z) - 1", &out, &args),
-        "octahedron",
-    );
+    let run = in_box_of_3("abs(x) + abs(y) + abs(z) - 1", &out);
     assert_protected(&run, "octahedron");
     assert_eq!(
         (run["genus"].as_i64(), run["components"].as_i64()),
@@ -214,16 +221,7 @@ fn an_octahedron_from_a_sum_of_abs_keeps_its_edges_and_ends() {
         for sign in [-1.0, 1.0] {
             let mut corner = [0.0; 3];
             corner[axis] = sign;
-            let nearest = verts
-                .iter()
-                .map(|v| {
-                    (0..3)
-                        .map(|k| (v[k] - corner[k]).powi(2))
-                        .sum::<f64>()
-                        .sqrt()
-                })
-                .fold(f64::INFINITY, f64::min);
-            assert!(nearest < 1e-6, "corner {corner:?} is no vertex ({nearest})");
+            assert_vertex_at(&verts, corner);
         }
     }
 }
@@ -236,11 +234,7 @@ fn a_sphere_cut_by_an_oblique_plane_keeps_its_rim() {
     // facets no refinement could shape: the protected run failed and the rim was dropped.
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("cut.obj");
-    let args = ["--bbox", "-1.5,-1.5,-1.5,1.5,1.5,1.5"];
-    let run = json_ok(
-        &implicit("max(x^2 + y^2 + z^2 - 1, x + y + z - 0.5)", &out, &args),
-        "cut sphere",
-    );
+    let run = in_box_of_3("max(x^2 + y^2 + z^2 - 1, x + y + z - 0.5)", &out);
     assert_protected(&run, "cut sphere");
     assert_eq!(run["protection"]["curves"], 1, "{run}");
     assert_eq!(run["genus"], 0, "{run}");

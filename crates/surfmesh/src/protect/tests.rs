@@ -76,23 +76,26 @@ fn a_sharp_wedge_shrinks_the_balls_toward_its_tip() {
     assert!(near_tip.radius < 0.05 * 0.5, "{near_tip:?}");
 }
 
-#[test]
-fn a_closed_loop_is_a_closed_chain() {
-    let n = 64;
+/// One closed curve: the regular `n`-gon of `radius` around the z axis.
+fn circle(n: usize, radius: f64) -> Features {
     let points = (0..n)
         .map(|k| {
             let t = std::f64::consts::TAU * k as f64 / n as f64;
-            DVec3::new(t.cos(), t.sin(), 0.0)
+            DVec3::new(radius * t.cos(), radius * t.sin(), 0.0)
         })
         .collect();
-    let features = Features {
+    Features {
         curves: vec![FeatureCurve {
             points,
             closed: true,
         }],
         corners: vec![],
-    };
-    let p = place_balls(&features, (0.1, 1e-9), None, &[]);
+    }
+}
+
+#[test]
+fn a_closed_loop_is_a_closed_chain() {
+    let p = place_balls(&circle(64, 1.0), (0.1, 1e-9), None, &[]);
     assert_valid(&p);
     let chain = &p.chains[0];
     assert!(chain.closed);
@@ -292,21 +295,7 @@ fn a_small_loop_starts_with_a_ball_the_size_of_its_neighbours() {
     // A hole's rim: a 48-gon of radius 0.2, with a maximum radius of 0.156 and a chord
     // tolerance of 0.007, so the balls along it are about 0.078. The start ball once got the
     // full 0.156, hid its neighbours, and the rounds of caps shrank the balls near it to 0.01.
-    let n = 48;
-    let points = (0..n)
-        .map(|k| {
-            let t = std::f64::consts::TAU * k as f64 / n as f64;
-            DVec3::new(0.2 * t.cos(), 0.2 * t.sin(), 0.0)
-        })
-        .collect();
-    let features = Features {
-        curves: vec![FeatureCurve {
-            points,
-            closed: true,
-        }],
-        corners: vec![],
-    };
-    let p = place_balls(&features, (0.156, 0.007), Some(0.007), &[]);
+    let p = place_balls(&circle(48, 0.2), (0.156, 0.007), Some(0.007), &[]);
     assert_valid(&p);
     let radii: Vec<f64> = p.balls.iter().map(|b| b.radius).collect();
     let smallest = radii.iter().copied().fold(f64::INFINITY, f64::min);
