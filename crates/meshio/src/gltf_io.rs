@@ -112,10 +112,17 @@ fn percent_decode(uri: &str) -> String {
 
 pub(crate) fn read(ctx: &Ctx) -> Result<RawMesh, MeshIoError> {
     let bytes = crate::read_bytes(ctx.path)?;
-    let gltf = gltf::Gltf::from_slice(&bytes).map_err(|e| gltf_error(ctx, e))?;
+    let (json, blob) = if bytes.starts_with(b"glTF") {
+        let glb = gltf::Glb::from_slice(&bytes).map_err(|e| gltf_error(ctx, e))?;
+        (glb.json.into_owned(), glb.bin.map(|b| b.into_owned()))
+    } else {
+        (bytes, None)
+    };
+    let json = accept_extensions(ctx, json)?;
+    let gltf = gltf::Gltf::from_slice(&json).map_err(|e| gltf_error(ctx, e))?;
     let base = ctx.path.parent().filter(|p| !p.as_os_str().is_empty());
     let base = base.unwrap_or(std::path::Path::new("."));
-    let buffers = load_buffers(ctx, &gltf.document, base, gltf.blob.clone())?;
+    let buffers = load_buffers(ctx, &gltf.document, base, blob)?;
     // The gltf crate validates indices and ranges, but a reader bug must never
     // crash the CLI on a hostile file: turn any panic into a "malformed" error.
     let result = catch_unwind(AssertUnwindSafe(|| collect(ctx, &gltf.document, &buffers)));
@@ -123,6 +130,100 @@ pub(crate) fn read(ctx: &Ctx) -> Result<RawMesh, MeshIoError> {
         Ok(r) => r,
         Err(_) => Err(ctx.malformed("inconsistent accessor or buffer data")),
     }
+}
+
+/// Extensions of mesh compression, which this reader cannot decode.
+const COMPRESSION: [&str; 3] = [
+    "KHR_draco_mesh_compression",
+    "EXT_meshopt_compression",
+    "KHR_meshopt_compression",
+];
+
+/// The glTF JSON `json`, with `KHR_mesh_quantization` taken off its required extensions
+/// (the gltf crate refuses a file that requires an extension it does not know, and this
+/// reader decodes quantized positions itself, see [`quantized_positions`]); a file that
+/// requires mesh compression is refused, naming it. JSON that does not parse is returned as
+/// it is, for the gltf crate to report.
+fn accept_extensions(ctx: &Ctx, json: Vec<u8>) -> Result<Vec<u8>, MeshIoError> {
+    let Ok(mut doc) = serde_json::from_slice::<serde_json::Value>(&json) else {
+        return Ok(json);
+    };
+    let Some(required) = doc
+        .get_mut("extensionsRequired")
+        .and_then(|r| r.as_array_mut())
+    else {
+        return Ok(json);
+    };
+    if let Some(ext) = required
+        .iter()
+        .filter_map(|e| e.as_str())
+        .find(|e| COMPRESSION.contains(e))
+    {
+        return Err(ctx.unsupported(format!(
+            "its meshes are compressed with {ext}, which surfmesh cannot decode: export them \
+             without mesh compression"
+        )));
+    }
+    let before = required.len();
+    required.retain(|e| e.as_str() != Some("KHR_mesh_quantization"));
+    if required.len() == before {
+        return Ok(json);
+    }
+    serde_json::to_vec(&doc).map_err(|e| ctx.malformed(format!("JSON: {e}")))
+}
+
+/// The positions of an accessor of integer components (`KHR_mesh_quantization`): signed or
+/// unsigned 8- or 16-bit, normalized or not, at the view's stride, as the glTF 2.0
+/// specification maps them (3.11: a normalized signed value is `max(c / (2^(b-1) - 1), -1)`).
+fn quantized_positions(
+    ctx: &Ctx,
+    accessor: &gltf::Accessor,
+    buffers: &[Vec<u8>],
+    what: &str,
+) -> Result<Vec<[f64; 3]>, MeshIoError> {
+    use gltf::accessor::{DataType, Dimensions};
+    if accessor.dimensions() != Dimensions::Vec3 || accessor.sparse().is_some() {
+        return Err(ctx.unsupported(format!(
+            "{what}: POSITION is not a plain VEC3 accessor (sparse or another type)"
+        )));
+    }
+    let Some(view) = accessor.view() else {
+        return Err(ctx.unsupported(format!("{what}: POSITION has no buffer view")));
+    };
+    let (size, decode): (usize, fn(&[u8]) -> f64) =
+        match (accessor.data_type(), accessor.normalized()) {
+            (DataType::I8, true) => (1, |b| (f64::from(b[0] as i8) / 127.0).max(-1.0)),
+            (DataType::I8, false) => (1, |b| f64::from(b[0] as i8)),
+            (DataType::U8, true) => (1, |b| f64::from(b[0]) / 255.0),
+            (DataType::U8, false) => (1, |b| f64::from(b[0])),
+            (DataType::I16, true) => (2, |b| {
+                (f64::from(i16::from_le_bytes([b[0], b[1]])) / 32767.0).max(-1.0)
+            }),
+            (DataType::I16, false) => (2, |b| f64::from(i16::from_le_bytes([b[0], b[1]]))),
+            (DataType::U16, true) => (2, |b| f64::from(u16::from_le_bytes([b[0], b[1]])) / 65535.0),
+            (DataType::U16, false) => (2, |b| f64::from(u16::from_le_bytes([b[0], b[1]]))),
+            (t, _) => {
+                return Err(ctx.unsupported(format!("{what}: POSITION components of type {t:?}")));
+            }
+        };
+    let data = buffers
+        .get(view.buffer().index())
+        .map(|d| &d[..])
+        .unwrap_or(&[]);
+    let stride = view.stride().unwrap_or(3 * size);
+    let start = view.offset() + accessor.offset();
+    let end = (view.offset() + view.length()).min(data.len());
+    let mut out = Vec::with_capacity(accessor.count());
+    for i in 0..accessor.count() {
+        let at = start + i * stride;
+        if at + 3 * size > end {
+            return Err(ctx.truncated(format!(
+                "{what}: POSITION element {i} lies past the end of its buffer view"
+            )));
+        }
+        out.push([0, 1, 2].map(|k| decode(&data[at + k * size..])));
+    }
+    Ok(out)
 }
 
 fn collect(ctx: &Ctx, doc: &gltf::Document, buffers: &[Vec<u8>]) -> Result<RawMesh, MeshIoError> {
@@ -194,17 +295,23 @@ fn add_mesh(
             )));
         }
         let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d[..]));
-        let Some(positions) = reader.read_positions() else {
-            return Err(ctx.malformed(format!(
-                "{name}, primitive {}: no POSITION attribute",
-                prim.index()
-            )));
+        let what = format!("{name}, primitive {}", prim.index());
+        let positions: Vec<[f64; 3]> = match prim.get(&gltf::Semantic::Positions) {
+            None => return Err(ctx.malformed(format!("{what}: no POSITION attribute"))),
+            Some(a) if a.data_type() != gltf::accessor::DataType::F32 => {
+                quantized_positions(ctx, &a, buffers, &what)?
+            }
+            Some(_) => match reader.read_positions() {
+                Some(p) => p.map(|p| p.map(f64::from)).collect(),
+                None => return Err(ctx.malformed(format!("{what}: no POSITION data"))),
+            },
         };
         let base = out.positions.len();
-        out.positions
-            .extend(positions.map(|p| {
-                world.transform_point3(DVec3::new(p[0].into(), p[1].into(), p[2].into()))
-            }));
+        out.positions.extend(
+            positions
+                .iter()
+                .map(|p| world.transform_point3(DVec3::from_array(*p))),
+        );
         let n = out.positions.len() - base;
         let indices: Vec<u32> = match reader.read_indices() {
             Some(ix) => ix.into_u32().collect(),

@@ -467,3 +467,76 @@ fn gltf_with_external_bin() {
         "{msg}"
     );
 }
+
+/// A tetrahedron as glTF whose positions are `component_type` components (normalized or
+/// not) at `scale` of the unit tetrahedron, with a stride of 8 bytes, requiring `required`.
+fn quantized_tet(
+    component_type: u32,
+    normalized: bool,
+    scale: f64,
+    required: &str,
+) -> serde_json::Value {
+    let size = if component_type <= 5121 { 1 } else { 2 };
+    let mut bin = Vec::new();
+    for p in [
+        [0.0, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [0.0, 0.0, 1.0],
+    ] {
+        let mut elem = vec![0u8; 8];
+        for (k, c) in p.iter().enumerate() {
+            let v = (c * scale) as i64;
+            elem[k * size..(k + 1) * size].copy_from_slice(&v.to_le_bytes()[..size]);
+        }
+        bin.extend(elem);
+    }
+    let idx: [u16; 12] = [0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3];
+    bin.extend(idx.iter().flat_map(|i| i.to_le_bytes()));
+    serde_json::json!({
+        "asset": {"version": "2.0"},
+        "extensionsUsed": [required],
+        "extensionsRequired": [required],
+        "scenes": [{"nodes": [0]}],
+        "nodes": [{"mesh": 0}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
+        "buffers": [{"byteLength": bin.len(),
+                     "uri": format!("data:application/octet-stream;base64,{}", b64(&bin))}],
+        "bufferViews": [
+            {"buffer": 0, "byteOffset": 0, "byteLength": 32, "byteStride": 8},
+            {"buffer": 0, "byteOffset": 32, "byteLength": 24}
+        ],
+        "accessors": [
+            {"bufferView": 0, "componentType": component_type, "normalized": normalized,
+             "count": 4, "type": "VEC3", "min": [0, 0, 0], "max": [scale, scale, scale]},
+            {"bufferView": 1, "componentType": 5123, "count": 12, "type": "SCALAR"}
+        ]
+    })
+}
+
+#[test]
+fn gltf_with_quantized_positions() {
+    // KHR_mesh_quantization, as gltfpack writes game assets: normalized shorts and bytes
+    // map to [-1, 1] and [0, 1], integers are taken as they are.
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("tet.gltf");
+    for (ty, normalized, scale, unit) in [
+        (5122, true, 32767.0, 1.0),
+        (5123, true, 65535.0, 1.0),
+        (5121, true, 255.0, 1.0),
+        (5120, false, 100.0, 100.0),
+    ] {
+        let json = quantized_tet(ty, normalized, scale, "KHR_mesh_quantization");
+        std::fs::write(&path, serde_json::to_vec(&json).unwrap()).unwrap();
+        let m = read_mesh(&path).unwrap();
+        assert_eq!((m.positions.len(), m.triangles.len()), (4, 4), "type {ty}");
+        assert_eq!(m.positions[3], DVec3::new(0.0, 0.0, unit), "type {ty}");
+        assert_closed_outward(&m);
+    }
+    // Compressed meshes are refused by name.
+    let json = quantized_tet(5122, true, 32767.0, "KHR_draco_mesh_compression");
+    std::fs::write(&path, serde_json::to_vec(&json).unwrap()).unwrap();
+    let e = read_mesh(&path).unwrap_err();
+    assert!(matches!(e, MeshIoError::Unsupported { .. }), "{e}");
+    assert!(e.to_string().contains("KHR_draco_mesh_compression"), "{e}");
+}
