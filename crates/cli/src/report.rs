@@ -111,7 +111,8 @@ pub fn refusal_hints(refusal: &InputRefusal) -> String {
         hints.push("resolve self-intersections (e.g. a boolean union of the overlapping parts)");
     }
     if has(|d| matches!(d, InputDefect::MisorientedEdges { .. })) {
-        hints.push("make face orientations consistent (MeshLab: Re-Orient all faces coherently)");
+        // Reading reorients every shell it can, so what is left cannot be oriented as it is.
+        hints.push("those faces stay misoriented after every shell was reoriented: a shell that cannot be oriented (a Möbius strip) or one joined through non-manifold edges has no inside as it is; cut it where the orientation flips");
     }
     hints.push(
         "or mesh the boundary of the input's winding-number solid instead (--input auto, the \
