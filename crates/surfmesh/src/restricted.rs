@@ -450,17 +450,6 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
         self.batch_created = created;
     }
 
-    /// Whether the restricted facets around `v` form one disk (TopoDisk's
-    /// test), also accepting one open fan when `allow_boundary`; true when
-    /// there are none (then `v` is not part of the output).
-    pub fn vertex_link_ok(&self, v: VertexId, allow_boundary: bool) -> bool {
-        match self.vertex_link_shape(v) {
-            None | Some(LinkShape::Disk) => true,
-            Some(LinkShape::HalfDisk) => allow_boundary,
-            Some(LinkShape::NonManifold) => false,
-        }
-    }
-
     /// The shape of the restricted facets around `v`; `None` when there are none.
     pub(crate) fn vertex_link_shape(&self, v: VertexId) -> Option<LinkShape> {
         let slots = self.vertex_facets(v);
@@ -476,10 +465,10 @@ impl<'s, S: Surface + ?Sized> RestrictedDelaunay<'s, S> {
         Some(link_shape(&link))
     }
 
-    /// Whether the restricted facets around `v` form one closed disk, or
-    /// there are none.
+    /// Whether the restricted facets around `v` form one closed disk (TopoDisk's test), or
+    /// there are none (then `v` is not part of the output).
     pub fn vertex_is_manifold(&self, v: VertexId) -> bool {
-        self.vertex_link_ok(v, false)
+        matches!(self.vertex_link_shape(v), None | Some(LinkShape::Disk))
     }
 
     fn add_facet(&mut self, f: Facet, m: Facet, crossings: &[Crossing]) {

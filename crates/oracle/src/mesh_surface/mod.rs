@@ -452,7 +452,6 @@ impl Surface for MeshSurface {
         self.report.check_meshable(false).is_ok()
     }
 
-    /// The input's genus and components, when it bounds a solid.
     fn near_boundary(&self, p: DVec3, reach: f64) -> bool {
         // The build uses no rayon (see `clearance`).
         let grid = self.boundary.get_or_init(|| {
@@ -474,6 +473,7 @@ impl Surface for MeshSurface {
         grid.near(p, reach)
     }
 
+    /// The input's genus and components, when it bounds a solid.
     fn known_topology(&self) -> Option<crate::KnownTopology> {
         let t = &self.report.topology;
         match t.genus {
