@@ -81,27 +81,8 @@ const CONTACT_TUBE: f64 = 3.0;
 
 /// The finite tets of `dt` whose centroid is within `radius` of one of `segments`.
 fn tets_near_segments(dt: &Triangulation, segments: &[[DVec3; 2]], radius: f64) -> Vec<TetId> {
-    // A hash grid of cells of side `radius`. A point within `radius` of a segment is within
-    // 1.25 radii of one of its samples half a radius apart, so within two cells of that
-    // sample's cell: each segment is listed in the 5 × 5 × 5 cells around each sample.
-    let cell = |p: DVec3| (p / radius).floor().as_i64vec3().to_array();
-    let mut grid: std::collections::HashMap<[i64; 3], Vec<u32>> = Default::default();
-    for (k, &[a, b]) in segments.iter().enumerate() {
-        let steps = ((a.distance(b) / (0.5 * radius)).ceil() as usize).clamp(1, 1 << 20);
-        let mut cells: Vec<[i64; 3]> = (0..=steps)
-            .flat_map(|i| {
-                let [x, y, z] = cell(a.lerp(b, i as f64 / steps as f64));
-                (-2..=2).flat_map(move |dx| {
-                    (-2..=2).flat_map(move |dy| (-2..=2).map(move |dz| [x + dx, y + dy, z + dz]))
-                })
-            })
-            .collect();
-        cells.sort_unstable();
-        cells.dedup();
-        for c in cells {
-            grid.entry(c).or_default().push(k as u32);
-        }
-    }
+    // Cubes of two radii: a query's box of half side `radius` spans 2 × 2 × 2 of them mostly.
+    let grid = mesh::SegmentGrid::new(segments.to_vec(), 2.0 * radius);
     let tets: Vec<TetId> = dt.tets().filter(|&t| !dt.is_infinite_tet(t)).collect();
     tets.into_par_iter()
         .filter(|&t| {
@@ -111,12 +92,7 @@ fn tets_near_segments(dt: &Triangulation, segments: &[[DVec3; 2]], radius: f64) 
                 .iter()
                 .sum::<DVec3>()
                 / 4.0;
-            grid.get(&cell(c)).is_some_and(|ks| {
-                ks.iter().any(|&k| {
-                    let [a, b] = segments[k as usize];
-                    mesh::geometry::segment_distance(a, b, c) <= radius
-                })
-            })
+            grid.any_within(c, radius)
         })
         .collect()
 }

@@ -70,7 +70,6 @@ use del3d::rng::SplitMix64;
 use crate::clearance_grid::ClearanceGrid;
 use crate::surface::{Crossing, Surface};
 
-mod boundary;
 pub(crate) mod bvh;
 mod closest_point;
 mod crossings;
@@ -158,7 +157,7 @@ pub struct MeshSurface {
     /// on the first query: only meshing asks, not `check` or the other queries.
     clearance: OnceLock<ClearanceGrid>,
     /// The open edges, bucketed on the first [`Surface::near_boundary`] query.
-    boundary: OnceLock<boundary::BoundaryGrid>,
+    boundary: OnceLock<mesh::SegmentGrid>,
     bbox: Aabb,
     /// A box slightly larger than `bbox`, for clipping rays.
     clip_box: Aabb,
@@ -468,9 +467,9 @@ impl Surface for MeshSurface {
                     }
                 }
             }
-            boundary::BoundaryGrid::new(segments)
+            mesh::SegmentGrid::with_mean_cell(segments)
         });
-        grid.near(p, reach)
+        grid.any_within(p, reach)
     }
 
     /// The input's genus and components, when it bounds a solid.
