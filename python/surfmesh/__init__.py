@@ -204,7 +204,8 @@ def remesh(
     ``"off"``/False none, a number another angle, a path a polylines file;
     ``features_out`` writes the protected curves there (CGAL's polylines
     format); ``feature_scale``, a length, protects only the detected creases
-    it resolves, as ``--feature-scale`` (for noisy scans; default: all). ``input``: ``"auto"`` (the default, as in the
+    it resolves, as ``--feature-scale`` (for noisy scans; default: the size bound when
+    most of the detected creases' length is in pieces smaller than it, else all; ``0``: all). ``input``: ``"auto"`` (the default, as in the
     CLI) meshes a clean mesh itself and the boundary of the winding-number
     solid of one that is open, non-manifold or self-intersecting (its creases
     protected); ``"exact"`` refuses such a mesh with its defects listed;

@@ -138,7 +138,10 @@ pub struct RemeshOpts {
     /// edges, and curves sharp only at the input's scale (the mean normals of the faces
     /// within this length on their two sides differ by less than half the feature angle)
     /// are not protected. For noisy scans, whose noise makes single edges sharp. Default:
-    /// off (every detected crease is protected).
+    /// the size bound when most of the detected creases' length is in pieces smaller than
+    /// it (a scan's noise; the report's features.resolution.auto says so), otherwise every detected
+    /// crease is protected, and the resolved ones only if that fails. 0 protects every
+    /// detected crease.
     #[arg(long, value_name = "L", value_parser = parse_length)]
     pub feature_scale: Option<surfmesh::Length>,
     /// Also write the protected feature curves beside the output, as

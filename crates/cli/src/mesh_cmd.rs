@@ -1,5 +1,6 @@
 //! `surfmesh remesh` and `surfmesh implicit`.
 
+use glam::DVec3;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
@@ -240,6 +241,41 @@ fn meshing_error(e: MeshingError) -> CliError {
     }
 }
 
+/// Why no surface point was found, from the inside test on a grid over the bounding box:
+/// every sample on one side says which mistake it is (the sign of the expression, or a box
+/// inside the solid).
+fn no_surface_error(surface: &dyn Surface) -> CliError {
+    const N: usize = 16;
+    let b = surface.bbox();
+    let mut inside = 0;
+    for i in 0..=N {
+        for j in 0..=N {
+            for k in 0..=N {
+                let t = DVec3::new(i as f64, j as f64, k as f64) / N as f64;
+                inside += usize::from(surface.is_inside(b.min + t * (b.max - b.min)));
+            }
+        }
+    }
+    let samples = (N + 1).pow(3);
+    let e = CliError::input(MeshingError::NoSurface);
+    if inside == 0 {
+        e.hint(format!(
+            "all {samples} samples of a grid over the bounding box are outside: the surface \
+             does not cross the box (an expression must be negative inside, positive outside)"
+        ))
+    } else if inside == samples {
+        e.hint(format!(
+            "all {samples} samples of a grid over the bounding box are inside: the box lies \
+             within the solid; enlarge --bbox, or check the expression's sign"
+        ))
+    } else {
+        e.hint(format!(
+            "{inside} of {samples} samples of a grid over the bounding box are inside, but no \
+             crossing was found: a part thinner than the grid's spacing?"
+        ))
+    }
+}
+
 /// A meshing run ready to start: the surface, the checked parameters, and the
 /// report's fields about the input. The CLI and the Python module build one
 /// with [`remesh_job`] or [`implicit_job`], run it, and report on it.
@@ -274,7 +310,10 @@ impl Job {
             progress,
             cancel,
         )
-        .map_err(meshing_error)
+        .map_err(|e| match e {
+            MeshingError::NoSurface => no_surface_error(self.surface.as_ref()),
+            e => meshing_error(e),
+        })
     }
 
     /// The JSON report of a finished run (`--json`); `output` is the written file, if any.
@@ -346,9 +385,21 @@ enum FeatureSource<'a> {
     Solid(&'a WindingSolid),
 }
 
+/// Below this share of the detected creases' length kept at the size bound
+/// ([`mesh::feature_resolution::at_resolution`]), the detected creases are taken for the
+/// noise of a scan and only the resolved ones are protected. Clean CAD exports and fandisk
+/// keep all of theirs, a low-poly asset (the cow) 75%, a crease band cut across by a scan's
+/// triangles 78–89%; scans keep 20–30% (the bunny's and the rocker arm's specks of sharp
+/// edges) and noisy ones 0–6% (a torus with noise of 0.1% of its diagonal: 675 curves of
+/// noise, none kept).
+const NOISE_SHARE: f64 = 0.5;
+
 /// Puts the features `--features` selects on `source` into the DelSmSurf1 parameters and
-/// the report; returns them. With `scale` (`--feature-scale`), detected creases are kept as
-/// that length resolves them ([`mesh::feature_resolution::at_resolution`]).
+/// the report; returns them. Detected creases are kept as `scale` (`--feature-scale`)
+/// resolves them ([`mesh::feature_resolution::at_resolution`]); without it, as the size bound
+/// resolves them when most of their length is in pieces smaller than it ([`NOISE_SHARE`]), and
+/// otherwise all of them, with the resolved ones as the fallback should their protection
+/// fail ([`surfmesh::DelSmSurf1Params::coarse_features`]).
 fn protect_features(
     requested: Option<&FeatureArg>,
     opts: &MeshOpts,
@@ -370,15 +421,34 @@ fn protect_features(
         FeatureSource::Mesh(_, true) => None,
         FeatureSource::Solid(solid) => Some(solid.mesh_surface().mesh()),
     };
-    if let (FeatureArg::Angle(angle), Some(found), Some(scale), Some(faces)) =
-        (&arg, &features, scale, faces)
-    {
-        let (kept, report) =
-            mesh::feature_resolution::at_resolution(found, scale, *angle, Some(faces));
+    let (FeatureArg::Angle(angle), Some(found), Some(faces)) = (&arg, &features, faces) else {
+        return Ok(use_features(features, described, resolved));
+    };
+    let size = resolved.json["size"].as_f64();
+    let Some(length) = scale.or(size) else {
+        return Ok(use_features(features, described, resolved));
+    };
+    // The share of the detected length in pieces at least as large as the size bound.
+    let share = scale.is_none().then(|| {
+        let (large, _) = mesh::feature_resolution::at_resolution(found, length, *angle, None);
+        large.total_length() / found.total_length().max(f64::MIN_POSITIVE)
+    });
+    let (kept, report) =
+        mesh::feature_resolution::at_resolution(found, length, *angle, Some(faces));
+    if share.is_none_or(|share| share < NOISE_SHARE) {
         crate::features::describe_resolution(&mut described, &kept, &report);
+        described["resolution"]["auto"] = json!(scale.is_none());
+        described["resolution"]["large_length_share"] = json!(share);
         features = (!kept.is_empty()).then_some(kept);
+        return Ok(use_features(features, described, resolved));
     }
-    Ok(use_features(features, described, resolved))
+    let coarse = (report.changed() && !kept.is_empty()).then_some(kept);
+    described["coarse_curves"] = json!(coarse.as_ref().map(|k| k.curves.len()));
+    let features = use_features(features, described, resolved);
+    if let (Some(k), AlgorithmParams::DelSmSurf1(p)) = (coarse, &mut resolved.params.algorithm) {
+        *p = std::mem::take(p).with_coarse_features(k);
+    }
+    Ok(features)
 }
 
 /// Refuses `--feature-scale` where there are no detected creases for it to act on: with

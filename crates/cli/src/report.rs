@@ -165,6 +165,7 @@ pub fn run_json(
                 "triangles_below_angle_at_balls": p.triangles_below_angle_at_balls,
                 "min_angle_away_from_balls_deg": p.min_angle_away_from_balls_deg,
                 "abandoned": p.abandoned,
+                "coarsened": p.coarsened,
             }),
         );
     }

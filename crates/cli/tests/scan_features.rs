@@ -1,6 +1,7 @@
 //! A scan-like mesh with one sharp crease that its triangles cut across, remeshed at the
 //! default settings and with `--feature-scale`: both closed, manifold and of the right
-//! genus; the scale drops the band's spurs and specks and keeps the rest as detected.
+//! genus; the scale drops the band's spurs and specks and keeps the rest as detected. A noisy
+//! scan's creases are resolved at the size bound by default.
 
 mod common;
 
@@ -123,4 +124,92 @@ fn a_feature_scale_without_detected_creases_is_refused() {
     let err = common::assert_error(&run(&["--allow-open"]), 2, "--allow-open");
     assert!(err.contains("--allow-open"), "{err}");
     assert!(!out.exists(), "nothing is written for a refused run");
+}
+
+#[test]
+fn a_noisy_scans_creases_are_noise_and_only_the_resolved_ones_are_protected() {
+    let dir = tempfile::tempdir().unwrap();
+    let fine = dir.path().join("torus-fine.obj");
+    let noisy = dir.path().join("torus-noisy.obj");
+    json_ok(
+        &surfmesh([
+            "implicit",
+            "torus",
+            "--size",
+            "1%",
+            "--features",
+            "off",
+            "-o",
+            fine.to_str().unwrap(),
+            "--json",
+        ]),
+        "the fine torus",
+    );
+    // Every vertex moved by up to ±0.015 (0.4% of the diagonal, a third of an edge) on each
+    // axis, from a fixed hash: edges turned sharp by noise alone, as a scanner's are.
+    let mut state = 0x2545_f491_4f6c_dd1d_u64;
+    let mut noise = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        0.015 * (2.0 * (state >> 11) as f64 / (1u64 << 53) as f64 - 1.0)
+    };
+    let text: String = std::fs::read_to_string(&fine)
+        .unwrap()
+        .lines()
+        .map(|line| match line.strip_prefix("v ") {
+            Some(xyz) => {
+                let p: Vec<f64> = xyz.split_whitespace().map(|t| t.parse().unwrap()).collect();
+                format!(
+                    "v {} {} {}\n",
+                    p[0] + noise(),
+                    p[1] + noise(),
+                    p[2] + noise()
+                )
+            }
+            None => format!("{line}\n"),
+        })
+        .collect();
+    std::fs::write(&noisy, text).unwrap();
+    let remesh = |name: &str, extra: &[&str]| {
+        let out = dir.path().join(name);
+        let mut args = vec![
+            "remesh",
+            noisy.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--json",
+        ];
+        args.extend_from_slice(extra);
+        let run = json_ok(&surfmesh(args), name);
+        for key in ["complete", "closed", "manifold"] {
+            assert_eq!(run[key], true, "{name} {key}: {run}");
+        }
+        assert_eq!(run["genus"].as_u64(), Some(1), "{name}");
+        assert_eq!(common::check(&out)["genus"], 1, "{name}");
+        run
+    };
+    // At the defaults, the creases are mostly noise at the size bound: only what it resolves
+    // is protected, and the report says it chose so.
+    let auto = remesh("auto.obj", &[]);
+    let f = &auto["params"]["features"];
+    let r = &f["resolution"];
+    assert_eq!(r["auto"], true, "{f}");
+    assert!(r["large_length_share"].as_f64().unwrap() < 0.5, "{f}");
+    let detected = f["detected_curves"].as_u64().unwrap();
+    let kept = f["curves"].as_u64().unwrap();
+    assert!(detected > 100 && kept * 10 < detected, "{f}");
+    // A feature scale of 0 protects every detected crease: a ball for each fragment of noise,
+    // and thin triangles at them.
+    let all = remesh("all.obj", &["--feature-scale", "0"]);
+    let f = &all["params"]["features"];
+    assert_eq!(f["resolution"]["auto"], false, "{f}");
+    assert_eq!(f["curves"].as_u64(), Some(detected), "{f}");
+    let below = |run: &serde_json::Value| run["protection"]["triangles_below_angle"].as_u64();
+    assert!(
+        below(&auto) < below(&all),
+        "{} {}",
+        auto["protection"],
+        all["protection"]
+    );
 }

@@ -56,6 +56,18 @@ pub struct ResolutionReport {
     pub corners_dropped: usize,
 }
 
+impl ResolutionReport {
+    /// Whether anything was dropped.
+    pub fn changed(&self) -> bool {
+        self.components_dropped
+            + self.unsharp_dropped
+            + self.spurs_dropped
+            + self.cycles_broken
+            + self.corners_dropped
+            > 0
+    }
+}
+
 /// The feature graph: points welded bitwise (curves share their end corners exactly), and
 /// the segments between consecutive curve points.
 struct Graph {

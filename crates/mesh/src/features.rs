@@ -49,6 +49,11 @@ impl Features {
         self.curves.is_empty() && self.corners.is_empty()
     }
 
+    /// Total length of the curves.
+    pub fn total_length(&self) -> f64 {
+        self.curves.iter().map(FeatureCurve::length).sum()
+    }
+
     /// Features given as polylines (e.g. read from a file): each polyline is a curve, closed
     /// when its first and last points coincide; the ends of open polylines, and points shared
     /// by several polylines' ends, are corners.

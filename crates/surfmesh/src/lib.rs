@@ -60,9 +60,7 @@ pub enum MeshingError {
     #[error("invalid parameter: {0}")]
     InvalidParameter(String),
     /// The surface oracle found no surface point to start from.
-    #[error(
-        "no surface found: the oracle gave no seed point (is the bounding box around the surface?)"
-    )]
+    #[error("no surface found: no point of it in the bounding box to start from")]
     NoSurface,
     /// The Delaunay kernel rejected an operation.
     #[error("triangulation error: {0}")]

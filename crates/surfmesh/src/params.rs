@@ -212,6 +212,14 @@ pub struct DelSmSurf1Params {
     /// every corner as a mesh vertex ([`mesh::detect_features`] finds them on a triangle
     /// mesh). `None`: no protection (creases are rounded off at the size bound).
     pub features: Option<Arc<mesh::Features>>,
+    /// Fewer, coarser features to protect instead when protecting [`features`] fails (its
+    /// protected runs stop incomplete however its balls are refined), before protection is
+    /// given up: the CLI passes the detected creases as the size bound resolves them
+    /// ([`mesh::feature_resolution::at_resolution`]), without the noise and the zigzag
+    /// fragments whose balls cannot separate. `None`: straight to the unprotected run.
+    ///
+    /// [`features`]: DelSmSurf1Params::features
+    pub coarse_features: Option<Arc<mesh::Features>>,
 }
 
 impl Default for DelSmSurf1Params {
@@ -225,6 +233,7 @@ impl Default for DelSmSurf1Params {
             check_dual_edges: true,
             check_coverage: true,
             features: None,
+            coarse_features: None,
         }
     }
 }
@@ -233,6 +242,13 @@ impl DelSmSurf1Params {
     /// Protect these sharp features (see [`DelSmSurf1Params::features`]).
     pub fn with_features(mut self, features: mesh::Features) -> Self {
         self.features = (!features.is_empty()).then(|| Arc::new(features));
+        self
+    }
+
+    /// Protect these instead when protecting the features fails (see
+    /// [`DelSmSurf1Params::coarse_features`]).
+    pub fn with_coarse_features(mut self, features: mesh::Features) -> Self {
+        self.coarse_features = (!features.is_empty()).then(|| Arc::new(features));
         self
     }
 
@@ -497,6 +513,7 @@ fn resolve_delsmsurf1(
         check_dual_edges: p.check_dual_edges,
         check_coverage: p.check_coverage,
         features: p.features.clone(),
+        coarse_features: p.features.as_ref().and(p.coarse_features.clone()),
         min_size,
         max_vertices,
         seed,
@@ -585,6 +602,8 @@ pub struct ResolvedDelSmSurf1 {
     pub check_dual_edges: bool,
     /// Sharp features to protect.
     pub features: Option<Arc<mesh::Features>>,
+    /// Coarser features to protect when protecting `features` fails.
+    pub coarse_features: Option<Arc<mesh::Features>>,
     /// Check that every part of the surface has a nearby sample.
     pub check_coverage: bool,
     /// Smallest ball refined, in model units.

@@ -112,6 +112,10 @@ pub struct ProtectionReport {
     /// describe that output (its links and corners are mostly missing, no triangle is at a
     /// ball), the curves and balls the protection that was abandoned.
     pub abandoned: Option<String>,
+    /// Set when the protection of the features as given could not complete and coarser ones
+    /// ([`crate::DelSmSurf1Params::coarse_features`]) were protected instead: why. The counts
+    /// above are the coarser features'.
+    pub coarsened: Option<String>,
 }
 
 /// Progress of a running refinement, for progress bars.

@@ -74,7 +74,11 @@ impl Settings {
 /// times while each retry has at most half the topological defects (boundary and
 /// non-manifold edges and vertices) of the one before; a retry with no fewer defects ends
 /// the retries without a fallback (below). If the retries made progress but still fail, the
-/// surface is meshed once more without protection; `report.protection.abandoned` says why. When that run
+/// coarser features of [`ResolvedDelSmSurf1::coarse_features`], when given, are protected
+/// instead, with the same retries and fallback (`report.protection.coarsened` says why; when
+/// their runs fail too, the first protected attempt is kept if it has no more defects than
+/// the one they leave). Otherwise the surface is meshed once more without protection;
+/// `report.protection.abandoned` says why. When that run
 /// stops incomplete too, the protected output is kept unless it has more than twice the defects:
 /// it also keeps the features, and the failure was then not the protection's doing.
 ///
@@ -163,8 +167,12 @@ fn run_attempts<S: Surface + ?Sized>(
     if attempt.report.complete || params.features.is_none() || attempt.limited || !balls_fail {
         return Ok(attempt);
     }
+    if let Some(coarse) = &params.coarse_features {
+        return run_coarser(surface, params, coarse, attempt, progress, cancel);
+    }
     let unprotected = ResolvedDelSmSurf1 {
         features: None,
+        coarse_features: None,
         ..params.clone()
     };
     let mut second = run_once(surface, &unprotected, &[], progress, cancel)?;
@@ -196,6 +204,63 @@ fn run_attempts<S: Surface + ?Sized>(
     second.report.protection = Some(protection);
     second.report.seconds += attempt.report.seconds;
     Ok(second)
+}
+
+/// After `failed`, the protection of every curve of `params.features`, failed: the attempts
+/// with `coarse` protected instead ([`ResolvedDelSmSurf1::coarse_features`]; the unprotected
+/// run if those fail too), whose report says that the features were coarsened, and why.
+/// Noise and the zigzag fragments of a crease band that the triangles of a scan cut across
+/// give balls that cannot separate at the minimum size; the creases the size bound resolves
+/// can still be kept (a lens whose 135° crease is such a band: 170 curves fail, the 121
+/// resolved ones hold).
+fn run_coarser<S: Surface + ?Sized>(
+    surface: &S,
+    params: &ResolvedDelSmSurf1,
+    coarse: &std::sync::Arc<mesh::Features>,
+    failed: Attempt,
+    progress: &mut dyn FnMut(Progress),
+    cancel: Option<&AtomicBool>,
+) -> Result<Attempt, MeshingError> {
+    let coarser = ResolvedDelSmSurf1 {
+        features: Some(coarse.clone()),
+        coarse_features: None,
+        ..params.clone()
+    };
+    let mut next = run_attempts(surface, &coarser, progress, cancel)?;
+    next.report.seconds += failed.report.seconds;
+    // All of them failed: sealing then mends the output with the fewest defects, and the
+    // finer protection keeps more of the features.
+    if !next.report.complete && !next.limited && defects(&failed.report) <= defects(&next.report) {
+        let mut failed = failed;
+        failed.report.seconds = next.report.seconds;
+        return Ok(failed);
+    }
+    let curves = params.features.as_ref().map_or(0, |f| f.curves.len());
+    let first = format!(
+        "with all {curves} curves the protected run stopped incomplete ({})",
+        failed
+            .report
+            .stop_reason
+            .as_deref()
+            .unwrap_or("no reason given")
+    );
+    if let Some(p) = next.report.protection.as_mut() {
+        match p.abandoned.take() {
+            Some(then) => {
+                p.abandoned = Some(format!(
+                    "{first}; with the {} curves the size bound resolves, {then}",
+                    coarse.curves.len()
+                ))
+            }
+            None => {
+                p.coarsened = Some(format!(
+                    "{first}; the {} curves the size bound resolves were protected instead",
+                    coarse.curves.len()
+                ))
+            }
+        }
+    }
+    Ok(next)
 }
 
 /// The attempt's output, sealed from its tetrahedra ([`crate::seal`]) when its restricted

@@ -89,6 +89,7 @@ pub(crate) fn describe(
             180.0
         },
         abandoned: None,
+        coarsened: None,
     };
     (report, ball_vertex)
 }
