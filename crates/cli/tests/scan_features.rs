@@ -62,6 +62,10 @@ fn a_crease_cut_across_by_the_triangles_keeps_its_band_at_a_feature_scale() {
     assert_eq!(f["resolution"], serde_json::Value::Null, "{f}");
     let detected = f["curves"].as_u64().unwrap();
     assert!(detected > 100, "{f}");
+    // The band is not noise (most of its length is in pieces larger than the size bound), so
+    // the resolved curves are only the fallback, should protecting every curve fail.
+    let coarse = f["coarse_curves"].as_u64().unwrap();
+    assert!(coarse > 0 && coarse < detected, "{f}");
     // At the size bound, the band's spurs, specks and little loops go.
     let resolved = remesh("resolved.obj", &["--feature-scale", "2%"]);
     let f = &resolved["params"]["features"];
