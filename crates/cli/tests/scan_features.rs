@@ -5,11 +5,39 @@
 
 mod common;
 
+use std::path::Path;
+
 use common::{json_ok, surfmesh};
 
 /// The sphere centres of the lens: ±D on z. The crease is the circle of radius
 /// `sqrt(1 − D²)` in z = 0, where the normals of the two spheres differ by 135°.
 const D: f64 = 0.92388;
+
+/// Remeshes `input` into `output` with `extra` flags: complete, closed, manifold, one
+/// component of `genus`, in the report and by `surfmesh check`; returns the report.
+fn remesh_ok(input: &Path, output: &Path, extra: &[&str], genus: u64) -> serde_json::Value {
+    let mut args = vec![
+        "remesh",
+        input.to_str().unwrap(),
+        "-o",
+        output.to_str().unwrap(),
+        "--json",
+    ];
+    args.extend_from_slice(extra);
+    let what = output.display().to_string();
+    let run = json_ok(&surfmesh(args), &what);
+    for key in ["complete", "closed", "manifold"] {
+        assert_eq!(run[key], true, "{what} {key}: {run}");
+    }
+    assert_eq!(
+        (run["genus"].as_u64(), run["components"].as_u64()),
+        (Some(genus), Some(1)),
+        "{what}"
+    );
+    let check = common::check(output);
+    assert_eq!(check["genus"], genus, "{check}");
+    run
+}
 
 #[test]
 fn a_crease_cut_across_by_the_triangles_keeps_its_band_at_a_feature_scale() {
@@ -33,28 +61,9 @@ fn a_crease_cut_across_by_the_triangles_keeps_its_band_at_a_feature_scale() {
     ]);
     json_ok(&made, "the fine lens");
     let remesh = |name: &str, extra: &[&str]| {
-        let out = dir.path().join(name);
-        let mut args = vec![
-            "remesh",
-            fine.to_str().unwrap(),
-            "-o",
-            out.to_str().unwrap(),
-            "--json",
-            "--write-features",
-        ];
+        let mut args = vec!["--write-features"];
         args.extend_from_slice(extra);
-        let run = json_ok(&surfmesh(args), name);
-        for key in ["complete", "closed", "manifold"] {
-            assert_eq!(run[key], true, "{name} {key}: {run}");
-        }
-        assert_eq!(
-            (run["genus"].as_u64(), run["components"].as_u64()),
-            (Some(0), Some(1)),
-            "{name}"
-        );
-        let check = common::check(&out);
-        assert_eq!(check["genus"], 0, "{check}");
-        run
+        remesh_ok(&fine, &dir.path().join(name), &args, 0)
     };
     // By default every detected crease is protected.
     let all = remesh("all.obj", &[]);
@@ -175,24 +184,7 @@ fn a_noisy_scans_creases_are_noise_and_only_the_resolved_ones_are_protected() {
         })
         .collect();
     std::fs::write(&noisy, text).unwrap();
-    let remesh = |name: &str, extra: &[&str]| {
-        let out = dir.path().join(name);
-        let mut args = vec![
-            "remesh",
-            noisy.to_str().unwrap(),
-            "-o",
-            out.to_str().unwrap(),
-            "--json",
-        ];
-        args.extend_from_slice(extra);
-        let run = json_ok(&surfmesh(args), name);
-        for key in ["complete", "closed", "manifold"] {
-            assert_eq!(run[key], true, "{name} {key}: {run}");
-        }
-        assert_eq!(run["genus"].as_u64(), Some(1), "{name}");
-        assert_eq!(common::check(&out)["genus"], 1, "{name}");
-        run
-    };
+    let remesh = |name: &str, extra: &[&str]| remesh_ok(&noisy, &dir.path().join(name), extra, 1);
     // At the defaults, the creases are mostly noise at the size bound: only what it resolves
     // is protected, and the report says it chose so.
     let auto = remesh("auto.obj", &[]);

@@ -153,7 +153,8 @@ impl<S: Surface + ?Sized> Stage<RestrictedDelaunay<'_, S>> for ManifoldStage {
         if self.still_bad > 0 {
             return StepPlan::Stop(format!(
                 "{} vertices are not manifold and their facets are at the minimum size {:.3e} \
-                 (a singular point or a feature below the minimum size?)",
+                 (a singular point, a feature below the minimum size, or parts of the surface \
+                 or protected features a few minimum sizes apart?)",
                 self.still_bad, self.min_size
             ));
         }
