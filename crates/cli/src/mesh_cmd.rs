@@ -385,13 +385,16 @@ enum FeatureSource<'a> {
     Solid(&'a WindingSolid),
 }
 
-/// Below this share of the detected creases' length kept at the size bound
-/// ([`mesh::feature_resolution::at_resolution`]), the detected creases are taken for the
-/// noise of a scan and only the resolved ones are protected. Clean CAD exports and fandisk
-/// keep all of theirs, a low-poly asset (the cow) 75%, a crease band cut across by a scan's
-/// triangles 78–89%; scans keep 20–30% (the bunny's and the rocker arm's specks of sharp
-/// edges) and noisy ones 0–6% (a torus with noise of 0.1% of its diagonal: 675 curves of
-/// noise, none kept).
+/// Below this share of the detected creases' length left once the pieces smaller than the
+/// size bound are dropped (sets of curves smaller than it, spurs and little cycles shorter:
+/// [`mesh::feature_resolution::at_resolution`] without its sharpness test), the detected
+/// creases are taken for the noise of a scan, and only the ones the size bound resolves (with
+/// the sharpness test) are protected. Clean CAD exports and fandisk keep all of their
+/// length, suzanne 98%, the teapot's solid 86%, the cow 80%, a crease band cut across by a
+/// scan's triangles 78–89%; the bunny and the rocker arm, scans, keep 29% and 30% (specks of
+/// sharp edges), and noisy scans 11–43% (a torus with noise of 0.1% of its diagonal: 19%, 675
+/// curves of noise). The sharpness test stays out of this share: the mean normal over a
+/// narrow tube cancels out, and the teapot's spout–body crease would count as noise.
 const NOISE_SHARE: f64 = 0.5;
 
 /// Puts the features `--features` selects on `source` into the DelSmSurf1 parameters and
@@ -433,12 +436,12 @@ fn protect_features(
         let (large, _) = mesh::feature_resolution::at_resolution(found, length, *angle, None);
         large.total_length() / found.total_length().max(f64::MIN_POSITIVE)
     });
+    described["large_length_share"] = json!(share);
     let (kept, report) =
         mesh::feature_resolution::at_resolution(found, length, *angle, Some(faces));
     if share.is_none_or(|share| share < NOISE_SHARE) {
         crate::features::describe_resolution(&mut described, &kept, &report);
         described["resolution"]["auto"] = json!(scale.is_none());
-        described["resolution"]["large_length_share"] = json!(share);
         features = (!kept.is_empty()).then_some(kept);
         return Ok(use_features(features, described, resolved));
     }

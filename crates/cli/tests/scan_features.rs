@@ -75,6 +75,7 @@ fn a_crease_cut_across_by_the_triangles_keeps_its_band_at_a_feature_scale() {
     // the resolved curves are only the fallback, should protecting every curve fail.
     let coarse = f["coarse_curves"].as_u64().unwrap();
     assert!(coarse > 0 && coarse < detected, "{f}");
+    assert!(f["large_length_share"].as_f64().unwrap() >= 0.5, "{f}");
     // At the size bound, the band's spurs, specks and little loops go.
     let resolved = remesh("resolved.obj", &["--feature-scale", "2%"]);
     let f = &resolved["params"]["features"];
@@ -191,7 +192,7 @@ fn a_noisy_scans_creases_are_noise_and_only_the_resolved_ones_are_protected() {
     let f = &auto["params"]["features"];
     let r = &f["resolution"];
     assert_eq!(r["auto"], true, "{f}");
-    assert!(r["large_length_share"].as_f64().unwrap() < 0.5, "{f}");
+    assert!(f["large_length_share"].as_f64().unwrap() < 0.5, "{f}");
     let detected = f["detected_curves"].as_u64().unwrap();
     let kept = f["curves"].as_u64().unwrap();
     assert!(detected > 100 && kept * 10 < detected, "{f}");
