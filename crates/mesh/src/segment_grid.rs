@@ -68,11 +68,6 @@ impl SegmentGrid {
         Self::new(segments, cell.max(f64::MIN_POSITIVE))
     }
 
-    /// Whether there are no segments.
-    pub fn is_empty(&self) -> bool {
-        self.segments.is_empty()
-    }
-
     /// Whether a segment comes within `reach` of `p` (none does for a negative or NaN reach).
     pub fn any_within(&self, p: DVec3, reach: f64) -> bool {
         if self.segments.is_empty() || reach.is_nan() || reach < 0.0 {

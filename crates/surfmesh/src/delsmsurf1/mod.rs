@@ -217,7 +217,7 @@ fn run_coarser<S: Surface + ?Sized>(
     surface: &S,
     params: &ResolvedDelSmSurf1,
     coarse: &std::sync::Arc<mesh::Features>,
-    failed: Attempt,
+    mut failed: Attempt,
     progress: &mut dyn FnMut(Progress),
     cancel: Option<&AtomicBool>,
 ) -> Result<Attempt, MeshingError> {
@@ -231,7 +231,6 @@ fn run_coarser<S: Surface + ?Sized>(
     // All of them failed: sealing then mends the output with the fewest defects, and the
     // finer protection keeps more of the features.
     if !next.report.complete && !next.limited && defects(&failed.report) <= defects(&next.report) {
-        let mut failed = failed;
         failed.report.seconds = next.report.seconds;
         return Ok(failed);
     }
