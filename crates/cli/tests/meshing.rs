@@ -430,3 +430,74 @@ fn a_mesh_remeshed_into_another_topology_is_reported_incomplete() {
     assert_eq!(fine["topology_matches_input"], true, "{fine}");
     assert_eq!(fine["genus"], 1, "{fine}");
 }
+
+/// Two 20-unit boxes a quarter unit apart (five minimum sizes at the defaults), written out as
+/// an OBJ of 24 triangles.
+fn two_boxes_apart(gap: f64) -> String {
+    let mut obj = String::new();
+    for x0 in [0.0, 20.0 + gap] {
+        for i in 0..8 {
+            let (x, y, z) = (
+                x0 + 20.0 * (i >> 2) as f64,
+                20 * ((i >> 1) & 1),
+                20 * (i & 1),
+            );
+            obj += &format!("v {x} {y} {z}\n");
+        }
+    }
+    for base in [0, 8] {
+        for [a, b, c] in [
+            [1, 2, 4],
+            [1, 4, 3],
+            [5, 7, 8],
+            [5, 8, 6],
+            [1, 5, 6],
+            [1, 6, 2],
+            [3, 4, 8],
+            [3, 8, 7],
+            [1, 3, 7],
+            [1, 7, 5],
+            [2, 6, 8],
+            [2, 8, 4],
+        ] {
+            obj += &format!("f {} {} {}\n", a + base, b + base, c + base);
+        }
+    }
+    obj
+}
+
+#[test]
+fn two_boxes_a_few_minimum_sizes_apart_keep_their_edges_at_the_defaults() {
+    // The faces of the boxes' hull are flat; the ball centers along their edges are a few ulps
+    // off the plane, so the slivers on the face have circumcenters 1e16 away. Their dual
+    // segments were once taken for clear of the surface by rounding: holes inside the far box's
+    // faces, and the protection abandoned.
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("boxes.obj");
+    std::fs::write(&input, two_boxes_apart(0.25)).unwrap();
+    let out = dir.path().join("out.obj");
+    let run = json_ok(&remesh(&input, &out, &["--json"]), "two boxes");
+    assert_eq!(run["complete"], true, "{run}");
+    assert_good_mesh(&run, "two boxes");
+    assert_eq!(
+        (run["genus"].as_i64(), run["components"].as_u64()),
+        (Some(0), Some(2))
+    );
+    let p = &run["protection"];
+    assert!(p["abandoned"].is_null(), "{p}");
+    assert_eq!(
+        (p["curves"].as_u64(), p["corners"].as_u64()),
+        (Some(24), Some(16)),
+        "{p}"
+    );
+    assert_eq!(
+        (p["links_missing"].as_u64(), p["corners_missing"].as_u64()),
+        (Some(0), Some(0))
+    );
+    let check = check(&out);
+    assert_eq!(
+        (check["genus"].as_i64(), check["components"].as_u64()),
+        (Some(0), Some(2)),
+        "{check}"
+    );
+}

@@ -571,8 +571,14 @@ fn clear_of_surface(tets: &[TetRecord], f: Facet, m: Facet, d: &Dual) -> bool {
             .min((rm.circumcenter - b).length()),
     );
     let reach = (rf.clearance - da) + (rm.clearance - db);
-    // A hair of slack for the rounding of the radii and lengths.
-    reach * (1.0 - 1e-9) > (b - a).length()
+    // Slack for rounding, relative to the operands, not to their difference: a near-flat tet
+    // on a flat face of the hull (a vertex 4e-15 above the plane of the others) has its
+    // circumcenter 4e16 away, where clearance and distance agree to the last bits only, so
+    // their difference is rounding noise of a few units, and a margin relative to that
+    // noise declared facets across the face clear of it: holes in the face's interior that
+    // no refinement could close.
+    let slack = 1e-9 * (rf.clearance + da + rm.clearance + db);
+    reach - slack > (b - a).length()
 }
 
 /// How far inside a surface Delaunay ball, relative to its radius, a vertex
@@ -747,6 +753,40 @@ pub(crate) fn link_shape(facets: &[[VertexId; 2]]) -> LinkShape {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_far_circumcenter_does_not_clear_a_dual_segment_by_rounding() {
+        // Measured on two boxes a quarter unit apart: a facet of the flat face z = 20, one
+        // tet below (circumcenter 2.09 under the face, 0.84 from the rest of the surface),
+        // the other a sliver up to a vertex 4e-15 above the face, whose circumcenter is
+        // 3.8e16 above it. The dual segment, clipped to the box, crosses the face.
+        let (x, y) = (37.60788986284205, 2.0729432105135794);
+        let below = DVec3::new(x, y, 17.910594211885186);
+        let far = DVec3::new(x, y, 3.846011603923654e16);
+        let record = |circumcenter: DVec3, clearance: f64| TetRecord {
+            circumcenter,
+            clearance,
+            ..TetRecord::EMPTY
+        };
+        // The far tet's clearance as a distance to the face computes it: its last bit (8
+        // units at 4e16) rounds differently from the distance to the segment's end.
+        let tets = [record(below, 0.8385), record(far, far.z - 20.0)];
+        let f = Facet {
+            tet: TetId(0),
+            lf: 0,
+        };
+        let m = Facet {
+            tet: TetId(1),
+            lf: 0,
+        };
+        let d = Dual::Segment(below, DVec3::new(x, y, 20.00000004919413));
+        assert!(!clear_of_surface(&tets, f, m, &d));
+        // Near circumcenters whose balls do cover the segment still clear it.
+        let near = DVec3::new(x, y, 21.0);
+        let tets = [record(below, 1.5), record(near, 1.7)];
+        let d = Dual::Segment(below, DVec3::new(x, y, 20.5));
+        assert!(clear_of_surface(&tets, f, m, &d));
+    }
 
     /// Whether the restricted facets around a vertex form one topological
     /// disk. `facets` holds the other two vertices of each facet around it.
