@@ -77,6 +77,10 @@ pub enum MeshingError {
 /// `progress` is called now and then with counts (for progress bars), from a
 /// thread of rayon's global pool (the run happens there), hence `Send`.
 ///
+/// The surface comes as a trait object, so the mesher is compiled once, here, and not again
+/// in every crate that calls it with a surface type of its own: each oracle query (a field
+/// evaluation, a BVH traversal) costs far more than the virtual call.
+///
 /// # Guarantees
 /// On return with `report.complete == true`: the mesh is closed, edge- and
 /// vertex-manifold, consistently oriented with outward normals; every vertex
@@ -94,8 +98,8 @@ pub enum MeshingError {
 /// # References
 /// Boissonnat & Oudot, Provably good sampling and meshing of surfaces (2005);
 /// the survey's DelSmSurf1.
-pub fn mesh_surface<S: Surface + ?Sized>(
-    surface: &S,
+pub fn mesh_surface(
+    surface: &dyn Surface,
     params: &MeshingParams,
     progress: &mut (dyn FnMut(Progress) + Send),
 ) -> Result<(TriMesh, Report), MeshingError> {
@@ -110,8 +114,8 @@ pub fn mesh_surface<S: Surface + ?Sized>(
 ///
 /// # Errors
 /// As [`mesh_surface`].
-pub fn mesh_surface_cancellable<S: Surface + ?Sized>(
-    surface: &S,
+pub fn mesh_surface_cancellable(
+    surface: &dyn Surface,
     params: &MeshingParams,
     progress: &mut (dyn FnMut(Progress) + Send),
     cancel: Option<&AtomicBool>,
