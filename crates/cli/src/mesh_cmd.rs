@@ -394,8 +394,27 @@ enum FeatureSource<'a> {
 /// scan's triangles 78–89%; the bunny and the rocker arm, scans, keep 29% and 30% (specks of
 /// sharp edges), and noisy scans 11–43% (a torus with noise of 0.1% of its diagonal: 19%, 675
 /// curves of noise). The sharpness test stays out of this share: the mean normal over a
-/// narrow tube cancels out, and the teapot's spout–body crease would count as noise.
+/// narrow tube cancels out, and the teapot's spout–body crease would count as noise. Closed
+/// creases of [`LOOP_EDGES`] edges or more count as large whatever their size.
 const NOISE_SHARE: f64 = 0.5;
+
+/// A closed crease without corners, of at least this many edges, is not noise however small
+/// against the size bound: the rim of a rod or of a hole drawn with 16 segments. Noise breaks
+/// into open fragments between corners; no such loop is among the 675 curves of the noisy
+/// torus above, nor the bunny's, the rocker arm's or a noisier bunny's 5248. Without this, a
+/// rod a hundred times longer than thick (its two rims, all its creases, smaller than the size
+/// bound) was taken for noise and its rims were rounded.
+const LOOP_EDGES: usize = 8;
+
+/// The length of the closed creases of at least [`LOOP_EDGES`] edges.
+fn loop_length(features: &mesh::Features) -> f64 {
+    features
+        .curves
+        .iter()
+        .filter(|c| c.closed && c.points.len() >= LOOP_EDGES)
+        .map(|c| c.length())
+        .sum()
+}
 
 /// Puts the features `--features` selects on `source` into the DelSmSurf1 parameters and
 /// the report; returns them. Detected creases are kept as `scale` (`--feature-scale`)
@@ -431,10 +450,12 @@ fn protect_features(
     let Some(length) = scale.or(size) else {
         return Ok(use_features(features, described, resolved));
     };
-    // The share of the detected length in pieces at least as large as the size bound.
+    // The share of the detected length in pieces at least as large as the size bound, or in
+    // loops of many edges (kept or not).
     let share = scale.is_none().then(|| {
         let (large, _) = mesh::feature_resolution::at_resolution(found, length, *angle, None);
-        large.total_length() / found.total_length().max(f64::MIN_POSITIVE)
+        let dropped_loops = (loop_length(found) - loop_length(&large)).max(0.0);
+        (large.total_length() + dropped_loops) / found.total_length().max(f64::MIN_POSITIVE)
     });
     described["large_length_share"] = json!(share);
     let (kept, report) =

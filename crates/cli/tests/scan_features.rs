@@ -210,3 +210,36 @@ fn a_noisy_scans_creases_are_noise_and_only_the_resolved_ones_are_protected() {
         all["protection"]
     );
 }
+
+#[test]
+fn a_thin_rods_rims_are_not_noise() {
+    // A rod 100 long and 1 thick, its section a 16-gon, its caps fans: its only creases are
+    // the two rims, both smaller than the default size bound (2% of the diagonal, 2 here).
+    // They are closed and have many edges, so they are protected as detected.
+    const N: usize = 16;
+    let mut obj = String::new();
+    for z in [0.0, 100.0] {
+        for k in 0..N {
+            let a = std::f64::consts::TAU * k as f64 / N as f64;
+            obj += &format!("v {} {} {z}\n", 0.5 * a.cos(), 0.5 * a.sin());
+        }
+    }
+    for k in 0..N {
+        let (a, b) = (k + 1, (k + 1) % N + 1);
+        obj += &format!("f {a} {b} {}\nf {a} {} {}\n", b + N, b + N, a + N);
+    }
+    for k in 1..N - 1 {
+        obj += &format!("f 1 {} {}\n", k + 2, k + 1);
+        obj += &format!("f {} {} {}\n", N + 1, N + k + 1, N + k + 2);
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let rod = dir.path().join("rod.obj");
+    std::fs::write(&rod, obj).unwrap();
+    let run = remesh_ok(&rod, &dir.path().join("out.obj"), &[], 0);
+    let f = &run["params"]["features"];
+    assert_eq!(f["curves"].as_u64(), Some(2), "{f}");
+    assert_eq!(f["large_length_share"].as_f64(), Some(1.0), "{f}");
+    let p = &run["protection"];
+    assert!(p["abandoned"].is_null(), "{p}");
+    assert_eq!(p["links_missing"].as_u64(), Some(0), "{p}");
+}
