@@ -501,3 +501,26 @@ fn two_boxes_a_few_minimum_sizes_apart_keep_their_edges_at_the_defaults() {
         "{check}"
     );
 }
+
+#[test]
+fn a_disc_thinner_than_the_minimum_size_is_not_passed_off_as_complete() {
+    // 0.002 thick, the minimum size 0.0068: the two faces cannot be told apart, and sealing
+    // the tets made three specks of the disc (60 triangles, once reported complete).
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("disc.obj");
+    let o = implicit(
+        "max(sqrt(x^2+y^2)-1, abs(z)-0.001)",
+        &out,
+        &[
+            "--bbox=-1.2,-1.2,-0.2,1.2,1.2,0.2",
+            "--min-size",
+            "0.2%",
+            "--json",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    let run = one_json(&o, "thin disc");
+    assert_incomplete(&run, &out, "thin disc");
+    let reason = run["stop_reason"].as_str().unwrap();
+    assert!(reason.contains("lower --min-size"), "{reason}");
+}

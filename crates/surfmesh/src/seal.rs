@@ -275,7 +275,11 @@ struct Labels<'a> {
 struct Scratch {
     star: Vec<TetId>,
     around: Vec<TetId>,
-    others: Vec<VertexId>,
+    /// Each link vertex of the star with the position of the first star tet holding it, by
+    /// vertex.
+    link: Vec<(VertexId, usize)>,
+    /// The star's tets with their positions in it, by tet.
+    positions: Vec<(TetId, usize)>,
 }
 
 /// A pinch at a vertex and two ways to resolve it.
@@ -466,29 +470,32 @@ impl<'a> Labels<'a> {
         if s.star.iter().all(|&t| self.is_inside(t)) || !s.star.iter().any(|&t| self.is_inside(t)) {
             return None;
         }
-        s.others.clear();
-        for &t in &s.star {
-            s.others.extend(
+        // Sorted lists, not searches of the star: a star can hold thousands of tets (a plate
+        // thinner than the minimum size, sampled on both faces), and a search per link vertex
+        // or per neighbour made sealing quadratic in it (minutes for a 0.002-thick disc).
+        s.link.clear();
+        for (i, &t) in s.star.iter().enumerate() {
+            s.link.extend(
                 self.dt
                     .tet_vertices(t)
                     .into_iter()
-                    .filter(|w| *w != v && !w.is_infinite()),
+                    .filter(|w| *w != v && !w.is_infinite())
+                    .map(|w| (w, i)),
             );
         }
-        s.others.sort_unstable();
-        s.others.dedup();
-        for &w in &s.others {
-            let start = *s
-                .star
-                .iter()
-                .find(|&&t| self.dt.tet_vertices(t).contains(&w))
-                .expect("a star tet holds every link vertex");
-            self.dt.tets_around_edge(start, v, w, &mut s.around);
+        s.link.sort_unstable();
+        s.link.dedup_by_key(|&mut (w, _)| w);
+        for &(w, i) in &s.link {
+            self.dt.tets_around_edge(s.star[i], v, w, &mut s.around);
             if let Some(p) = self.pinch_in_cycle(&s.around) {
                 return Some(p);
             }
         }
-        self.pinch_in_star(v, &s.star)
+        s.positions.clear();
+        s.positions
+            .extend(s.star.iter().enumerate().map(|(i, &t)| (t, i)));
+        s.positions.sort_unstable();
+        self.pinch_in_star(v, &s.star, &s.positions)
     }
 
     /// The pinch of the tets around an edge (in rotational order) if inside and outside
@@ -515,8 +522,18 @@ impl<'a> Labels<'a> {
 
     /// The pinch of a vertex whose inside or outside tets (connected across the facets at the
     /// vertex) form more than one part.
-    fn pinch_in_star(&self, v: VertexId, star: &[TetId]) -> Option<Pinch> {
-        let position = |t: TetId| star.iter().position(|&u| u == t);
+    fn pinch_in_star(
+        &self,
+        v: VertexId,
+        star: &[TetId],
+        positions: &[(TetId, usize)],
+    ) -> Option<Pinch> {
+        let position = |t: TetId| {
+            positions
+                .binary_search_by_key(&t, |&(u, _)| u)
+                .ok()
+                .map(|k| positions[k].1)
+        };
         let mut part = vec![usize::MAX; star.len()];
         let mut parts: Vec<Vec<TetId>> = Vec::new();
         let mut stack = Vec::new();

@@ -325,6 +325,23 @@ fn seal_if_needed<S: Surface + ?Sized>(
                  --min-size)"
             )
         });
+    // Sealing mends a few places (a contact, a pinch below the minimum size). When it changed
+    // more triangles (made or dropped) than it output, the surface is closer to itself than
+    // the minimum size nearly everywhere and the output is the labelling's, not the surface's:
+    // a disc 0.002 thick came out as 3708 closed bubbles at a minimum size of 0.0034 (2.6
+    // changed per output triangle), and as three specks of 60 triangles at 0.0068. The most a
+    // mend changed so far: 0.58 per output triangle, two cubes sharing an edge, joined along a
+    // tube of tets.
+    let (changed, faces) = (sealed.triangles_changed, sealed.mesh.triangles.len());
+    let stop = stop.or_else(|| {
+        (changed > faces).then(|| {
+            format!(
+                "sealing changed {changed} triangles for an output of {faces}: the surface comes \
+                 closer to itself than the minimum size {min_size:.3e} over most of it (a plate \
+                 or a gap thinner than that?): lower --min-size"
+            )
+        })
+    });
     report.sealed = Some(crate::report::SealReport {
         reason: report.stop_reason.take().unwrap_or_default(),
         pinched_vertices: sealed.pinched_vertices,
