@@ -52,8 +52,25 @@ fn positions_of(positions: &[DVec3], t: [u32; 3]) -> [DVec3; 3] {
 /// corners are collinear. (A repeated index is a collapsed edge, removed with
 /// the other degenerate faces.)
 fn is_cap(positions: &[DVec3], t: [u32; 3]) -> bool {
+    is_cap_within(positions, t, 0.0)
+}
+
+/// [`is_cap`] up to `sin_tolerance`: the sine of the triangle's smallest angle is at most it
+/// (0: exactly zero area in f64).
+fn is_cap_within(positions: &[DVec3], t: [u32; 3], sin_tolerance: f64) -> bool {
     let [a, b, c] = positions_of(positions, t);
-    t[0] != t[1] && t[1] != t[2] && t[0] != t[2] && (b - a).cross(c - a) == DVec3::ZERO
+    if t[0] == t[1] || t[1] == t[2] || t[0] == t[2] {
+        return false;
+    }
+    let cross = (b - a).cross(c - a).length();
+    if sin_tolerance == 0.0 {
+        return cross == 0.0;
+    }
+    // |cross| is the product of two sides and the sine between them; the smallest angle is
+    // opposite the shortest side, between the two longest.
+    let mut sides = [(b - a).length(), (c - b).length(), (a - c).length()];
+    sides.sort_by(f64::total_cmp);
+    cross <= sin_tolerance * sides[1] * sides[2]
 }
 
 fn edge_key(a: u32, b: u32) -> [u32; 2] {
@@ -73,6 +90,14 @@ fn has_edge(table: &EdgeTable, key: [u32; 2]) -> bool {
 ///
 /// Returns (caps flipped, zero-area faces that could not be flipped).
 pub fn flip_zero_area_faces(mesh: &mut TriMesh) -> (usize, usize) {
+    flip_caps(mesh, 0.0)
+}
+
+/// [`flip_zero_area_faces`] for the faces whose smallest angle has a sine of at most
+/// `sin_tolerance` (0: exactly zero area): caps whose middle corner lies a rounding error off
+/// the long edge, which a flip replaces by the two triangles of the neighbour it splits.
+pub fn flip_caps(mesh: &mut TriMesh, sin_tolerance: f64) -> (usize, usize) {
+    let is_cap = |positions: &[DVec3], t: [u32; 3]| is_cap_within(positions, t, sin_tolerance);
     let positions = &mesh.positions;
     let triangles = &mut mesh.triangles;
     let mut flipped = 0;
@@ -387,6 +412,22 @@ mod tests {
         assert!(closed_and_consistent(&t), "{t:?}");
         assert!(t.iter().all(|&f| !is_cap(&p, f)));
         assert!((volume(&p, &t) - v0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn a_cap_a_rounding_error_off_its_long_edge_is_flipped_within_a_tolerance() {
+        let (mut p, t) = cube(DVec3::ZERO, 1.0);
+        // As above, with the middle corner 1e-18 off the edge (a sealed cube's cap).
+        let m = p.len() as u32;
+        p.push(0.5 * (p[0] + p[2]) + DVec3::new(1e-18, 0.0, 0.0));
+        let mut t: Vec<[u32; 3]> = t.into_iter().filter(|f| *f != [0, 2, 3]).collect();
+        t.extend([[0, m, 3], [m, 2, 3], [0, 2, m]]);
+        let mut exact = TriMesh::new(p.clone(), t.clone());
+        assert_eq!(flip_zero_area_faces(&mut exact), (0, 0));
+        let mut m = TriMesh::new(p.clone(), t);
+        assert_eq!(flip_caps(&mut m, 1e-6), (1, 0));
+        assert!(closed_and_consistent(&m.triangles), "{:?}", m.triangles);
+        assert!(m.triangles.iter().all(|&f| !is_cap_within(&p, f, 1e-6)));
     }
 
     #[test]

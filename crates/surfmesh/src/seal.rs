@@ -65,6 +65,9 @@ pub(crate) struct Unsealed {
 
 /// Two-way relabellings allowed per initially pinched vertex before only filling is allowed.
 const FLIPS_PER_PINCH: usize = 64;
+/// A sealed triangle whose smallest angle has a sine below this (0.00006°) is a cap: three
+/// samples on one line up to rounding, flipped away ([`mesh::repair::flip_caps`]).
+const CAP_SIN: f64 = 1e-6;
 
 /// Rounds of dropping unsupported parts and resolving the pinches that leaves.
 const SUPPORT_ROUNDS: usize = 4;
@@ -218,19 +221,25 @@ pub(crate) fn seal<S: Surface + ?Sized>(
         .zip(&initial)
         .filter(|(a, b)| a != b)
         .count();
-    let (mesh, ids) = labels.boundary_mesh();
+    let (mut mesh, ids) = labels.boundary_mesh();
     if mesh.triangles.is_empty() {
         return None;
     }
+    // A tet's facet through three samples almost on one line (on a flat face, a rounding error
+    // off it: the symbolic perturbation allows such tets) is a cap in the boundary; flipping it
+    // into its neighbour across its long edge keeps the surface without the degenerate
+    // triangle (two cubes sharing an edge had two, of 0° and 1.5e-6°).
+    let unflipped = mesh.triangles.clone();
+    mesh::repair::flip_caps(&mut mesh, CAP_SIN);
     // Output triangles that are not restricted facets (each output triangle is a distinct
-    // facet, so the others are restricted facets kept).
+    // facet, so the others are restricted facets kept), or that a flip made.
     let new: Vec<usize> = ids
         .into_iter()
         .enumerate()
-        .filter(|(_, t)| {
-            let mut t = *t;
+        .filter(|&(i, t)| {
+            let mut t = t;
             t.sort_unstable();
-            restricted.binary_search(&t).is_err()
+            restricted.binary_search(&t).is_err() || mesh.triangles[i] != unflipped[i]
         })
         .map(|(i, _)| i)
         .collect();
