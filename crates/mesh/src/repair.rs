@@ -48,15 +48,12 @@ fn positions_of(positions: &[DVec3], t: [u32; 3]) -> [DVec3; 3] {
     t.map(|i| positions[i as usize])
 }
 
-/// Zero area in f64, with three distinct corners: a cap or a needle whose
+/// Zero area, with three distinct corners: a cap or a needle whose
 /// corners are collinear. (A repeated index is a collapsed edge, removed with
 /// the other degenerate faces.)
-fn is_cap(positions: &[DVec3], t: [u32; 3]) -> bool {
-    is_cap_within(positions, t, 0.0)
-}
-
-/// [`is_cap`] up to `sin_tolerance`: the sine of the triangle's smallest angle is at most it
-/// (0: exactly zero area in f64).
+///
+/// Up to `sin_tolerance`: the sine of the triangle's smallest angle is at most it (0: exactly
+/// zero area in f64).
 fn is_cap_within(positions: &[DVec3], t: [u32; 3], sin_tolerance: f64) -> bool {
     let [a, b, c] = positions_of(positions, t);
     if t[0] == t[1] || t[1] == t[2] || t[0] == t[2] {
@@ -410,7 +407,7 @@ mod tests {
         let t = m.triangles;
         assert_eq!((flipped, left), (1, 0));
         assert!(closed_and_consistent(&t), "{t:?}");
-        assert!(t.iter().all(|&f| !is_cap(&p, f)));
+        assert!(t.iter().all(|&f| !is_cap_within(&p, f, 0.0)));
         assert!((volume(&p, &t) - v0).abs() < 1e-15);
     }
 
