@@ -432,7 +432,9 @@ fn a_mesh_remeshed_into_another_topology_is_reported_incomplete() {
 }
 
 /// Two 20-unit boxes a quarter unit apart (five minimum sizes at the defaults), written out as
-/// an OBJ of 24 triangles.
+/// an OBJ of 24 triangles. Not `mesh::TriMesh::cuboid`: with its diagonals the old clearance
+/// test happened to pass; these are the faces of the sweep's file that failed (checked: this
+/// test fails with the old rule).
 fn two_boxes_apart(gap: f64) -> String {
     let mut obj = String::new();
     for x0 in [0.0, 20.0 + gap] {

@@ -487,8 +487,8 @@ fn cubes_sharing_an_edge_are_joined_along_the_whole_edge() {
     // few minimum sizes (the default minimum size is 1e-3 of the diagonal, 3.3e-3 here).
     let max = v["sealed"]["max_distance_changed"].as_f64().unwrap();
     assert!(max < 0.02, "{max}");
-    // No degenerate triangle: a tet facet through three ball centres of the edge (collinear)
-    // came out as a cap of 7e-15°, flipped away now.
+    // No degenerate triangle: tet facets through three samples of the bottom face on one line
+    // (up to 1e-18 off the plane) came out as caps of 0° and 1.5e-6°, flipped away now.
     assert!(v["min_angle_deg"].as_f64().unwrap() > 1.0, "{v}");
     // Without feature detection the solid finds its contacts itself when sealing asks.
     let off = json_ok(
