@@ -11,6 +11,12 @@
 //! from `p`. Far from every cap, no film can pass: segments there need no sampling of `w`
 //! between their triangle hits, and balls there are clear of the solid's boundary as far as
 //! the films go.
+//!
+//! Off the triangles `w_S` is smooth, and its gradient depends on `∂S` alone: the solid angle
+//! of a surface changes with the viewpoint as the field of a unit current along its boundary
+//! (Biot–Savart), so `|∇w_S(p)| ≤ (1/4π) Σ_e |m_e| len_e / dist(p, e)²` over the chain's edges
+//! `e` of multiplicity `m_e`. [`FilmBound::slope_bound`] gives that bound over a segment, so one
+//! evaluation of `w` rules out a film on the whole segment when `w` is far enough from ½.
 
 use std::collections::HashMap;
 
@@ -25,12 +31,16 @@ const MAX_CAPS: usize = 1024;
 /// An undirected edge `(min, max)` of the boundary chain and its net multiplicity along it.
 type ChainEdge = ((u32, u32), i64);
 
-/// One cap: a ball containing it, and its area.
-#[derive(Clone, Copy, Debug)]
+/// One cap: a ball containing it (and its boundary part), its area, and its boundary part.
+#[derive(Clone, Debug)]
 struct Cap {
     center: DVec3,
     radius: f64,
     area: f64,
+    /// `Σ |m_e| len_e` over the boundary part's edges.
+    length: f64,
+    /// The boundary part's edges: their ends and `|m_e|`.
+    edges: Vec<(DVec3, DVec3, f64)>,
 }
 
 /// The caps over a soup's boundary (see the module docs).
@@ -91,10 +101,17 @@ impl FilmBound {
                             * (p(a) - center).cross(p(b) - center).length()
                     })
                     .sum();
+                let edges: Vec<(DVec3, DVec3, f64)> = edges
+                    .iter()
+                    .map(|&((a, b), m)| (p(a), p(b), m.unsigned_abs() as f64))
+                    .collect();
+                let length = edges.iter().map(|&(a, b, m)| m * a.distance(b)).sum();
                 Cap {
                     center,
                     radius,
                     area,
+                    length,
+                    edges,
                 }
             })
             .collect();
@@ -125,6 +142,43 @@ impl FilmBound {
             .sum();
         // A margin for the fast evaluation's error.
         reach >= 0.45
+    }
+
+    /// An upper bound of `|∇w|` over the segment `[a, b]`, for a segment that meets no
+    /// triangle (see the module docs); infinite when the segment may touch the boundary chain
+    /// or the soup has too many boundary parts for the bound ([`MAX_CAPS`]).
+    pub fn slope_bound(&self, a: DVec3, b: DVec3) -> f64 {
+        if self.unbounded {
+            return f64::INFINITY;
+        }
+        let mid = 0.5 * (a + b);
+        let half = 0.5 * a.distance(b);
+        let mut sum = 0.0;
+        for cap in &self.caps {
+            // The whole part at the distance of its ball; edge by edge where that is not
+            // enough (the segment near or inside the ball): a part's share below 1e-3 per
+            // unit of the half-length costs one distance.
+            let d = mid.distance(cap.center) - cap.radius - half;
+            let whole = if d > 0.0 {
+                cap.length / (d * d)
+            } else {
+                f64::INFINITY
+            };
+            if whole * half <= 4e-3 * std::f64::consts::PI {
+                sum += whole;
+                continue;
+            }
+            let mut edges = 0.0;
+            for &(p, q, m) in &cap.edges {
+                let d = segment_distance(p, q, mid) - half;
+                if d <= 0.0 {
+                    return f64::INFINITY;
+                }
+                edges += m * p.distance(q) / (d * d);
+            }
+            sum += edges.min(whole);
+        }
+        sum / (4.0 * std::f64::consts::PI)
     }
 
     /// A radius around `p` that no film enters (0 when one may be near).
@@ -193,9 +247,63 @@ mod tests {
     }
 
     #[test]
+    fn the_slope_bound_bounds_how_much_w_changes_along_a_segment_off_the_triangles() {
+        let m = open_box();
+        let films = FilmBound::new(&m);
+        let w = FastWinding::new(&m.positions, &m.triangles, WindingParams::default());
+        let mut rng = del3d::rng::SplitMix64::new(777);
+        let mut next = || rng.next_f64();
+        // Segments in the column over the box's floor (inside the box and above its hole),
+        // which meets no triangle: w there runs from 1 deep inside to 0 high above, through
+        // the film.
+        let mut point = || {
+            DVec3::new(
+                0.05 + 0.9 * next(),
+                0.05 + 0.9 * next(),
+                0.05 + 3.0 * next(),
+            )
+        };
+        let (mut finite, mut clear) = (0, 0);
+        for i in 0..3000 {
+            let a = point();
+            // Short segments (as a mesh's dual edges are), some long ones.
+            let b = if i % 3 == 0 {
+                point()
+            } else {
+                a + 0.05 * (point() - a)
+            };
+            let slope = films.slope_bound(a, b);
+            assert!(slope >= 0.0);
+            if !slope.is_finite() {
+                continue;
+            }
+            finite += 1;
+            let (wa, wb) = (w.winding_number(a), w.winding_number(b));
+            let mid = w.winding_number(0.5 * (a + b));
+            let allowed = slope * 0.5 * a.distance(b) + 2e-3;
+            assert!(
+                (wa - mid).abs() <= allowed,
+                "{a} {b}: {wa} {mid} slope {slope}"
+            );
+            assert!(
+                (wb - mid).abs() <= allowed,
+                "{a} {b}: {wb} {mid} slope {slope}"
+            );
+            if (mid - 0.5).abs() > allowed + 0.01 {
+                clear += 1;
+            }
+        }
+        // Finite for segments that keep off the rim (most short ones), and tight enough to
+        // clear most of them of a film.
+        assert!(finite > 2000, "{finite}");
+        assert!(clear > 1500, "{clear} of {finite}");
+    }
+
+    #[test]
     fn a_closed_soup_has_no_films() {
         let films = FilmBound::new(&TriMesh::cuboid(DVec3::ZERO, DVec3::ONE));
         assert!(!films.any());
         assert_eq!(films.clearance(DVec3::splat(0.5)), f64::INFINITY);
+        assert_eq!(films.slope_bound(DVec3::ZERO, DVec3::ONE), 0.0);
     }
 }

@@ -26,7 +26,7 @@ use glam::DVec3;
 use mesh::{Aabb, TriMesh};
 use rayon::prelude::*;
 
-use crate::mesh_surface::{MeshSurface, MeshSurfaceError};
+use crate::mesh_surface::{MeshSurface, MeshSurfaceError, INSIDE_RAYS};
 use crate::surface::{Crossing, CrossingKind, Surface};
 use crate::winding::{FastWinding, WindingParams};
 use crate::winding_films::FilmBound;
@@ -59,8 +59,13 @@ impl std::fmt::Debug for WindingSolid {
     }
 }
 
-/// Bisection steps for a crossing of `w = ½` between triangles (2^-40 of the piece).
-const BISECTIONS: usize = 40;
+/// At most this many steps locate a crossing of `w = ½` between triangles (bisection would
+/// reach 2^-40 of the piece).
+const ROOT_STEPS: usize = 40;
+
+/// How far from ½, beyond what the slope bound allows, `w` must be at a piece's middle for
+/// the piece to be left unsampled: ten times the fast evaluation's error.
+const SLOPE_MARGIN: f64 = 0.01;
 
 impl WindingSolid {
     /// The solid of `mesh` (any soup with in-range indices and finite
@@ -213,27 +218,26 @@ impl WindingSolid {
     }
 
     /// Crossings of `w = ½` strictly inside the piece `[t0, t1]` of `a + t d`,
-    /// which no triangle meets: sign changes between samples, bisected.
+    /// which no triangle meets: sign changes between samples, located by [`bracketed_root`].
     fn smooth_crossings(&self, a: DVec3, d: DVec3, t0: f64, t1: f64, out: &mut Vec<Crossing>) {
         let ts = [t0, 0.5 * (t0 + t1), t1];
         let f = |t: f64| self.winding_number(a + t * d) - 0.5;
-        let vals = ts.map(f);
+        // One evaluation at the middle and the bound of |∇w| over the piece rule out most
+        // pieces (near a hole, but where w stays clear of ½: 98% of the sampled pieces of a
+        // scan with holes), with a margin for the fast evaluation's error (1e-3).
+        let mid = f(ts[1]);
+        let half = 0.5 * (t1 - t0) * d.length();
+        if mid.abs() > self.films.slope_bound(a + t0 * d, a + t1 * d) * half + SLOPE_MARGIN {
+            return;
+        }
+        let vals = [f(ts[0]), mid, f(ts[2])];
         for k in 0..2 {
-            let (mut lo, mut hi, mut flo) = (ts[k], ts[k + 1], vals[k]);
-            if (flo >= 0.0) == (vals[k + 1] >= 0.0) {
+            if (vals[k] >= 0.0) == (vals[k + 1] >= 0.0) {
                 continue;
             }
-            for _ in 0..BISECTIONS {
-                let mid = 0.5 * (lo + hi);
-                let fm = f(mid);
-                if (fm >= 0.0) == (flo >= 0.0) {
-                    lo = mid;
-                    flo = fm;
-                } else {
-                    hi = mid;
-                }
-            }
-            let t = 0.5 * (lo + hi);
+            // Down to a thousandth of the probe offset: far below any mesh size.
+            let tolerance = 1e-3 * self.probe / d.length();
+            let t = bracketed_root(f, [ts[k], ts[k + 1]], [vals[k], vals[k + 1]], tolerance);
             let point = a + t * d;
             out.push(Crossing {
                 t,
@@ -245,28 +249,84 @@ impl WindingSolid {
     }
 }
 
+/// A root of `f` in `[lo, hi]` where `f` changes sign (`values` at the ends), to within
+/// `tolerance` (or after [`ROOT_STEPS`] steps): regula falsi with the Illinois modification
+/// (the value kept at an end that stays twice is halved), which converges superlinearly on
+/// the smooth `w` between triangles (5–8 evaluations where bisection needs 30) and keeps the
+/// bracket where the fast evaluation jumps (its far-field switches).
+fn bracketed_root(
+    f: impl Fn(f64) -> f64,
+    [mut lo, mut hi]: [f64; 2],
+    [mut flo, mut fhi]: [f64; 2],
+    tolerance: f64,
+) -> f64 {
+    let mut kept = 0i8;
+    for _ in 0..ROOT_STEPS {
+        if hi - lo <= tolerance {
+            break;
+        }
+        let secant = (lo * fhi - hi * flo) / (fhi - flo);
+        // Rounding can put the secant point on (or past) an end: bisect then.
+        let t = if secant > lo && secant < hi {
+            secant
+        } else {
+            0.5 * (lo + hi)
+        };
+        let ft = f(t);
+        if ft == 0.0 {
+            return t;
+        }
+        if (ft >= 0.0) == (flo >= 0.0) {
+            lo = t;
+            flo = ft;
+            if kept == 1 {
+                fhi *= 0.5;
+            }
+            kept = 1;
+        } else {
+            hi = t;
+            fhi = ft;
+            if kept == -1 {
+                flo *= 0.5;
+            }
+            kept = -1;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
 /// Faces sampled by [`WindingSolid::enclosure`].
 pub const ENCLOSURE_SAMPLES: usize = 1024;
 
 impl WindingSolid {
     /// Crossings of `[a, b]` from the integer part of the winding number, when no film can
-    /// meet the ray from `a` through `b` (always for a soup without boundary): then
+    /// meet the ray from `a` through `b` (always for a soup without boundary), or the segment
+    /// and another ray from `a`: then
     /// `w = k − w_caps` with `|w_caps| < ½` all along it (see the `winding_films` module), the
     /// segment is inside exactly where `k ≥ 1`, and `k` changes only at the triangles, by the
     /// exact jumps of their contacts, down to 0 past the box. No evaluation of `w` at all, and
-    /// exact whatever the soup. `false` (nothing written) when a film may be on the ray.
+    /// exact whatever the soup. `false` (nothing written) when a film may be on the rays.
     fn crossings_by_jumps(&self, a: DVec3, b: DVec3, out: &mut Vec<Crossing>) -> bool {
         let d = b - a;
-        let Some(far_t) = self.past_the_box(a, d) else {
+        let mut contacts: Vec<(Crossing, i32)> = Vec::new();
+        let (mut k, far_t) = if let Some(far_t) = self.past_the_box(a, d) {
+            self.surface
+                .visit_contacts(a, a + far_t * d, |c, jump| contacts.push((c, jump)));
+            // k at `a`: what the jumps bring down to 0 past the box.
+            (-contacts.iter().map(|c| c.1 as i64).sum::<i64>(), far_t)
+        } else if !self.films.may_meet_segment(a, b) {
+            // A film may be on the ray past `b` but not on the segment: k at `a` from a ray
+            // that misses the films, then the jumps on the segment itself.
+            let Some(k) = INSIDE_RAYS.iter().find_map(|&dir| self.k_along(a, dir)) else {
+                return false;
+            };
+            self.surface
+                .visit_contacts(a, b, |c, jump| contacts.push((c, jump)));
+            (k, 1.0)
+        } else {
             return false;
         };
-        let far = a + far_t * d;
-        let mut contacts: Vec<(Crossing, i32)> = Vec::new();
-        self.surface
-            .visit_contacts(a, far, |c, jump| contacts.push((c, jump)));
         contacts.sort_by(|x, y| x.0.t.total_cmp(&y.0.t));
-        // k at `a`: what the jumps bring down to 0 past the box.
-        let mut k: i64 = -contacts.iter().map(|c| c.1 as i64).sum::<i64>();
         let mut i = 0;
         while i < contacts.len() {
             // Contacts at the same parameter (coincident faces, shells meeting) are one.
@@ -319,8 +379,18 @@ impl WindingSolid {
 
     /// `[w(p) ≥ ½]` from the jumps along a ray to past the box, when no film is on it.
     fn inside_by_jumps(&self, p: DVec3) -> Option<bool> {
-        // Any direction gives the same exact count; a generic one rarely meets an edge.
-        let dir = crate::mesh_surface::INSIDE_RAYS[0];
+        // Any direction gives the same exact count; a generic one rarely meets an edge. The
+        // others serve where a film may be on the first (near a hole, or past it).
+        INSIDE_RAYS
+            .iter()
+            .find_map(|&dir| self.k_along(p, dir))
+            .map(|k| k >= 1)
+    }
+
+    /// The integer part `k` of the winding number at `p` (see [`Self::crossings_by_jumps`])
+    /// from the jumps along the ray from `p` along `dir`: `None` when a film may meet the ray
+    /// or `p` is on a triangle.
+    fn k_along(&self, p: DVec3, dir: DVec3) -> Option<i64> {
         let s = self.past_the_box(p, dir)?;
         let mut k = 0i64;
         let mut on_surface = false;
@@ -328,7 +398,7 @@ impl WindingSolid {
             on_surface |= c.t == 0.0;
             k -= jump as i64;
         });
-        (!on_surface).then_some(k >= 1)
+        (!on_surface).then_some(k)
     }
 }
 
@@ -449,5 +519,30 @@ impl Surface for WindingSolid {
 
     fn seed_points(&self) -> Vec<DVec3> {
         self.seeds.clone()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_bracketed_root_is_found_in_a_few_steps_and_a_jump_stays_bracketed() {
+        let count = std::cell::Cell::new(0);
+        // A smooth function like w − ½ across a film: far fewer steps than bisection's 30.
+        let f = |t: f64| {
+            count.set(count.get() + 1);
+            (3.0 * t).tanh() - 0.2 + 0.3 * t * t
+        };
+        let tolerance = 1e-12;
+        let t = bracketed_root(f, [-1.0, 2.0], [f(-1.0), f(2.0)], tolerance);
+        let calls = count.get() - 2;
+        assert!(f(t - tolerance) * f(t + tolerance) <= 0.0, "{t}");
+        assert!(calls <= 12, "{calls} evaluations");
+        // A jump (the fast evaluation's far-field switch): the root is the jump, to within
+        // the tolerance, whatever the secant does.
+        let step = |t: f64| if t < 0.3 { -0.4 } else { 0.1 + t };
+        let t = bracketed_root(step, [0.0, 1.0], [step(0.0), step(1.0)], 1e-9);
+        assert!((t - 0.3).abs() < 1e-9, "{t}");
     }
 }
