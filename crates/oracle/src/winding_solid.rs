@@ -13,14 +13,17 @@
 //!   its two sides, so inner walls of overlapping shells, duplicate faces and
 //!   the insides of self-intersections give none;
 //! * between triangle hits `w` is smooth (harmonic). For a soup without
-//!   boundary edges it is constant there; with holes, `w` is sampled at the
-//!   ends and the middle of every such piece and sign changes of `w − ½` are
-//!   bisected, with the normal from `−∇w` (central differences). Two crossings
-//!   of the ½ level inside one piece between samples are not seen: the
-//!   guarantee "every crossing is counted" holds at the triangles, not in the
-//!   films that span holes. Pieces that a bound from caps over the holes
-//!   (the `winding_films` module) keeps away from every film are not sampled,
-//!   and the same bound gives the clearance off the films.
+//!   boundary edges it is constant there; with holes, a piece between hits that
+//!   may meet a film is sampled at its ends and middle and sign changes of
+//!   `w − ½` are located by regula falsi, with the normal from `−∇w` (central
+//!   differences). Two crossings of the ½ level inside one piece between samples
+//!   are not seen: the guarantee "every crossing is counted" holds at the
+//!   triangles, not in the films that span holes. Pieces that a bound from caps
+//!   over the holes (the `winding_films` module) keeps away from every film are
+//!   not sampled, and the same bound gives the clearance off the films; near the
+//!   holes, `w` is followed along the segment as an interval (its exact jumps at
+//!   the triangles, a bound of its slope between them), and only pieces that the
+//!   interval cannot place on one side of ½ are sampled.
 
 use glam::DVec3;
 use mesh::{Aabb, TriMesh};
@@ -217,19 +220,107 @@ impl WindingSolid {
         (-g).normalize_or_zero()
     }
 
-    /// Crossings of `w = ½` strictly inside the piece `[t0, t1]` of `a + t d`,
-    /// which no triangle meets: sign changes between samples, located by [`bracketed_root`].
-    fn smooth_crossings(&self, a: DVec3, d: DVec3, t0: f64, t1: f64, out: &mut Vec<Crossing>) {
-        let ts = [t0, 0.5 * (t0 + t1), t1];
-        let f = |t: f64| self.winding_number(a + t * d) - 0.5;
-        // One evaluation at the middle and the bound of |∇w| over the piece rule out most
-        // pieces (near a hole, but where w stays clear of ½: 98% of the sampled pieces of a
-        // scan with holes), with a margin for the fast evaluation's error (1e-3).
-        let mid = f(ts[1]);
-        let half = 0.5 * (t1 - t0) * d.length();
-        if mid.abs() > self.films.slope_bound(a + t0 * d, a + t1 * d) * half + SLOPE_MARGIN {
-            return;
+    /// Crossings of `[a, b]` when a film may be on every ray the jumps could use: the
+    /// triangle contacts with their exact jumps, and `w` tracked along the segment as an
+    /// interval. Across a contact away from the soup's boundary `w` changes by its jump;
+    /// between contacts by at most [`FilmBound::slope_bound`] times the length. `w` is
+    /// evaluated only where the interval does not tell which side of ½ the segment is on
+    /// (mostly once per segment; testing both sides of every contact and the middle of every
+    /// piece took several evaluations), and the pieces it cannot clear of a film are sampled.
+    fn crossings_by_tracking(&self, a: DVec3, b: DVec3, out: &mut Vec<Crossing>) {
+        let d = b - a;
+        let mut contacts: Vec<(Crossing, i32)> = Vec::new();
+        self.surface
+            .visit_contacts(a, b, |c, jump| contacts.push((c, jump)));
+        contacts.sort_by(|x, y| x.0.t.total_cmp(&y.0.t));
+        let known = |t: f64| Range::around(self.winding_number(a + t * d));
+        let mut w: Option<Range> = None;
+        let mut prev_t = 0.0;
+        let mut i = 0;
+        loop {
+            let next_t = contacts.get(i).map_or(1.0, |c| c.0.t);
+            if next_t > prev_t {
+                w = self.track_piece(a, d, [prev_t, next_t], w, out);
+            }
+            let Some(&(h, _)) = contacts.get(i) else {
+                break;
+            };
+            // Contacts at the same parameter (coincident faces, shells meeting) are one.
+            let mut jump = 0i64;
+            let mut j = i;
+            while j < contacts.len() && contacts[j].0.t - h.t <= 1e-12 {
+                jump += contacts[j].1 as i64;
+                j += 1;
+            }
+            // Where w must be evaluated: just before and after the contact, a small fraction
+            // of the gap to the neighbouring one, so the probe never jumps over a triangle.
+            let after = contacts.get(j).map_or(1.0, |x| x.0.t);
+            let before_t = (h.t - 1e-6 * (h.t - prev_t).max(0.0) - f64::EPSILON).max(0.0);
+            let after_t = (h.t + 1e-6 * (after - h.t).max(0.0) + f64::EPSILON).min(1.0);
+            let before = w
+                .filter(|r| r.side().is_some())
+                .unwrap_or_else(|| known(before_t));
+            // Between the probes w changes by the jump and the smooth part, bounded off the
+            // boundary chain; through a chain vertex or edge (an open fan: a scale-free
+            // fraction of a turn, not the perturbed line's whole jump) the bound is infinite.
+            let (p_before, p_after) = (a + before_t * d, a + after_t * d);
+            let across = self.films.slope_bound(p_before, p_after) * p_before.distance(p_after);
+            let shifted = before.shifted(jump as f64).widened(across);
+            let behind = shifted.side().map_or_else(|| known(after_t), |_| shifted);
+            let (was_in, is_in) = (before.decide(), behind.decide());
+            w = Some(behind);
+            if was_in != is_in {
+                // Outward normal: along the travel when leaving the solid.
+                let mut normal = h.normal;
+                if (normal.dot(d) > 0.0) != was_in {
+                    normal = -normal;
+                }
+                out.push(Crossing {
+                    t: h.t,
+                    point: h.point,
+                    normal,
+                    kind: CrossingKind::Transversal,
+                });
+            }
+            prev_t = h.t;
+            i = j;
         }
+    }
+
+    /// The piece `[t0, t1]` of `a + t d`, which no triangle meets, given what is known of
+    /// `w` at its start: the crossings of `w = ½` in it (pushed to `out`) and what is known
+    /// of `w` at its end.
+    fn track_piece(
+        &self,
+        a: DVec3,
+        d: DVec3,
+        [t0, t1]: [f64; 2],
+        start: Option<Range>,
+        out: &mut Vec<Crossing>,
+    ) -> Option<Range> {
+        let (p0, p1) = (a + t0 * d, a + t1 * d);
+        if !self.films.may_meet_segment(p0, p1) {
+            // No film: w keeps its side of ½ (its value may change).
+            return start.and_then(|r| r.side()).map(Range::beyond_half);
+        }
+        let grow = self.films.slope_bound(p0, p1) * (t1 - t0) * d.length();
+        if let Some(r) = start
+            .map(|r| r.widened(grow))
+            .filter(|r| r.side().is_some())
+        {
+            return Some(r);
+        }
+        // One evaluation at the middle rules out most pieces near a hole (98% of those of
+        // a scan with holes).
+        let f = |t: f64| self.winding_number(a + t * d) - 0.5;
+        let mid_t = 0.5 * (t0 + t1);
+        let mid = f(mid_t);
+        let cleared = Range::around(mid + 0.5).widened(0.5 * grow);
+        if cleared.side().is_some() {
+            return Some(cleared);
+        }
+        let margin = 1e-6 * (t1 - t0);
+        let ts = [t0 + margin, mid_t, t1 - margin];
         let vals = [f(ts[0]), mid, f(ts[2])];
         for k in 0..2 {
             if (vals[k] >= 0.0) == (vals[k + 1] >= 0.0) {
@@ -245,6 +336,69 @@ impl WindingSolid {
                 normal: self.gradient_normal(point),
                 kind: CrossingKind::Transversal,
             });
+        }
+        Some(Range::around(vals[2] + 0.5))
+    }
+}
+
+/// What is known of `w` at a point: `lo ≤ w ≤ hi` (bounds may be infinite).
+#[derive(Clone, Copy, Debug)]
+struct Range {
+    lo: f64,
+    hi: f64,
+}
+
+impl Range {
+    /// A fast evaluation `w`: within [`SLOPE_MARGIN`] of it.
+    fn around(w: f64) -> Self {
+        Range {
+            lo: w - SLOPE_MARGIN,
+            hi: w + SLOPE_MARGIN,
+        }
+    }
+
+    /// All values on one side of ½: `w ≥ ½` (inside) or `w < ½`.
+    fn beyond_half(inside: bool) -> Self {
+        if inside {
+            Range {
+                lo: 0.5,
+                hi: f64::INFINITY,
+            }
+        } else {
+            Range {
+                lo: f64::NEG_INFINITY,
+                hi: 0.5 - f64::EPSILON,
+            }
+        }
+    }
+
+    /// Which side of ½ the range is on, if one.
+    fn side(self) -> Option<bool> {
+        if self.lo >= 0.5 {
+            Some(true)
+        } else if self.hi < 0.5 {
+            Some(false)
+        } else {
+            None
+        }
+    }
+
+    /// Inside or not: the side, else the middle's (a fast evaluation near ½).
+    fn decide(self) -> bool {
+        self.side().unwrap_or(0.5 * (self.lo + self.hi) >= 0.5)
+    }
+
+    fn shifted(self, by: f64) -> Self {
+        Range {
+            lo: self.lo + by,
+            hi: self.hi + by,
+        }
+    }
+
+    fn widened(self, by: f64) -> Self {
+        Range {
+            lo: self.lo - by,
+            hi: self.hi + by,
         }
     }
 }
@@ -430,49 +584,7 @@ impl Surface for WindingSolid {
         if self.crossings_by_jumps(a, b, out) {
             return;
         }
-        let mut hits = Vec::new();
-        self.surface.segment_crossings(a, b, &mut hits);
-        let d = b - a;
-        // Look just before and after each hit: a small fraction of the gap to
-        // the neighbouring hit, so the probe never jumps over another triangle.
-        let mut prev_t = 0.0;
-        let mut i = 0;
-        while i <= hits.len() {
-            let next_t = hits.get(i).map_or(1.0, |h| h.t);
-            if self.open
-                && next_t > prev_t
-                && self.films.may_meet_segment(a + prev_t * d, a + next_t * d)
-            {
-                let margin = 1e-6 * (next_t - prev_t);
-                self.smooth_crossings(a, d, prev_t + margin, next_t - margin, out);
-            }
-            let Some(h) = hits.get(i) else { break };
-            // Hits at the same parameter (coincident faces, shells meeting) are one contact.
-            let mut j = i + 1;
-            while j < hits.len() && hits[j].t - h.t <= 1e-12 {
-                j += 1;
-            }
-            let after = hits.get(j).map_or(1.0, |x| x.t);
-            let before_t = h.t - 1e-6 * (h.t - prev_t).max(0.0) - f64::EPSILON;
-            let after_t = h.t + 1e-6 * (after - h.t).max(0.0) + f64::EPSILON;
-            let was_in = self.inside(a + before_t.max(0.0) * d);
-            let is_in = self.inside(a + after_t.min(1.0) * d);
-            if was_in != is_in {
-                // Outward normal: along the travel when leaving the solid.
-                let mut normal = h.normal;
-                if (normal.dot(d) > 0.0) != was_in {
-                    normal = -normal;
-                }
-                out.push(Crossing {
-                    t: h.t,
-                    point: h.point,
-                    normal,
-                    kind: CrossingKind::Transversal,
-                });
-            }
-            prev_t = h.t;
-            i = j;
-        }
+        self.crossings_by_tracking(a, b, out);
         out.sort_by(|x, y| x.t.total_cmp(&y.t));
     }
 

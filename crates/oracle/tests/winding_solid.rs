@@ -142,32 +142,60 @@ fn crossings_agree_with_the_winding_number_on_both_sides_of_each() {
     holed
         .triangles
         .retain(|t| t.iter().all(|&i| holed.positions[i as usize].z < 0.85));
+    // And open fans: a sphere with reversed copies of a third of its faces just inside it,
+    // whose vertices are on the soup's boundary (a segment through one changes w by a
+    // fraction of a turn there, not by its contact's jump) and whose thin layers put contacts
+    // close together.
+    let mut copies = s.clone();
+    let off = copies.positions.len() as u32;
+    copies
+        .positions
+        .extend(s.positions.iter().map(|p| *p * 0.999));
+    for t in s.triangles.iter().step_by(3) {
+        copies.triangles.push([t[0] + off, t[2] + off, t[1] + off]);
+    }
     let mut rng = del3d::rng::SplitMix64::new(0x9e37_79b9);
     let mut next = move || rng.next_f64();
-    for soup in [closed, holed] {
+    // Segments through the copies' vertices are left out: a contact's parameter there can be
+    // off by more than the probes' offset (a face nearly along the segment gives it), and
+    // which side a probe is on is then a matter of rounding, for this test as for the solid.
+    for (soup, through_vertices) in [(closed, true), (holed, true), (copies, false)] {
+        let vertices = soup.positions.clone();
         let solid = WindingSolid::new(soup, WindingParams::default()).unwrap();
         let mut checked = 0;
-        for _ in 0..400 {
+        for k in 0..400 {
             let mut point =
                 || DVec3::new(next() * 4.0 - 1.5, next() * 3.0 - 1.5, next() * 3.0 - 1.5);
-            let (a, b) = (point(), point());
+            let a = point();
+            // Every other segment passes through a vertex of the soup.
+            let b = if k % 2 == 0 || !through_vertices {
+                point()
+            } else {
+                let v = vertices[(next() * vertices.len() as f64) as usize % vertices.len()];
+                v + (v - a) * (0.2 + next())
+            };
             let c = crossings(&solid, a, b);
             let d = b - a;
-            // The fast winding number, independent of the exact contacts.
+            // The fast winding number, independent of the exact contacts; where it is within
+            // its error of ½ (at a boundary vertex of the solid), either answer is right.
             let w_in = |p: DVec3| solid.winding_number(p) >= 0.5;
+            let agrees = |p: DVec3, inside: bool| {
+                let w = solid.winding_number(p);
+                (w - 0.5).abs() < 0.02 || (w >= 0.5) == inside
+            };
             assert_eq!(solid.is_inside(a), w_in(a));
             let mut inside = w_in(a);
             for x in &c {
                 let eps = 1e-7;
                 let (before, after) = (a + (x.t - eps) * d, a + (x.t + eps) * d);
-                assert_eq!(w_in(before), inside, "{a} {b}: {c:?}");
+                assert!(agrees(before, inside), "{a} {b}: {c:?}");
                 inside = !inside;
-                assert_eq!(w_in(after), inside, "{a} {b}: {c:?}");
+                assert!(agrees(after, inside), "{a} {b}: {c:?}");
                 // Outward normal: along the travel when leaving.
                 assert_eq!(x.normal.dot(d) > 0.0, !inside, "{a} {b}: {x:?}");
                 checked += 1;
             }
-            assert_eq!(w_in(b), inside, "{a} {b}: {c:?}");
+            assert!(agrees(b, inside), "{a} {b}: {c:?}");
         }
         assert!(checked > 100, "{checked}");
     }
