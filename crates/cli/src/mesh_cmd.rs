@@ -244,21 +244,23 @@ fn meshing_error(e: MeshingError) -> CliError {
 /// Why no surface point was found, from the inside test on a grid over the bounding box:
 /// every sample on one side says which mistake it is (the sign of the expression, or a box
 /// inside the solid).
-fn no_surface_error(surface: &dyn Surface) -> CliError {
-    const N: usize = 16;
-    let b = surface.bbox();
+fn no_surface_error(surface: &dyn Surface, undefined: Option<&Undefined>) -> CliError {
     let mut inside = 0;
-    for i in 0..=N {
-        for j in 0..=N {
-            for k in 0..=N {
-                let t = DVec3::new(i as f64, j as f64, k as f64) / N as f64;
-                inside += usize::from(surface.is_inside(b.min + t * (b.max - b.min)));
-            }
-        }
+    for p in box_grid(surface.bbox()) {
+        inside += usize::from(surface.is_inside(p));
     }
-    let samples = (N + 1).pow(3);
+    let samples = (GRID + 1).pow(3);
     let e = CliError::input(MeshingError::NoSurface);
-    if inside == 0 {
+    if let Some(u) = undefined {
+        let p = u.example;
+        e.hint(format!(
+            "the expression is undefined (NaN) at {} of {samples} samples of a grid over the \
+             bounding box, e.g. at ({:.4}, {:.4}, {:.4}), and undefined counts as outside: a \
+             sqrt or log of a negative number, or 0/0? Write the expression so that it is \
+             defined (and positive) outside the solid",
+            u.samples, p.x, p.y, p.z
+        ))
+    } else if inside == 0 {
         e.hint(format!(
             "all {samples} samples of a grid over the bounding box are outside: the surface \
              does not cross the box (an expression must be negative inside, positive outside)"
@@ -276,6 +278,48 @@ fn no_surface_error(surface: &dyn Surface) -> CliError {
     }
 }
 
+/// Samples per axis, less one, of the grid over the bounding box that explains a surface not
+/// found.
+const GRID: usize = 16;
+
+/// The points of a `(GRID + 1)³` grid over `b`.
+fn box_grid(b: mesh::Aabb) -> impl Iterator<Item = DVec3> {
+    (0..(GRID + 1).pow(3)).map(move |n| {
+        let (i, j, k) = (
+            n % (GRID + 1),
+            n / (GRID + 1) % (GRID + 1),
+            n / (GRID + 1).pow(2),
+        );
+        let t = DVec3::new(i as f64, j as f64, k as f64) / GRID as f64;
+        b.min + t * (b.max - b.min)
+    })
+}
+
+/// Where an implicit surface's expression is NaN on the grid of [`box_grid`].
+#[derive(Clone, Copy, Debug)]
+struct Undefined {
+    samples: usize,
+    example: DVec3,
+}
+
+impl Undefined {
+    fn find(surface: &ImplicitSurface) -> Option<Self> {
+        let points: Vec<DVec3> = box_grid(surface.bbox()).collect();
+        let mut values = vec![0.0; points.len()];
+        surface.values(&points, &mut values);
+        let nan: Vec<DVec3> = points
+            .iter()
+            .zip(&values)
+            .filter(|(_, v)| v.is_nan())
+            .map(|(p, _)| *p)
+            .collect();
+        nan.first().map(|&example| Undefined {
+            samples: nan.len(),
+            example,
+        })
+    }
+}
+
 /// A meshing run ready to start: the surface, the checked parameters, and the
 /// report's fields about the input. The CLI and the Python module build one
 /// with [`remesh_job`] or [`implicit_job`], run it, and report on it.
@@ -286,6 +330,8 @@ pub struct Job {
     pub surface: Box<dyn Surface>,
     resolved: Resolved,
     extra: BTreeMap<&'static str, Value>,
+    /// Where an implicit surface's expression is NaN (named when no surface is found).
+    undefined: Option<Undefined>,
 }
 
 impl Job {
@@ -311,7 +357,9 @@ impl Job {
             cancel,
         )
         .map_err(|e| match e {
-            MeshingError::NoSurface => no_surface_error(self.surface.as_ref()),
+            MeshingError::NoSurface => {
+                no_surface_error(self.surface.as_ref(), self.undefined.as_ref())
+            }
             e => meshing_error(e),
         })
     }
@@ -652,6 +700,7 @@ pub fn remesh_job(
         surface,
         resolved,
         extra,
+        undefined: None,
     };
     let Some(why) = solid_because else {
         let source = FeatureSource::Mesh(surface.mesh(), allow_open);
@@ -816,10 +865,15 @@ pub fn implicit_job(
         "bbox",
         json!([b.min.x, b.min.y, b.min.z, b.max.x, b.max.y, b.max.z]),
     );
+    let undefined = Undefined::find(&surface);
+    if let Some(u) = &undefined {
+        extra.insert("undefined_samples", json!(u.samples));
+    }
     Ok(Job {
         command: "implicit",
         surface: Box::new(surface),
         resolved,
         extra,
+        undefined,
     })
 }

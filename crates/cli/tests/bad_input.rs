@@ -165,6 +165,11 @@ fn bad_expressions_and_boxes() {
             "smaller",
         ),
         (vec!["no-such-builtin"], "built-in"),
+        // Undefined outside the ball (and positive inside): the hint names the NaN.
+        (
+            vec!["-sqrt(1 - x*x - y*y - z*z)", "--bbox", "-2,-2,-2,2,2,2"],
+            "undefined (NaN) at",
+        ),
     ];
     for (args, expect) in cases {
         let mut all = vec!["implicit"];
