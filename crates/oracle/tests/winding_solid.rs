@@ -156,9 +156,11 @@ fn crossings_agree_with_the_winding_number_on_both_sides_of_each() {
     }
     let mut rng = del3d::rng::SplitMix64::new(0x9e37_79b9);
     let mut next = move || rng.next_f64();
-    // Segments through the copies' vertices are left out: a contact's parameter there can be
-    // off by more than the probes' offset (a face nearly along the segment gives it), and
-    // which side a probe is on is then a matter of rounding, for this test as for the solid.
+    // Segments through the copies' vertices are left out: on one such segment the exact
+    // winding number changes 2e-9 of the segment before the contact's parameter, more than
+    // the probes' offset (1.6e-9 there), so the probes were on one side (the code before the
+    // interval tracking failed it too; the cause, perhaps a face nearly along the segment, is
+    // not pinned down).
     for (soup, through_vertices) in [(closed, true), (holed, true), (copies, false)] {
         let vertices = soup.positions.clone();
         let solid = WindingSolid::new(soup, WindingParams::default()).unwrap();
