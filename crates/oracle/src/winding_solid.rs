@@ -245,13 +245,7 @@ impl WindingSolid {
             let Some(&(h, _)) = contacts.get(i) else {
                 break;
             };
-            // Contacts at the same parameter (coincident faces, shells meeting) are one.
-            let mut jump = 0i64;
-            let mut j = i;
-            while j < contacts.len() && contacts[j].0.t - h.t <= 1e-12 {
-                jump += contacts[j].1 as i64;
-                j += 1;
-            }
+            let (j, jump) = contact_group(&contacts, i, 1.0);
             // Where w must be evaluated: just before and after the contact, a small fraction
             // of the gap to the neighbouring one, so the probe never jumps over a triangle.
             let after = contacts.get(j).map_or(1.0, |x| x.0.t);
@@ -270,17 +264,7 @@ impl WindingSolid {
             let (was_in, is_in) = (before.decide(), behind.decide());
             w = Some(behind);
             if was_in != is_in {
-                // Outward normal: along the travel when leaving the solid.
-                let mut normal = h.normal;
-                if (normal.dot(d) > 0.0) != was_in {
-                    normal = -normal;
-                }
-                out.push(Crossing {
-                    t: h.t,
-                    point: h.point,
-                    normal,
-                    kind: CrossingKind::Transversal,
-                });
+                out.push(transversal(&h, h.t, d, was_in));
             }
             prev_t = h.t;
             i = j;
@@ -403,6 +387,37 @@ impl Range {
     }
 }
 
+/// The contacts at the parameter of `contacts[i]` (sorted by parameter), which are one
+/// (coincident faces, shells meeting): parameters within 1e-12 once scaled by `scale` (the
+/// segment's length in units of the contacts' segment). The index past them, and their
+/// summed jump.
+fn contact_group(contacts: &[(Crossing, i32)], i: usize, scale: f64) -> (usize, i64) {
+    let t = contacts[i].0.t;
+    let mut jump = 0i64;
+    let mut j = i;
+    while j < contacts.len() && (contacts[j].0.t - t) * scale <= 1e-12 {
+        jump += contacts[j].1 as i64;
+        j += 1;
+    }
+    (j, jump)
+}
+
+/// The solid's crossing at contact `c` (parameter `t` on the segment along `d`), with the
+/// outward normal: along the travel when leaving the solid (`was_in`).
+fn transversal(c: &Crossing, t: f64, d: DVec3, was_in: bool) -> Crossing {
+    let normal = if (c.normal.dot(d) > 0.0) != was_in {
+        -c.normal
+    } else {
+        c.normal
+    };
+    Crossing {
+        t,
+        point: c.point,
+        normal,
+        kind: CrossingKind::Transversal,
+    }
+}
+
 /// A root of `f` in `[lo, hi]` where `f` changes sign (`values` at the ends), to within
 /// `tolerance` (or after [`ROOT_STEPS`] steps): regula falsi with the Illinois modification
 /// (the value kept at an end that stays twice is halved), which converges superlinearly on
@@ -471,7 +486,7 @@ impl WindingSolid {
         } else if !self.films.may_meet_segment(a, b) {
             // A film may be on the ray past `b` but not on the segment: k at `a` from a ray
             // that misses the films, then the jumps on the segment itself.
-            let Some(k) = INSIDE_RAYS.iter().find_map(|&dir| self.k_along(a, dir)) else {
+            let Some(k) = self.k_at(a) else {
                 return false;
             };
             self.surface
@@ -483,14 +498,8 @@ impl WindingSolid {
         contacts.sort_by(|x, y| x.0.t.total_cmp(&y.0.t));
         let mut i = 0;
         while i < contacts.len() {
-            // Contacts at the same parameter (coincident faces, shells meeting) are one.
             let (c, _) = contacts[i];
-            let mut jump = 0i64;
-            let mut j = i;
-            while j < contacts.len() && (contacts[j].0.t - c.t) * far_t <= 1e-12 {
-                jump += contacts[j].1 as i64;
-                j += 1;
-            }
+            let (j, jump) = contact_group(&contacts, i, far_t);
             let t = c.t * far_t;
             if t > 1.0 {
                 break;
@@ -498,16 +507,7 @@ impl WindingSolid {
             let was_in = k >= 1;
             k += jump;
             if was_in != (k >= 1) {
-                let mut normal = c.normal;
-                if (normal.dot(d) > 0.0) != was_in {
-                    normal = -normal;
-                }
-                out.push(Crossing {
-                    t,
-                    point: c.point,
-                    normal,
-                    kind: CrossingKind::Transversal,
-                });
+                out.push(transversal(&c, t, d, was_in));
             }
             i = j;
         }
@@ -533,12 +533,15 @@ impl WindingSolid {
 
     /// `[w(p) ≥ ½]` from the jumps along a ray to past the box, when no film is on it.
     fn inside_by_jumps(&self, p: DVec3) -> Option<bool> {
+        self.k_at(p).map(|k| k >= 1)
+    }
+
+    /// The integer part `k` of the winding number at `p` from the first of the
+    /// [`INSIDE_RAYS`] that no film may meet ([`Self::k_along`]).
+    fn k_at(&self, p: DVec3) -> Option<i64> {
         // Any direction gives the same exact count; a generic one rarely meets an edge. The
         // others serve where a film may be on the first (near a hole, or past it).
-        INSIDE_RAYS
-            .iter()
-            .find_map(|&dir| self.k_along(p, dir))
-            .map(|k| k >= 1)
+        INSIDE_RAYS.iter().find_map(|&dir| self.k_along(p, dir))
     }
 
     /// The integer part `k` of the winding number at `p` (see [`Self::crossings_by_jumps`])
