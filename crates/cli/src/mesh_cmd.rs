@@ -237,6 +237,22 @@ fn meshing_error(e: MeshingError) -> CliError {
         ),
         MeshingError::InvalidParameter(_) => CliError::input(e),
         MeshingError::Unsupported(_) => CliError::input(e),
+        MeshingError::ThinnerThanMinSize {
+            median_gap,
+            thin_area,
+            ..
+        } => {
+            // Separating the two sides takes samples about as close as the sides are.
+            let vertices = thin_area / (median_gap * median_gap);
+            let hint = format!(
+                "lower --min-size to {:.3e} (half the gap) to mesh the thin part as it is: it \
+                 then needs samples about as close as its sides, of the order of {:.1e} \
+                 vertices; or thicken the part, or move the parts apart",
+                0.5 * median_gap,
+                vertices
+            );
+            CliError::input(e).hint(hint)
+        }
         other => CliError::failure(other),
     }
 }

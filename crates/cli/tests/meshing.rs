@@ -505,24 +505,43 @@ fn two_boxes_a_few_minimum_sizes_apart_keep_their_edges_at_the_defaults() {
 }
 
 #[test]
-fn a_disc_thinner_than_the_minimum_size_is_not_passed_off_as_complete() {
-    // 0.002 thick, the minimum size 0.0068: the two faces cannot be told apart, and sealing
-    // the tets made three specks of the disc (60 triangles, once reported complete).
+fn a_disc_thinner_than_the_minimum_size_is_refused_before_refinement_with_the_fix() {
+    // 0.002 thick: the two faces cannot be told apart at the minimum size (0.0068 here, and
+    // 0.0034 at the defaults). Refinement to the minimum size over the whole disc ended with
+    // three specks of it (60 triangles, once reported complete; later reported incomplete
+    // after 4.6 s, and 169 s at the defaults): now refused before it starts.
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("disc.obj");
+    for min_size in [&["--min-size", "0.2%"][..], &[]] {
+        let mut args = vec!["--bbox=-1.2,-1.2,-0.2,1.2,1.2,0.2", "--json"];
+        args.extend_from_slice(min_size);
+        let o = implicit("max(sqrt(x^2+y^2)-1, abs(z)-0.001)", &out, &args);
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        let error = one_json(&o, "thin disc")["error"]
+            .as_str()
+            .unwrap()
+            .to_owned();
+        assert!(
+            error.contains("thinner than the minimum size")
+                && error.contains("a median 2.000e-3 apart")
+                && error.contains("lower --min-size to 1.000e-3"),
+            "{error}"
+        );
+        assert!(!out.exists(), "no output for a refused run");
+    }
+    // Below half the gap it is meshed (not refused; stopped here by the vertex budget).
     let o = implicit(
         "max(sqrt(x^2+y^2)-1, abs(z)-0.001)",
         &out,
         &[
             "--bbox=-1.2,-1.2,-0.2,1.2,1.2,0.2",
             "--min-size",
-            "0.2%",
+            "0.001",
+            "--max-vertices",
+            "2000",
             "--json",
         ],
     );
     assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
-    let run = one_json(&o, "thin disc");
-    assert_incomplete(&run, &out, "thin disc");
-    let reason = run["stop_reason"].as_str().unwrap();
-    assert!(reason.contains("lower --min-size"), "{reason}");
+    assert!(out.exists());
 }

@@ -36,6 +36,7 @@ mod refine;
 pub mod report;
 mod restricted;
 mod seal;
+mod thin;
 
 pub use criteria::{FacetCriterion, FacetView, SurfaceBall};
 pub use oracle::TriMesh;
@@ -68,6 +69,31 @@ pub enum MeshingError {
     /// The requested algorithm is not available for this input.
     #[error("{0}")]
     Unsupported(String),
+    /// Most of the surface is thinner than the minimum size: its two sides (a plate), or two
+    /// parts, are closer than `min_size` there. Refinement cannot separate them, so a run would
+    /// refine all of that area to the minimum size and still stop without a manifold. Checked
+    /// before refinement by probing along the normals of about a thousand surface samples;
+    /// only surfaces whose thin area is most of them and would take more than 50000
+    /// vertices at the minimum size are refused.
+    #[error(
+        "the surface is thinner than the minimum size {min_size:.3e} over {:.0}% of its \
+         area: its two sides, or two parts, are a median {median_gap:.3e} apart there (e.g. at \
+         ({:.4}, {:.4}, {:.4})), and refinement cannot separate sides closer than the minimum \
+         size",
+        100.0 * share, at[0], at[1], at[2]
+    )]
+    ThinnerThanMinSize {
+        /// Share of the surface's area (of its samples) that is thin.
+        share: f64,
+        /// Median distance between the two sides over the thin samples.
+        median_gap: f64,
+        /// A thin sample.
+        at: [f64; 3],
+        /// The run's minimum size.
+        min_size: f64,
+        /// Estimated area of the thin part.
+        thin_area: f64,
+    },
 }
 
 /// Mesh `surface` with the algorithm and criteria of `params`.
@@ -121,6 +147,18 @@ pub fn mesh_surface_cancellable(
     cancel: Option<&AtomicBool>,
 ) -> Result<(TriMesh, Report), MeshingError> {
     let resolved = params.resolve(surface.bbox().diagonal())?;
+    let min_size = resolved.min_size();
+    if let Some(thin) = thin::measure(surface, min_size, resolved.seed()) {
+        if thin.refuses(min_size) {
+            return Err(MeshingError::ThinnerThanMinSize {
+                share: thin.share,
+                median_gap: thin.median_gap,
+                at: thin.example.to_array(),
+                min_size,
+                thin_area: thin.thin_area,
+            });
+        }
+    }
     // Run on a worker of rayon's pool, not on the calling thread: parallel
     // batches forked from outside the pool would leave the caller blocked
     // while the pool's workers (as many as cores) spin up, so the caller's

@@ -1,0 +1,219 @@
+//! The check, before refinement, that the surface is not mostly thinner than the minimum
+//! size: a plate, a coin or two parts pressed together whose two sides are closer than
+//! `min_size` over most of their area.
+//!
+//! The restricted Delaunay facets of such a surface join its two sides until the samples are
+//! about as close as the sides are (the dual edges of one side's facets cross the other side
+//! too), and no refinement goes below the minimum size: the run refines the whole thin area
+//! to the minimum size, stops with non-manifold vertices everywhere, and sealing rebuilds
+//! most of the output. A disc 0.002 thick in a box of diagonal 3.4 took 169 s for that
+//! (200755 Voronoi-edge and 14485 manifold insertions, 80186 vertices pinched by sealing).
+//! A few hundred probes tell it in milliseconds, and the fix (a smaller `--min-size`, or a
+//! thicker part) is the user's to choose: the sampling the thin parts need is as fine as
+//! their thickness, millions of vertices for that disc.
+//!
+//! Only surfaces whose thin area is both most of the surface and large at the minimum size
+//! are refused: where a thin part is small or a minor share of the surface (two boxes a gap
+//! apart on one face pair, a tiny part in a big box), the run costs little more and its
+//! output, complete or sealed, is usually what the user wants.
+
+use glam::DVec3;
+use oracle::Surface;
+use rayon::prelude::*;
+
+/// Surface samples probed.
+const SAMPLES: usize = 1000;
+/// A probe starts this share of its length off the sample, clear of the sample's own sheet.
+const SKIP: f64 = 0.02;
+/// A crossing counts when the surface there faces the probe at least this much (|cos|): a
+/// probe that runs along a face meeting the sample's at an edge does not find another sheet.
+const FACING: f64 = 0.5;
+/// Refused when at least this share of the samples is thin ...
+const THIN_SHARE: f64 = 0.5;
+/// ... and refining the thin area to the minimum size would take at least this many
+/// vertices (thin area / min_size²).
+const THIN_VERTICES: f64 = 50_000.0;
+
+/// Where the surface is thinner than the minimum size: the share of its area (of the
+/// samples) whose other side or another part is within `min_size` along the normal, and
+/// the samples' nearest other sheets.
+#[derive(Clone, Debug)]
+pub(crate) struct Thinness {
+    /// Share of the samples with another sheet within `min_size` along the normal.
+    pub share: f64,
+    /// Estimated area of the thin part of the surface.
+    pub thin_area: f64,
+    /// The median distance to the other sheet over the thin samples.
+    pub median_gap: f64,
+    /// A thin sample.
+    pub example: DVec3,
+}
+
+/// Measure how much of `surface` is thinner than `min_size` (see the module's doc); `None`
+/// when nothing is, or the surface has too few samples to say.
+pub(crate) fn measure<S: Surface + ?Sized>(
+    surface: &S,
+    min_size: f64,
+    seed: u64,
+) -> Option<Thinness> {
+    if !(min_size > 0.0 && min_size.is_finite()) {
+        return None;
+    }
+    let samples = oracle::lfs::sample_surface(surface, SAMPLES, seed);
+    if samples.len() < 16 {
+        return None;
+    }
+    let gaps: Vec<Option<f64>> = samples
+        .par_iter()
+        .map_init(Vec::new, |crossings, &(p, n)| {
+            let n = n.normalize_or_zero();
+            if n == DVec3::ZERO {
+                return None;
+            }
+            [n, -n]
+                .into_iter()
+                .filter_map(|dir| {
+                    let (a, b) = (p + SKIP * min_size * dir, p + min_size * dir);
+                    surface.segment_crossings(a, b, crossings);
+                    let c = crossings
+                        .iter()
+                        .find(|c| c.normal.normalize_or_zero().dot(dir).abs() >= FACING)?;
+                    Some(SKIP * min_size + c.t * (1.0 - SKIP) * min_size)
+                })
+                .reduce(f64::min)
+        })
+        .collect();
+    let mut thin: Vec<(f64, DVec3)> = gaps
+        .iter()
+        .zip(&samples)
+        .filter_map(|(g, &(p, _))| g.map(|g| (g, p)))
+        .collect();
+    if thin.is_empty() {
+        return None;
+    }
+    thin.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let share = thin.len() as f64 / samples.len() as f64;
+    let points: Vec<DVec3> = samples.iter().map(|s| s.0).collect();
+    let (median_gap, example) = thin[thin.len() / 2];
+    Some(Thinness {
+        share,
+        thin_area: share * sampled_area(&points),
+        median_gap,
+        example,
+    })
+}
+
+impl Thinness {
+    /// Whether the run should not start: most of the surface is thin, and its thin area
+    /// would take [`THIN_VERTICES`] vertices at the minimum size.
+    pub fn refuses(&self, min_size: f64) -> bool {
+        self.share >= THIN_SHARE && self.thin_area / (min_size * min_size) >= THIN_VERTICES
+    }
+}
+
+/// The area of the surface the points sample, from their spacing: each point stands for
+/// [`AREA_PER_NEAREST_SQUARED`] times the squared distance to its nearest neighbour.
+fn sampled_area(points: &[DVec3]) -> f64 {
+    let nearest: Vec<f64> = points
+        .par_iter()
+        .enumerate()
+        .map(|(i, p)| {
+            points
+                .iter()
+                .enumerate()
+                .filter(|&(j, _)| j != i)
+                .map(|(_, q)| p.distance_squared(*q))
+                .fold(f64::INFINITY, f64::min)
+        })
+        .collect();
+    nearest
+        .iter()
+        .filter(|d2| d2.is_finite())
+        .map(|d2| AREA_PER_NEAREST_SQUARED * d2)
+        .sum()
+}
+
+/// Surface area per sample over its squared nearest-neighbour distance. A hexagonal packing
+/// has √3/2 ≈ 0.87, uniform random points π; the samples, random points thinned to a
+/// minimum spacing, fall between: 1.6 on a sphere and 2.0 on a thin disc (measured with
+/// [`SAMPLES`] samples), so 1.8 is within 15% on both (the thresholds need a factor of two).
+const AREA_PER_NEAREST_SQUARED: f64 = 1.8;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use oracle::implicit::ImplicitSurface;
+    use oracle::Aabb;
+
+    fn surface(expr: &str, half: [f64; 3]) -> ImplicitSurface {
+        let h = DVec3::from_array(half);
+        ImplicitSurface::from_expression(expr, Aabb::new(-h, h)).unwrap()
+    }
+
+    #[test]
+    fn the_sampled_areas_of_a_sphere_and_a_disc_are_within_a_third() {
+        let s = surface("x^2+y^2+z^2-1", [1.3; 3]);
+        let points: Vec<DVec3> = oracle::lfs::sample_surface(&s, SAMPLES, 0)
+            .into_iter()
+            .map(|(p, _)| p)
+            .collect();
+        let area = sampled_area(&points);
+        let exact = 4.0 * std::f64::consts::PI;
+        assert!(
+            area > 0.75 * exact && area < 1.33 * exact,
+            "{area} for {exact}"
+        );
+        let disc = surface("max(sqrt(x^2+y^2)-1, abs(z)-0.001)", [1.2, 1.2, 0.2]);
+        let points: Vec<DVec3> = oracle::lfs::sample_surface(&disc, SAMPLES, 0)
+            .into_iter()
+            .map(|(p, _)| p)
+            .collect();
+        let area = sampled_area(&points);
+        let exact = 2.0 * std::f64::consts::PI * (1.0 + 0.002);
+        assert!(
+            area > 0.75 * exact && area < 1.33 * exact,
+            "{area} for {exact}"
+        );
+    }
+
+    #[test]
+    fn a_disc_thinner_than_the_minimum_size_is_refused_a_thicker_one_is_not() {
+        // A disc of radius 1, 0.002 thick; the box's diagonal is about 3.4, so the default
+        // minimum size (0.1% of it) is 3.4e-3.
+        let disc = |t: f64| {
+            surface(
+                &format!("max(sqrt(x^2+y^2)-1, abs(z)-{})", 0.5 * t),
+                [1.2, 1.2, 0.2],
+            )
+        };
+        let min_size = 1e-3 * disc(0.002).bbox().diagonal();
+        let thin = measure(&disc(0.002), min_size, 0).expect("the disc is thin");
+        assert!(thin.share > 0.9, "{thin:?}");
+        assert!((thin.median_gap - 0.002).abs() < 2e-4, "{thin:?}");
+        assert!(thin.example.z.abs() < 0.002, "{thin:?}");
+        assert!(thin.refuses(min_size), "{thin:?}");
+        // Twice the minimum size thick: no sample finds the other side.
+        assert!(measure(&disc(2.0 * min_size), min_size, 0).is_none());
+        // The same disc at a minimum size below its thickness.
+        assert!(measure(&disc(0.002), 0.5 * 0.002, 0).is_none());
+    }
+
+    #[test]
+    fn a_small_thin_part_or_a_thin_minor_share_is_not_refused() {
+        // A sphere of radius 1 in a box 1400 wide: thinner than the minimum size (2.4)
+        // everywhere, but a few vertices at that size cover it.
+        let tiny = surface("x^2+y^2+z^2-1", [700.0; 3]);
+        let min_size = 1e-3 * tiny.bbox().diagonal();
+        let t = measure(&tiny, min_size, 0).expect("thin everywhere");
+        assert!(t.share > 0.9 && !t.refuses(min_size), "{t:?}");
+        // Two unit cubes 0.002 apart face to face: a sixth of their area is thin.
+        let pair = surface(
+            "min(max(abs(x+0.501),abs(y),abs(z))-0.5, max(abs(x-0.501),abs(y),abs(z))-0.5)",
+            [1.3, 0.7, 0.7],
+        );
+        let min_size = 1e-3 * pair.bbox().diagonal();
+        let t = measure(&pair, min_size, 0).expect("the facing sides are thin");
+        assert!(t.share > 0.05 && t.share < 0.3, "{t:?}");
+        assert!(!t.refuses(min_size), "{t:?}");
+    }
+}
