@@ -37,6 +37,13 @@
 //! by the sampled value range over the bbox diagonal. Features thinner than the sampling
 //! grid with a gradient much steeper than anywhere sampled can defeat the estimate;
 //! give a bound ([`ImplicitSurface::with_lipschitz`]) when one is known.
+//!
+//! A field may also declare a *range* over a box ([`ImplicitSurface::with_range`]; an
+//! expression's comes from interval arithmetic, [`Expr::range`]). An interval the
+//! Lipschitz test cannot discard is discarded when f's range over its box is positive, or
+//! negative and defined: this proves no zero too, and unlike the Lipschitz test it holds
+//! where f is flat at its zeros (`(x²+y²+z²−1)³`, whose values next to the sphere are the
+//! cube of the distance). Seed cells are culled the same way.
 
 // `!(a <= b)` is deliberate throughout: it is true for NaN, which must count as "no
 // proof" (or as "no information") in the culling tests.
@@ -74,6 +81,8 @@ pub type BatchField = Arc<dyn Fn(&[DVec3], &mut [f64]) + Send + Sync>;
 pub type GradientField = Arc<dyn Fn(DVec3) -> DVec3 + Send + Sync>;
 /// An upper bound of `|∇f|` over a box (the box may be degenerate or partly outside the bbox).
 pub type LocalLipschitz = Arc<dyn Fn(&Aabb) -> f64 + Send + Sync>;
+/// An enclosure of the field's values over a box (see [`ImplicitSurface::with_range`]).
+pub type RangeBound = Arc<dyn Fn(&Aabb) -> expr::ValueRange + Send + Sync>;
 
 /// Tolerances and resolutions of the implicit-surface queries, all relative to the
 /// bbox diagonal where they are lengths.
@@ -145,6 +154,7 @@ pub struct ImplicitSurface {
     bbox: Aabb,
     lipschitz: Option<f64>,
     local_lipschitz: Option<LocalLipschitz>,
+    range: Option<RangeBound>,
     params: ImplicitParams,
     estimate: Arc<OnceLock<LipschitzGrid>>,
     seeds: Arc<OnceLock<Vec<DVec3>>>,
@@ -157,6 +167,7 @@ impl fmt::Debug for ImplicitSurface {
             .field("analytic_gradient", &self.gradient.is_some())
             .field("lipschitz", &self.lipschitz)
             .field("local_lipschitz", &self.local_lipschitz.is_some())
+            .field("range", &self.range.is_some())
             .field("params", &self.params)
             .finish()
     }
@@ -180,6 +191,7 @@ impl ImplicitSurface {
             bbox,
             lipschitz: None,
             local_lipschitz: None,
+            range: None,
             params: ImplicitParams::default(),
             estimate: Arc::new(OnceLock::new()),
             seeds: Arc::new(OnceLock::new()),
@@ -216,6 +228,30 @@ impl ImplicitSurface {
     {
         self.local_lipschitz = Some(Arc::new(bound));
         self.reset_caches()
+    }
+
+    /// Declares an enclosure of f over a box: `range(box)` holds every value f takes at a
+    /// point of the box that is a number ([`expr::ValueRange`]). The root finder then
+    /// drops the pieces of a segment over which f keeps one sign, where the Lipschitz test
+    /// cannot (f flat at its zeros, such as `(x²+y²+z²−1)³`). Expressions get one from
+    /// interval arithmetic ([`Expr::range`]).
+    pub fn with_range<R>(mut self, range: R) -> Self
+    where
+        R: Fn(&Aabb) -> expr::ValueRange + Send + Sync + 'static,
+    {
+        self.range = Some(Arc::new(range));
+        self
+    }
+
+    /// Whether f provably keeps one side over the box `b`: positive (outside) at every
+    /// point, or negative (inside) and defined at every point, by the declared range.
+    /// False when no range was declared.
+    pub(crate) fn one_side_over(&self, b: &Aabb) -> bool {
+        let Some(range) = &self.range else {
+            return false;
+        };
+        let r = range(b);
+        r.lo > 0.0 || (r.hi < 0.0 && !r.maybe_nan)
     }
 
     /// Replaces the query tolerances and resolutions.
@@ -396,6 +432,10 @@ impl ImplicitSurface {
         if !fq.is_finite() {
             return None;
         }
+        // Newton converges linearly on a zero of multiplicity m ((x²+y²+z²−1)³: m = 3), each
+        // step 1 − 1/m of the one before; m times the step, once two ratios agree, restores
+        // quadratic convergence.
+        let (mut previous_step, mut previous_ratio) = (f64::INFINITY, f64::NAN);
         for _ in 0..64 {
             if fq == 0.0 {
                 return qb.contains(q).then_some(q);
@@ -409,6 +449,13 @@ impl ImplicitSurface {
                 return qb.contains(q).then_some(q);
             }
             let mut step = -fq * g / gg;
+            let newton = step.length();
+            let ratio = newton / previous_step;
+            let steady = (ratio - previous_ratio).abs() < 0.05;
+            (previous_step, previous_ratio) = (newton, ratio);
+            if steady && ratio > 0.4 && ratio < 0.9 {
+                step *= (1.0 / (1.0 - ratio)).round().clamp(1.0, 8.0);
+            }
             let sl = step.length();
             if sl > 0.25 * diag {
                 step *= 0.25 * diag / sl;

@@ -198,6 +198,11 @@ fn subdivide(s: &ImplicitSurface, a: DVec3, d: DVec3, t_lo: f64, t_hi: f64) -> S
                     continue;
                 }
             }
+            // f flat next to its zeros (a power of a distance): the Lipschitz test fails
+            // down to the stop length, the range over the piece's box does not.
+            if s.one_side_over(&Aabb::new(a + t0 * d, a + t1 * d)) {
+                continue;
+            }
             if stop {
                 leaves.push(Leaf::Suspect { t0, f0, t1, f1 });
                 continue;

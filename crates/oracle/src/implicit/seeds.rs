@@ -1,4 +1,5 @@
-//! Seed points on every component: a grid over the bbox, Lipschitz culling, refinement
+//! Seed points on every component: a grid over the bbox, Lipschitz (and, where the field
+//! declares one, range) culling, refinement
 //! of undecided cells, clustering of surface cells, one exact point per cluster.
 
 use glam::DVec3;
@@ -40,9 +41,10 @@ fn sign_change_edge(lo: DVec3, size: DVec3, v: &[f64; 8]) -> Option<Edge> {
 fn culled(s: &ImplicitSurface, lo: DVec3, size: DVec3, v: &[f64]) -> bool {
     let min_abs = v.iter().fold(f64::INFINITY, |m, x| m.min(x.abs()));
     let hd = 0.5 * size.length();
-    let bound = s.lipschitz_bound(&Aabb::new(lo, lo + size));
+    let b = Aabb::new(lo, lo + size);
+    let bound = s.lipschitz_bound(&b);
     // Every point of the box is within hd of a corner.
-    !(min_abs <= bound * hd * (1.0 + 1e-12))
+    !(min_abs <= bound * hd * (1.0 + 1e-12)) || s.one_side_over(&b)
 }
 
 /// Refines an undecided cell `levels` times (octree), returning a sign-change edge if found.

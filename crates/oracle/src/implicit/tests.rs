@@ -635,3 +635,61 @@ fn a_plateau_of_zeros_is_outside_and_no_surface() {
     );
     assert!(out.is_empty(), "{out:?}");
 }
+
+/// `(x²+y²+z²−1)³` is flat at the sphere (a triple zero): the Lipschitz test cannot cull the
+/// pieces of a segment next to a crossing, and splitting them to the minimum interval took
+/// thousands of evaluations per segment. The expression's interval ranges cull them: the
+/// crossings are the sphere's, one per side, at a cost near a plain sphere's.
+#[test]
+fn a_triple_zero_costs_few_evaluations_by_interval_ranges() {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    use std::sync::Arc;
+    let bbox = Aabb::new(DVec3::splat(-1.3), DVec3::splat(1.3));
+    let count = |src: &str| {
+        let e = Expr::parse(src).unwrap();
+        let calls = Arc::new(AtomicUsize::new(0));
+        let (c, ranges) = (calls.clone(), e.clone());
+        let s = ImplicitSurface::new(
+            move |p| {
+                c.fetch_add(1, Ordering::Relaxed);
+                e.eval(p)
+            },
+            bbox,
+        );
+        (s, ranges, calls)
+    };
+    let mut totals = Vec::new();
+    for with_range in [false, true] {
+        let (s, ranges, calls) = count("(x^2+y^2+z^2-1)^3");
+        let s = if with_range {
+            s.with_range(move |b| ranges.range(b))
+        } else {
+            s
+        };
+        let _ = s.lipschitz_bound(&bbox); // the estimate's grid, not counted below
+        calls.store(0, Ordering::Relaxed);
+        let mut r = rng();
+        let mut out = Vec::new();
+        for _ in 0..50 {
+            let dir = DVec3::new(
+                r.gen_range(-1.0..1.0),
+                r.gen_range(-1.0..1.0),
+                r.gen_range(-1.0..1.0),
+            )
+            .normalize();
+            let a = DVec3::new(r.gen_range(-0.3..0.3), r.gen_range(-0.3..0.3), 0.0);
+            s.segment_crossings(a - 1.5 * dir, a + 1.5 * dir, &mut out);
+            let on_sphere: Vec<&Crossing> = out
+                .iter()
+                .filter(|c| c.kind == CrossingKind::Transversal)
+                .collect();
+            assert_eq!(on_sphere.len(), 2, "{out:?}");
+            assert!(on_sphere
+                .iter()
+                .all(|c| (c.point.length() - 1.0).abs() < 1e-6));
+        }
+        totals.push(calls.load(Ordering::Relaxed));
+    }
+    // Measured: 99841 evaluations over the 50 segments without ranges, 7881 with.
+    assert!(totals[1] * 5 < totals[0], "{totals:?}");
+}

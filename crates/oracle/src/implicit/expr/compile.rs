@@ -22,7 +22,7 @@ pub(super) fn fold(n: Node) -> Node {
                 .collect();
             match nums {
                 Some(v) => Node::Num(match f {
-                    Func::F1(g) => g(v[0]),
+                    Func::F1(g, _) => g(v[0]),
                     Func::F2(g) => g(v[0], v[1]),
                     Func::Abs => v[0].abs(),
                     Func::Min => v[1..].iter().fold(v[0], |acc, &x| acc.min(x)),
@@ -59,7 +59,8 @@ pub(super) enum Op {
     Square,
     Cube,
     PowI(i32),
-    F1(fn(f64) -> f64),
+    /// A one-argument function and its interval shape.
+    F1(fn(f64) -> f64, Option<super::interval::Shape>),
     F2(fn(f64, f64) -> f64),
     /// `|top|`, a kink: one branch choice (`top ≥ 0`).
     Abs,
@@ -139,9 +140,9 @@ impl Compiler {
                 }
             },
             Node::Call(f, args) => match f {
-                Func::F1(g) => {
+                Func::F1(g, shape) => {
                     self.emit(&args[0]);
-                    self.push(Op::F1(*g), 0);
+                    self.push(Op::F1(*g, *shape), 0);
                 }
                 Func::F2(g) => {
                     self.emit(&args[0]);

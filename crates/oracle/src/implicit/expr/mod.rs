@@ -21,8 +21,11 @@
 
 mod compile;
 mod eval;
+mod interval;
 mod lexer;
 mod parser;
+
+pub use interval::ValueRange;
 
 use std::str::FromStr;
 
@@ -219,6 +222,13 @@ impl Expr {
         self.run(p, &mut Forced { branches, at: 0 })
     }
 
+    /// An enclosure of the values over the box `b` (natural interval arithmetic, widened
+    /// for rounding): every value at a point of `b` that is a number lies in it.
+    pub fn range(&self, b: &Aabb) -> ValueRange {
+        let mut st = vec![ValueRange::UNKNOWN; self.max_depth.max(1)];
+        interval::range_over(&self.ops, b.min, b.max, &mut st)
+    }
+
     #[inline]
     fn run(&self, p: DVec3, kinks: &mut impl Kinks) -> f64 {
         if self.max_depth <= 16 {
@@ -255,7 +265,8 @@ impl ImplicitSurface {
                 max: bbox.max.to_array(),
             });
         }
-        Ok(ImplicitSurface::new(move |p| e.eval(p), bbox))
+        let ranges = e.clone();
+        Ok(ImplicitSurface::new(move |p| e.eval(p), bbox).with_range(move |b| ranges.range(b)))
     }
 }
 

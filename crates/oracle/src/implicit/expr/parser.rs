@@ -1,5 +1,6 @@
 //! The Pratt parser: tokens to a syntax tree, with the table of known functions.
 
+use super::interval::Shape;
 use super::lexer::Tok;
 use super::ExprError;
 
@@ -30,7 +31,8 @@ impl BinOp {
 /// A known function, by arity.
 #[derive(Clone, Copy, Debug)]
 pub(super) enum Func {
-    F1(fn(f64) -> f64),
+    /// A one-argument function and how it maps an interval (see [`super::interval`]).
+    F1(fn(f64) -> f64, Option<Shape>),
     F2(fn(f64, f64) -> f64),
     /// `abs`: a kink (see [`super::compile::Op::Abs`]).
     Abs,
@@ -53,37 +55,42 @@ pub(super) enum Node {
 
 fn function(name: &str) -> Option<(Func, usize, Option<usize>)> {
     use Func::*;
-    let f1 = |f: fn(f64) -> f64| Some((F1(f), 1, Some(1)));
+    let f1 = |f: fn(f64) -> f64, shape: Shape| Some((F1(f, Some(shape)), 1, Some(1)));
+    let inf = f64::INFINITY;
+    let up = Shape::Increasing(-inf, inf);
     let f2 = |f: fn(f64, f64) -> f64| Some((F2(f), 2, Some(2)));
     match name {
-        "sqrt" => f1(f64::sqrt),
+        "sqrt" => f1(f64::sqrt, Shape::Increasing(0.0, inf)),
         "abs" => Some((Abs, 1, Some(1))),
-        "exp" => f1(f64::exp),
-        "ln" | "log" => f1(f64::ln),
-        "log10" => f1(f64::log10),
-        "log2" => f1(f64::log2),
-        "sin" => f1(f64::sin),
-        "cos" => f1(f64::cos),
-        "tan" => f1(f64::tan),
-        "asin" => f1(f64::asin),
-        "acos" => f1(f64::acos),
-        "atan" => f1(f64::atan),
-        "sinh" => f1(f64::sinh),
-        "cosh" => f1(f64::cosh),
-        "tanh" => f1(f64::tanh),
-        "floor" => f1(f64::floor),
-        "ceil" => f1(f64::ceil),
-        "round" => f1(f64::round),
-        "cbrt" => f1(f64::cbrt),
-        "sign" => f1(|v| {
-            if v > 0.0 {
-                1.0
-            } else if v < 0.0 {
-                -1.0
-            } else {
-                0.0
-            }
-        }),
+        "exp" => f1(f64::exp, up),
+        "ln" | "log" => f1(f64::ln, Shape::Increasing(0.0, inf)),
+        "log10" => f1(f64::log10, Shape::Increasing(0.0, inf)),
+        "log2" => f1(f64::log2, Shape::Increasing(0.0, inf)),
+        "sin" => f1(f64::sin, Shape::Sin),
+        "cos" => f1(f64::cos, Shape::Cos),
+        "tan" => f1(f64::tan, Shape::Tan),
+        "asin" => f1(f64::asin, Shape::Increasing(-1.0, 1.0)),
+        "acos" => f1(f64::acos, Shape::Decreasing(-1.0, 1.0)),
+        "atan" => f1(f64::atan, up),
+        "sinh" => f1(f64::sinh, up),
+        "cosh" => f1(f64::cosh, Shape::Cosh),
+        "tanh" => f1(f64::tanh, up),
+        "floor" => f1(f64::floor, up),
+        "ceil" => f1(f64::ceil, up),
+        "round" => f1(f64::round, up),
+        "cbrt" => f1(f64::cbrt, up),
+        "sign" => f1(
+            |v| {
+                if v > 0.0 {
+                    1.0
+                } else if v < 0.0 {
+                    -1.0
+                } else {
+                    0.0
+                }
+            },
+            up,
+        ),
         "pow" => f2(f64::powf),
         "atan2" => f2(f64::atan2),
         "hypot" => f2(f64::hypot),
