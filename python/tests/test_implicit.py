@@ -80,6 +80,12 @@ def test_bad_implicit_inputs():
         surfmesh.mesh_implicit(lambda p: sphere_field(p) - 9.0, bbox=BOX)
     with pytest.raises(ValueError, match="bbox must be 6 numbers"):
         surfmesh.mesh_implicit(sphere_field, bbox=(0, 1))
+    # A disc 0.002 thick, under the default minimum size (3.4e-3): refused before refinement,
+    # with the minimum size that would mesh it.
+    with pytest.raises(ValueError, match="thinner than the minimum size.*lower --min-size to 1.000e-3"):
+        surfmesh.mesh_implicit(
+            "max(sqrt(x^2+y^2)-1, abs(z)-0.001)", bbox=(-1.2, -1.2, -0.2, 1.2, 1.2, 0.2)
+        )
     assert "torus" in surfmesh.BUILTIN_SURFACES
 
 

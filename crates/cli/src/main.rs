@@ -21,7 +21,8 @@ Exit codes:
   2  bad input or usage: missing/unreadable/malformed file, unknown extension, empty mesh,
      NaN/inf coordinates, faces indexing missing vertices, open (see remesh --allow-open)
      or non-manifold or self-intersecting input,
-     an expression that does not parse, a bounding box without surface, OUTPUT == INPUT
+     an expression that does not parse, a bounding box without surface, a surface mostly
+     thinner than --min-size (a plate, parts pressed together), OUTPUT == INPUT
   3  the mesher stopped early (--max-vertices reached): OUTPUT was written, marked incomplete
 
 Examples:

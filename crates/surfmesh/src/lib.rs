@@ -72,9 +72,9 @@ pub enum MeshingError {
     /// Most of the surface is thinner than the minimum size: its two sides (a plate), or two
     /// parts, are closer than `min_size` there. Refinement cannot separate them, so a run would
     /// refine all of that area to the minimum size and still stop without a manifold. Checked
-    /// before refinement by probing along the normals of about a thousand surface samples;
-    /// only surfaces whose thin area is most of them and would take more than 50000
-    /// vertices at the minimum size are refused.
+    /// before refinement by inside tests one minimum size along the normals of the run's 2000
+    /// surface samples; only surfaces whose thin area is most of them and would take more
+    /// than 50000 vertices at the minimum size are refused.
     #[error(
         "the surface is thinner than the minimum size {min_size:.3e} over {:.0}% of its \
          area: its two sides, or two parts, are a median {median_gap:.3e} apart there (e.g. at \
@@ -148,7 +148,10 @@ pub fn mesh_surface_cancellable(
 ) -> Result<(TriMesh, Report), MeshingError> {
     let resolved = params.resolve(surface.bbox().diagonal())?;
     let min_size = resolved.min_size();
-    if let Some(thin) = thin::measure(surface, min_size, resolved.seed()) {
+    // One even spread of surface points per run: the thin check probes them, and DelSmSurf1
+    // takes them as its coverage witnesses.
+    let samples = oracle::lfs::sample_surface(surface, thin::SAMPLES, resolved.seed());
+    if let Some(thin) = thin::measure(surface, &samples, min_size) {
         if thin.refuses(min_size) {
             return Err(MeshingError::ThinnerThanMinSize {
                 share: thin.share,
@@ -166,7 +169,10 @@ pub fn mesh_surface_cancellable(
     // Inside the pool the driver is one of the workers and the others steal
     // halves of its batches.
     let run = rayon::scope(|_| match &resolved {
-        ResolvedParams::DelSmSurf1(p) => delsmsurf1::run(surface, p, progress, cancel),
+        ResolvedParams::DelSmSurf1(p) => {
+            let witnesses: Vec<glam::DVec3> = samples.iter().map(|s| s.0).collect();
+            delsmsurf1::run(surface, p, &witnesses, progress, cancel)
+        }
         ResolvedParams::DelSmSurf2(p) => match surface.as_topology_oracle() {
             Some(oracle) => delsmsurf2::run(oracle, p, progress, cancel),
             None => Err(MeshingError::Unsupported(

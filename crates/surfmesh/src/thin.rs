@@ -8,9 +8,11 @@
 //! to the minimum size, stops with non-manifold vertices everywhere, and sealing rebuilds
 //! most of the output. A disc 0.002 thick in a box of diagonal 3.4 took 169 s for that
 //! (200755 Voronoi-edge and 14485 manifold insertions, 80186 vertices pinched by sealing).
-//! A few hundred probes tell it in milliseconds, and the fix (a smaller `--min-size`, or a
-//! thicker part) is the user's to choose: the sampling the thin parts need is as fine as
-//! their thickness, millions of vertices for that disc.
+//! Two inside tests at each of the run's surface samples tell it in milliseconds (inside
+//! tests, not crossing queries: a crossing query is a root finding, dozens of evaluations of
+//! a field that may be a Python function), and the fix (a smaller `--min-size`, or a thicker
+//! part) is the user's to choose: the sampling the thin parts need is as fine as their
+//! thickness, millions of vertices for that disc.
 //!
 //! Only surfaces whose thin area is both most of the surface and large at the minimum size
 //! are refused: where a thin part is small or a minor share of the surface (two boxes a gap
@@ -21,10 +23,12 @@ use glam::DVec3;
 use oracle::Surface;
 use rayon::prelude::*;
 
-/// Surface samples probed.
-const SAMPLES: usize = 1000;
+/// Surface samples a run takes (once: DelSmSurf1's coverage witnesses are the same points).
+pub(crate) const SAMPLES: usize = 2000;
 /// A probe starts this share of its length off the sample, clear of the sample's own sheet.
 const SKIP: f64 = 0.02;
+/// Crossing queries that measure the gap (at an even pick of the thin samples).
+const GAP_QUERIES: usize = 64;
 /// A crossing counts when the surface there faces the probe at least this much (|cos|): a
 /// probe that runs along a face meeting the sample's at an edge does not find another sheet.
 const FACING: f64 = 0.5;
@@ -36,71 +40,107 @@ const THIN_VERTICES: f64 = 50_000.0;
 
 /// Where the surface is thinner than the minimum size: the share of its area (of the
 /// samples) whose other side or another part is within `min_size` along the normal, and
-/// the samples' nearest other sheets.
+/// how far the other side is.
 #[derive(Clone, Debug)]
 pub(crate) struct Thinness {
     /// Share of the samples with another sheet within `min_size` along the normal.
     pub share: f64,
     /// Estimated area of the thin part of the surface.
     pub thin_area: f64,
-    /// The median distance to the other sheet over the thin samples.
+    /// The median distance to the other sheet over (an even pick of) the thin samples.
     pub median_gap: f64,
     /// A thin sample.
     pub example: DVec3,
 }
 
-/// Measure how much of `surface` is thinner than `min_size` (see the module's doc); `None`
-/// when nothing is, or the surface has too few samples to say.
+/// Measure how much of `surface` is thinner than `min_size` (see the module's doc) at
+/// `samples` (points and outward normals, evenly spread: `oracle::lfs::sample_surface`);
+/// `None` when nothing is, or there are too few samples to say.
 pub(crate) fn measure<S: Surface + ?Sized>(
     surface: &S,
+    samples: &[(DVec3, DVec3)],
     min_size: f64,
-    seed: u64,
 ) -> Option<Thinness> {
     if !(min_size > 0.0 && min_size.is_finite()) {
         return None;
     }
-    let samples = oracle::lfs::sample_surface(surface, SAMPLES, seed);
     if samples.len() < 16 {
         return None;
     }
-    let gaps: Vec<Option<f64>> = samples
+    if !surface.bounds_a_solid() {
+        return None;
+    }
+    // Thin samples by inside tests along the normal; the gap by a crossing query, only at an
+    // even pick of the thin ones.
+    let thin_at: Vec<bool> = samples
         .par_iter()
-        .map_init(Vec::new, |crossings, &(p, n)| {
-            let n = n.normalize_or_zero();
-            if n == DVec3::ZERO {
-                return None;
-            }
-            [n, -n]
-                .into_iter()
-                .filter_map(|dir| {
-                    let (a, b) = (p + SKIP * min_size * dir, p + min_size * dir);
-                    surface.segment_crossings(a, b, crossings);
-                    let c = crossings
-                        .iter()
-                        .find(|c| c.normal.normalize_or_zero().dot(dir).abs() >= FACING)?;
-                    Some(SKIP * min_size + c.t * (1.0 - SKIP) * min_size)
-                })
-                .reduce(f64::min)
-        })
+        .map(|&(p, n)| other_side_within(surface, p, n, min_size))
         .collect();
-    let mut thin: Vec<(f64, DVec3)> = gaps
+    let thin: Vec<DVec3> = samples
         .iter()
-        .zip(&samples)
-        .filter_map(|(g, &(p, _))| g.map(|g| (g, p)))
+        .zip(&thin_at)
+        .filter_map(|(s, &t)| t.then_some(s.0))
         .collect();
     if thin.is_empty() {
         return None;
     }
-    thin.sort_by(|a, b| a.0.total_cmp(&b.0));
     let share = thin.len() as f64 / samples.len() as f64;
+    let stride = thin.len().div_ceil(GAP_QUERIES);
+    let by_index: Vec<&(DVec3, DVec3)> = samples
+        .iter()
+        .zip(&thin_at)
+        .filter_map(|(s, &t)| t.then_some(s))
+        .step_by(stride)
+        .collect();
+    let mut gaps: Vec<(f64, DVec3)> = by_index
+        .par_iter()
+        .filter_map(|&&(p, n)| Some((nearest_other_sheet(surface, p, n, min_size)?, p)))
+        .collect();
+    gaps.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let (median_gap, example) = gaps
+        .get(gaps.len() / 2)
+        .copied()
+        .unwrap_or((min_size, thin[0]));
     let points: Vec<DVec3> = samples.iter().map(|s| s.0).collect();
-    let (median_gap, example) = thin[thin.len() / 2];
     Some(Thinness {
         share,
         thin_area: share * sampled_area(&points),
         median_gap,
         example,
     })
+}
+
+/// Whether the surface's other side or another part is within `min_size` of the surface
+/// point `p` along its outward normal `n`: `min_size` inward is outside again, or as far
+/// outward is inside. (Two inside tests; a thin plate against another part can hide the
+/// plate from one sample, not from most.)
+fn other_side_within<S: Surface + ?Sized>(surface: &S, p: DVec3, n: DVec3, min_size: f64) -> bool {
+    let n = n.normalize_or_zero();
+    n != DVec3::ZERO
+        && (!surface.is_inside(p - min_size * n) || surface.is_inside(p + min_size * n))
+}
+
+/// The distance from `p` along ±`n` to the nearest crossing within `min_size` that faces
+/// the probe, if any.
+fn nearest_other_sheet<S: Surface + ?Sized>(
+    surface: &S,
+    p: DVec3,
+    n: DVec3,
+    min_size: f64,
+) -> Option<f64> {
+    let n = n.normalize_or_zero();
+    let mut crossings = Vec::new();
+    [n, -n]
+        .into_iter()
+        .filter_map(|dir| {
+            let (a, b) = (p + SKIP * min_size * dir, p + min_size * dir);
+            surface.segment_crossings(a, b, &mut crossings);
+            let c = crossings
+                .iter()
+                .find(|c| c.normal.normalize_or_zero().dot(dir).abs() >= FACING)?;
+            Some(SKIP * min_size + c.t * (1.0 - SKIP) * min_size)
+        })
+        .reduce(f64::min)
 }
 
 impl Thinness {
@@ -145,6 +185,10 @@ mod tests {
     use oracle::implicit::ImplicitSurface;
     use oracle::Aabb;
 
+    fn thinness(s: &ImplicitSurface, min_size: f64) -> Option<Thinness> {
+        measure(s, &oracle::lfs::sample_surface(s, SAMPLES, 0), min_size)
+    }
+
     fn surface(expr: &str, half: [f64; 3]) -> ImplicitSurface {
         let h = DVec3::from_array(half);
         ImplicitSurface::from_expression(expr, Aabb::new(-h, h)).unwrap()
@@ -187,15 +231,15 @@ mod tests {
             )
         };
         let min_size = 1e-3 * disc(0.002).bbox().diagonal();
-        let thin = measure(&disc(0.002), min_size, 0).expect("the disc is thin");
+        let thin = thinness(&disc(0.002), min_size).expect("the disc is thin");
         assert!(thin.share > 0.9, "{thin:?}");
         assert!((thin.median_gap - 0.002).abs() < 2e-4, "{thin:?}");
         assert!(thin.example.z.abs() < 0.002, "{thin:?}");
         assert!(thin.refuses(min_size), "{thin:?}");
         // Twice the minimum size thick: no sample finds the other side.
-        assert!(measure(&disc(2.0 * min_size), min_size, 0).is_none());
+        assert!(thinness(&disc(2.0 * min_size), min_size).is_none());
         // The same disc at a minimum size below its thickness.
-        assert!(measure(&disc(0.002), 0.5 * 0.002, 0).is_none());
+        assert!(thinness(&disc(0.002), 0.5 * 0.002).is_none());
     }
 
     #[test]
@@ -204,7 +248,7 @@ mod tests {
         // everywhere, but a few vertices at that size cover it.
         let tiny = surface("x^2+y^2+z^2-1", [700.0; 3]);
         let min_size = 1e-3 * tiny.bbox().diagonal();
-        let t = measure(&tiny, min_size, 0).expect("thin everywhere");
+        let t = thinness(&tiny, min_size).expect("thin everywhere");
         assert!(t.share > 0.9 && !t.refuses(min_size), "{t:?}");
         // Two unit cubes 0.002 apart face to face: a sixth of their area is thin.
         let pair = surface(
@@ -212,7 +256,7 @@ mod tests {
             [1.3, 0.7, 0.7],
         );
         let min_size = 1e-3 * pair.bbox().diagonal();
-        let t = measure(&pair, min_size, 0).expect("the facing sides are thin");
+        let t = thinness(&pair, min_size).expect("the facing sides are thin");
         assert!(t.share > 0.05 && t.share < 0.3, "{t:?}");
         assert!(!t.refuses(min_size), "{t:?}");
     }

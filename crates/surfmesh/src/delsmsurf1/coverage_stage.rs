@@ -1,14 +1,12 @@
 //! DelSmSurf1's coverage stage: once the criteria and the manifold repair
 //! hold, every part of the surface must be near a sample of the output. A
-//! witness (an even spread of surface points sampled in the background) far
+//! witness (an even spread of surface points, sampled once per run) far
 //! from all samples lies on a piece the restricted triangulation never saw — a
 //! thin tube crossing a big Voronoi facet — and is inserted. So is a witness
 //! whose nearest sample is on no restricted facet (a *lonely* sample: a point
 //! of a tube thinner than the spacing around it, whose Voronoi edges miss the
 //! tube): the piece is seen but not yet meshed, and the sample must get denser
 //! there until it is.
-
-use std::sync::Mutex;
 
 use del3d::VertexId;
 use glam::DVec3;
@@ -18,60 +16,25 @@ use crate::params::SizeBound;
 use crate::refine::{Insertion, Operation, Stage, StepPlan};
 use crate::restricted::RestrictedDelaunay;
 
-/// Where the background sampler leaves its witnesses (or its panic).
-pub(super) type SamplerSlot = Mutex<Option<std::thread::Result<Vec<DVec3>>>>;
-
-/// Witnesses still being sampled: by a task of rayon's pool, or on first use.
-enum Pending<'scope> {
-    Task(&'scope SamplerSlot),
-    Lazy(Box<dyn FnOnce() -> Vec<DVec3> + 'scope>),
-}
-
-/// The witnesses of the sampler task, once it has finished. While waiting,
-/// run other tasks of the pool — the sampler itself when nobody took it.
-fn wait_for_sampler(slot: &SamplerSlot) -> Vec<DVec3> {
-    loop {
-        if let Some(result) = slot.lock().unwrap_or_else(|e| e.into_inner()).take() {
-            // A panic in the sampler is a bug; surface it rather than hide it.
-            return result.unwrap_or_else(|e| std::panic::resume_unwind(e));
-        }
-        match rayon::yield_now() {
-            Some(rayon::Yield::Executed) => {}
-            _ => std::thread::yield_now(),
-        }
-    }
-}
-
 /// Surface points that every correct sample must come near: an even spread
 /// over the whole surface, every component included (oracle's octree sampler).
-pub(super) struct Coverage<'scope> {
-    pending: Option<Pending<'scope>>,
+pub(super) struct Coverage {
     witnesses: Vec<DVec3>,
     hint: Option<del3d::TetId>,
     scratch: Vec<del3d::TetId>,
 }
 
-impl<'scope> Coverage<'scope> {
-    /// Number of witnesses: enough to see any piece of surface that is not
-    /// tiny against the bounding box, cheap against the refinement itself.
-    pub(super) const WITNESSES: usize = 2000;
+impl Coverage {
     /// A witness is uncovered when its nearest sample is farther than this
     /// many size bounds (a restricted Voronoi cell whose balls all meet the
     /// size bound stays within about one bound of its site).
     const SLACK: f64 = 2.0;
 
-    pub(super) fn background(slot: &'scope SamplerSlot) -> Self {
-        Self::with(Pending::Task(slot))
-    }
-
-    pub(super) fn lazy(sample: Box<dyn FnOnce() -> Vec<DVec3> + 'scope>) -> Self {
-        Self::with(Pending::Lazy(sample))
-    }
-
-    fn with(pending: Pending<'scope>) -> Self {
+    /// Coverage of `witnesses` (an even spread over the whole surface, every component
+    /// included: oracle's octree sampler).
+    pub(super) fn new(witnesses: Vec<DVec3>) -> Self {
         Coverage {
-            pending: Some(pending),
-            witnesses: Vec::new(),
+            witnesses,
             hint: None,
             scratch: Vec::new(),
         }
@@ -92,11 +55,6 @@ impl<'scope> Coverage<'scope> {
         size_at: &dyn Fn(DVec3) -> Option<f64>,
         min_size: f64,
     ) -> Vec<DVec3> {
-        match self.pending.take() {
-            Some(Pending::Task(slot)) => self.witnesses = wait_for_sampler(slot),
-            Some(Pending::Lazy(f)) => self.witnesses = f(),
-            None => {}
-        }
         let dt = rd.triangulation();
         let lonely = |v: VertexId| rd.vertex_facets(v).is_empty() && dt.weight(v) == 0.0;
         // (distance, witness index, exclusion radius)
@@ -182,8 +140,8 @@ fn nearest_vertex(
 
 /// The coverage stage: one pass inserts every uncovered witness, each with
 /// its own change report.
-pub(super) struct CoverageStage<'scope> {
-    coverage: Coverage<'scope>,
+pub(super) struct CoverageStage {
+    coverage: Coverage,
     size: Option<SizeBound>,
     min_size: f64,
     /// The pass's witnesses not yet proposed, farthest first.
@@ -194,8 +152,8 @@ pub(super) struct CoverageStage<'scope> {
     inserted: usize,
 }
 
-impl<'scope> CoverageStage<'scope> {
-    pub fn new(coverage: Coverage<'scope>, size: Option<SizeBound>, min_size: f64) -> Self {
+impl CoverageStage {
+    pub fn new(coverage: Coverage, size: Option<SizeBound>, min_size: f64) -> Self {
         CoverageStage {
             coverage,
             size,
@@ -208,7 +166,7 @@ impl<'scope> CoverageStage<'scope> {
     }
 }
 
-impl<S: Surface + ?Sized> Stage<RestrictedDelaunay<'_, S>> for CoverageStage<'_> {
+impl<S: Surface + ?Sized> Stage<RestrictedDelaunay<'_, S>> for CoverageStage {
     fn name(&self) -> &'static str {
         "coverage"
     }

@@ -14,13 +14,12 @@ mod initial;
 mod manifold_stage;
 
 use std::sync::atomic::AtomicBool;
-use std::sync::Mutex;
 use std::time::Instant;
 
 use glam::DVec3;
 use oracle::{Surface, TriMesh};
 
-use self::coverage_stage::{Coverage, CoverageStage, SamplerSlot};
+use self::coverage_stage::{Coverage, CoverageStage};
 use self::criteria_stage::{CriteriaSet, CriteriaStage};
 use self::manifold_stage::ManifoldStage;
 use crate::params::{ResolvedDelSmSurf1, SizeBound};
@@ -66,7 +65,8 @@ impl Settings {
 }
 
 /// Run DelSmSurf1 on `surface`; `cancel`, when set, stops the run between
-/// two operations.
+/// two operations. `witnesses` is an even spread of surface points (the run's samples,
+/// see [`crate::thin`]) that the coverage stage checks every attempt's output against.
 ///
 /// With sharp-feature protection, a run that ends incomplete for a reason other than the
 /// budget or cancellation (a ball vertex whose facets cannot become a disk at the minimum
@@ -88,10 +88,11 @@ impl Settings {
 pub(crate) fn run<S: Surface + ?Sized>(
     surface: &S,
     params: &ResolvedDelSmSurf1,
+    witnesses: &[DVec3],
     progress: &mut dyn FnMut(Progress),
     cancel: Option<&AtomicBool>,
 ) -> Result<(TriMesh, Report), MeshingError> {
-    let attempt = run_attempts(surface, params, progress, cancel)?;
+    let attempt = run_attempts(surface, params, witnesses, progress, cancel)?;
     Ok(seal_if_needed(
         surface,
         attempt,
@@ -105,11 +106,12 @@ pub(crate) fn run<S: Surface + ?Sized>(
 fn run_attempts<S: Surface + ?Sized>(
     surface: &S,
     params: &ResolvedDelSmSurf1,
+    witnesses: &[DVec3],
     progress: &mut dyn FnMut(Progress),
     cancel: Option<&AtomicBool>,
 ) -> Result<Attempt, MeshingError> {
     let mut caps: Vec<(DVec3, f64)> = Vec::new();
-    let mut attempt = run_once(surface, params, &caps, progress, cancel)?;
+    let mut attempt = run_once(surface, params, witnesses, &caps, progress, cancel)?;
     let mut seconds = attempt.report.seconds;
     // Refine the balls where the protected run failed: shrink those next to the output's
     // defects and to missing links (a sliver of the solid thinner than a ball, two sheets
@@ -132,7 +134,7 @@ fn run_attempts<S: Surface + ?Sized>(
             break;
         }
         caps.extend(shrink);
-        let next = run_once(surface, params, &caps, progress, cancel)?;
+        let next = run_once(surface, params, witnesses, &caps, progress, cancel)?;
         seconds += next.report.seconds;
         let (before, after) = (defects(&attempt.report), defects(&next.report));
         let failed = std::mem::replace(&mut attempt, next);
@@ -168,14 +170,16 @@ fn run_attempts<S: Surface + ?Sized>(
         return Ok(attempt);
     }
     if let Some(coarse) = &params.coarse_features {
-        return run_coarser(surface, params, coarse, attempt, progress, cancel);
+        return run_coarser(
+            surface, params, witnesses, coarse, attempt, progress, cancel,
+        );
     }
     let unprotected = ResolvedDelSmSurf1 {
         features: None,
         coarse_features: None,
         ..params.clone()
     };
-    let mut second = run_once(surface, &unprotected, &[], progress, cancel)?;
+    let mut second = run_once(surface, &unprotected, witnesses, &[], progress, cancel)?;
     // Without protection the run fails too: parts of the surface closer than the minimum
     // size, whatever the balls. Both outputs are then sealed; the protected one keeps the
     // features, so it stays unless its defects are clearly the protection's (more than
@@ -216,6 +220,7 @@ fn run_attempts<S: Surface + ?Sized>(
 fn run_coarser<S: Surface + ?Sized>(
     surface: &S,
     params: &ResolvedDelSmSurf1,
+    witnesses: &[DVec3],
     coarse: &std::sync::Arc<mesh::Features>,
     mut failed: Attempt,
     progress: &mut dyn FnMut(Progress),
@@ -226,7 +231,7 @@ fn run_coarser<S: Surface + ?Sized>(
         coarse_features: None,
         ..params.clone()
     };
-    let mut next = run_attempts(surface, &coarser, progress, cancel)?;
+    let mut next = run_attempts(surface, &coarser, witnesses, progress, cancel)?;
     next.report.seconds += failed.report.seconds;
     // All of them failed: sealing then mends the output with the fewest defects, and the
     // finer protection keeps more of the features.
@@ -382,6 +387,7 @@ fn defects(report: &Report) -> usize {
 fn run_once<S: Surface + ?Sized>(
     surface: &S,
     params: &ResolvedDelSmSurf1,
+    witnesses: &[DVec3],
     ball_caps: &[(DVec3, f64)],
     progress: &mut dyn FnMut(Progress),
     cancel: Option<&AtomicBool>,
@@ -389,35 +395,10 @@ fn run_once<S: Surface + ?Sized>(
     let start = Instant::now();
     let mut settings = Settings::new(params);
     settings.ball_caps = ball_caps.to_vec();
-    // The coverage witnesses are only needed once the criteria hold: sample
-    // them in a background task while refinement runs — unless the caller
-    // asked for one thread (a rayon pool of one), then at the point of use.
-    let seed = settings.seed;
-    let sample = move || {
-        oracle::lfs::sample_surface(surface, Coverage::WITNESSES, seed)
-            .into_iter()
-            .map(|(p, _)| p)
-            .collect::<Vec<DVec3>>()
-    };
+    // The coverage witnesses are only needed once the criteria hold.
     let wanted = settings.check_coverage && settings.criteria.size.is_some();
-    if rayon::current_num_threads() <= 1 {
-        let coverage = wanted.then(|| Coverage::lazy(Box::new(sample)));
-        return refine(surface, settings, progress, cancel, coverage, start);
-    }
-    // The sampler is a task of rayon's pool, not a thread of its own: it uses
-    // the pool itself, and a pool worker blocked on a thread that waits for
-    // the pool deadlocks once every worker runs a mesher (concurrent callers).
-    let slot: SamplerSlot = Mutex::new(None);
-    rayon::in_place_scope(|scope| {
-        let coverage = wanted.then(|| {
-            scope.spawn(|_| {
-                let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(sample));
-                *slot.lock().unwrap_or_else(|e| e.into_inner()) = Some(result);
-            });
-            Coverage::background(&slot)
-        });
-        refine(surface, settings, progress, cancel, coverage, start)
-    })
+    let coverage = wanted.then(|| Coverage::new(witnesses.to_vec()));
+    refine(surface, settings, progress, cancel, coverage, start)
 }
 
 /// DelSmSurf1's refinement (see [`run`]): the initial sample, then the
@@ -427,7 +408,7 @@ fn refine<S: Surface + ?Sized>(
     settings: Settings,
     progress: &mut dyn FnMut(Progress),
     cancel: Option<&AtomicBool>,
-    coverage: Option<Coverage<'_>>,
+    coverage: Option<Coverage>,
     start: Instant,
 ) -> Result<Attempt, MeshingError> {
     let mut report = Report::default();
@@ -599,11 +580,11 @@ mod tests {
                 cancel.store(true, Ordering::Relaxed);
             }
         };
-        let (_, r) = run(&sphere, &params, &mut progress, Some(&cancel)).expect("runs");
+        let (_, r) = run(&sphere, &params, &[], &mut progress, Some(&cancel)).expect("runs");
         assert!(!r.complete);
         assert_eq!(r.stop_reason.as_deref(), Some(crate::refine::CANCELLED));
         assert_eq!(r.insertions.keys().collect::<Vec<_>>(), ["initial"]);
-        let (_, full) = run(&sphere, &params, &mut |_| {}, None).expect("runs");
+        let (_, full) = run(&sphere, &params, &[], &mut |_| {}, None).expect("runs");
         assert!(full.complete && full.vertices > r.vertices, "{full:?}");
     }
 }
