@@ -225,8 +225,15 @@ impl Expr {
     /// An enclosure of the values over the box `b` (natural interval arithmetic, widened
     /// for rounding): every value at a point of `b` that is a number lies in it.
     pub fn range(&self, b: &Aabb) -> ValueRange {
-        let mut st = vec![ValueRange::UNKNOWN; self.max_depth.max(1)];
-        interval::range_over(&self.ops, b.min, b.max, &mut st)
+        // On the stack when it fits, as for `eval`: the root finder asks at every piece the
+        // Lipschitz test leaves.
+        if self.max_depth <= 16 {
+            let mut st = [ValueRange::UNKNOWN; 16];
+            interval::range_over(&self.ops, b.min, b.max, &mut st)
+        } else {
+            let mut st = vec![ValueRange::UNKNOWN; self.max_depth];
+            interval::range_over(&self.ops, b.min, b.max, &mut st)
+        }
     }
 
     #[inline]
