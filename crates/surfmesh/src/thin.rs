@@ -29,8 +29,8 @@ pub(crate) const SAMPLES: usize = 2000;
 const SKIP: f64 = 0.02;
 /// Crossing queries that measure the gap (at an even pick of the thin samples).
 const GAP_QUERIES: usize = 64;
-/// A crossing counts when the surface there faces the probe at least this much (|cos|): a
-/// probe that runs along a face meeting the sample's at an edge does not find another sheet.
+/// A crossing counts as another sheet when the surface there faces the probe at least this
+/// much (|cos|; see [`other_sheet_along`]).
 const FACING: f64 = 0.5;
 /// Refused when at least this share of the samples is thin ...
 const THIN_SHARE: f64 = 0.5;
@@ -76,35 +76,27 @@ pub(crate) fn measure<S: Surface + ?Sized>(
         .par_iter()
         .map(|&(p, n)| other_side_within(surface, p, n, min_size))
         .collect();
-    let thin: Vec<DVec3> = samples
-        .iter()
-        .zip(&thin_at)
-        .filter_map(|(s, &t)| t.then_some(s.0))
-        .collect();
-    if thin.is_empty() {
-        return None;
-    }
-    let share = thin.len() as f64 / samples.len() as f64;
-    let stride = thin.len().div_ceil(GAP_QUERIES);
-    let by_index: Vec<&(DVec3, DVec3)> = samples
+    let thin: Vec<&(DVec3, DVec3)> = samples
         .iter()
         .zip(&thin_at)
         .filter_map(|(s, &t)| t.then_some(s))
-        .step_by(stride)
         .collect();
-    let mut gaps: Vec<(f64, DVec3)> = by_index
+    let first = thin.first()?.0;
+    let stride = thin.len().div_ceil(GAP_QUERIES);
+    let mut gaps: Vec<(f64, DVec3)> = thin
         .par_iter()
+        .step_by(stride)
         .filter_map(|&&(p, n)| Some((nearest_other_sheet(surface, p, n, min_size)?, p)))
         .collect();
     gaps.sort_by(|a, b| a.0.total_cmp(&b.0));
     let (median_gap, example) = gaps
         .get(gaps.len() / 2)
         .copied()
-        .unwrap_or((min_size, thin[0]));
-    let points: Vec<DVec3> = samples.iter().map(|s| s.0).collect();
+        .unwrap_or((min_size, first));
+    let share = thin.len() as f64 / samples.len() as f64;
     Some(Thinness {
         share,
-        thin_area: share * sampled_area(&points),
+        thin_area: share * sampled_area(samples),
         median_gap,
         example,
     })
@@ -133,14 +125,30 @@ fn nearest_other_sheet<S: Surface + ?Sized>(
     [n, -n]
         .into_iter()
         .filter_map(|dir| {
-            let (a, b) = (p + SKIP * min_size * dir, p + min_size * dir);
-            surface.segment_crossings(a, b, &mut crossings);
-            let c = crossings
-                .iter()
-                .find(|c| c.normal.normalize_or_zero().dot(dir).abs() >= FACING)?;
-            Some(SKIP * min_size + c.t * (1.0 - SKIP) * min_size)
+            other_sheet_along(surface, p, dir, SKIP * min_size, min_size, &mut crossings)
         })
         .reduce(f64::min)
+}
+
+/// The distance from `p` along the unit `dir` to the first crossing between `skip` and
+/// `reach` where the surface faces the probe (|cos| ≥ [`FACING`]), if any: another sheet of
+/// the surface than the one at `p`. A probe leaving at a small angle to a curved face through
+/// `p` meets that face again obliquely (its normal at 90° − α to the probe), and one running
+/// along a face that meets `p`'s at an edge grazes it; a sheet across a wall or a gap faces the
+/// probe. `crossings` is scratch.
+pub(crate) fn other_sheet_along<S: Surface + ?Sized>(
+    surface: &S,
+    p: DVec3,
+    dir: DVec3,
+    skip: f64,
+    reach: f64,
+    crossings: &mut Vec<oracle::Crossing>,
+) -> Option<f64> {
+    surface.segment_crossings(p + skip * dir, p + reach * dir, crossings);
+    let c = crossings
+        .iter()
+        .find(|c| c.normal.dot(dir).abs() >= FACING)?;
+    Some(skip + c.t * (reach - skip))
 }
 
 impl Thinness {
@@ -151,18 +159,18 @@ impl Thinness {
     }
 }
 
-/// The area of the surface the points sample, from their spacing: each point stands for
+/// The area of the surface the samples cover, from their spacing: each stands for
 /// [`AREA_PER_NEAREST_SQUARED`] times the squared distance to its nearest neighbour.
-fn sampled_area(points: &[DVec3]) -> f64 {
-    let nearest: Vec<f64> = points
+fn sampled_area(samples: &[(DVec3, DVec3)]) -> f64 {
+    let nearest: Vec<f64> = samples
         .par_iter()
         .enumerate()
-        .map(|(i, p)| {
-            points
+        .map(|(i, (p, _))| {
+            samples
                 .iter()
                 .enumerate()
                 .filter(|&(j, _)| j != i)
-                .map(|(_, q)| p.distance_squared(*q))
+                .map(|(_, (q, _))| p.distance_squared(*q))
                 .fold(f64::INFINITY, f64::min)
         })
         .collect();
@@ -197,22 +205,14 @@ mod tests {
     #[test]
     fn the_sampled_areas_of_a_sphere_and_a_disc_are_within_a_third() {
         let s = surface("x^2+y^2+z^2-1", [1.3; 3]);
-        let points: Vec<DVec3> = oracle::lfs::sample_surface(&s, SAMPLES, 0)
-            .into_iter()
-            .map(|(p, _)| p)
-            .collect();
-        let area = sampled_area(&points);
+        let area = sampled_area(&oracle::lfs::sample_surface(&s, SAMPLES, 0));
         let exact = 4.0 * std::f64::consts::PI;
         assert!(
             area > 0.75 * exact && area < 1.33 * exact,
             "{area} for {exact}"
         );
         let disc = surface("max(sqrt(x^2+y^2)-1, abs(z)-0.001)", [1.2, 1.2, 0.2]);
-        let points: Vec<DVec3> = oracle::lfs::sample_surface(&disc, SAMPLES, 0)
-            .into_iter()
-            .map(|(p, _)| p)
-            .collect();
-        let area = sampled_area(&points);
+        let area = sampled_area(&oracle::lfs::sample_surface(&disc, SAMPLES, 0));
         let exact = 2.0 * std::f64::consts::PI * (1.0 + 0.002);
         assert!(
             area > 0.75 * exact && area < 1.33 * exact,

@@ -23,8 +23,6 @@ use super::placement::FEATURE_GAP;
 const DIRECTIONS: usize = 12;
 /// Curve samples within this many maximum radii of a corner get no cap.
 const CORNER_REACH: f64 = 2.0;
-/// A crossing counts when the surface there faces the probe at least this much (|cos|).
-const FACING: f64 = 0.5;
 
 /// The radius caps (point, radius) along `features`' curves where another sheet of `surface`
 /// comes closer than `max_radius / FEATURE_GAP`: [`FEATURE_GAP`] times that distance, at
@@ -72,9 +70,9 @@ pub(crate) fn thickness_caps<S: Surface + ?Sized>(
         .collect()
 }
 
-/// The distance from `p` (on a curve with unit `tangent`) to the nearest crossing between
-/// `skip` and `reach` along directions perpendicular to the tangent, if any, counting only
-/// crossings where the surface faces the probe.
+/// The distance from `p` (on a curve with unit `tangent`) to the nearest other sheet between
+/// `skip` and `reach` along directions perpendicular to the tangent, if any
+/// ([`crate::thin::other_sheet_along`]: crossings where the surface faces the probe).
 fn nearest_other_sheet<S: Surface + ?Sized>(
     surface: &S,
     p: DVec3,
@@ -90,13 +88,9 @@ fn nearest_other_sheet<S: Surface + ?Sized>(
         // the curve (axis-aligned parts put faces on the axes).
         let theta = (k as f64 + 0.37) * std::f64::consts::TAU / DIRECTIONS as f64;
         let dir = theta.cos() * u + theta.sin() * v;
-        let (a, b) = (p + skip * dir, p + reach * dir);
-        surface.segment_crossings(a, b, &mut crossings);
-        // A probe leaving at a small angle to a curved incident face meets that face again,
-        // obliquely (at distance 2ρ sin α, its normal at 90° − α to the probe): no other
-        // sheet. Another sheet across a wall or a gap faces the probe.
-        if let Some(c) = crossings.iter().find(|c| c.normal.dot(dir).abs() >= FACING) {
-            let d = skip + c.t * (reach - skip);
+        if let Some(d) =
+            crate::thin::other_sheet_along(surface, p, dir, skip, reach, &mut crossings)
+        {
             nearest = Some(nearest.map_or(d, |n: f64| n.min(d)));
         }
     }
