@@ -240,7 +240,8 @@ impl ImplicitSurface {
         R: Fn(&Aabb) -> expr::ValueRange + Send + Sync + 'static,
     {
         self.range = Some(Arc::new(range));
-        self
+        // The seed grid's culling uses the range.
+        self.reset_caches()
     }
 
     /// Whether f provably keeps one side over the box `b`: positive (outside) at every

@@ -1,6 +1,6 @@
 //! Seed points on every component: a grid over the bbox, Lipschitz (and, where the field
-//! declares one, range) culling, refinement
-//! of undecided cells, clustering of surface cells, one exact point per cluster.
+//! declares one, range) culling, refinement of undecided cells, clustering of surface cells,
+//! one exact point per cluster.
 
 use glam::DVec3;
 use rayon::prelude::*;

@@ -60,7 +60,7 @@ pub(super) enum Op {
     Cube,
     PowI(i32),
     /// A one-argument function and its interval shape.
-    F1(fn(f64) -> f64, Option<super::interval::Shape>),
+    F1(fn(f64) -> f64, super::interval::Shape),
     F2(fn(f64, f64) -> f64),
     /// `|top|`, a kink: one branch choice (`top ≥ 0`).
     Abs,

@@ -280,10 +280,7 @@ pub(super) fn range_over(ops: &[Op], lo: DVec3, hi: DVec3, st: &mut [ValueRange]
             Op::Square => powi(top, 2),
             Op::Cube => powi(top, 3),
             Op::PowI(n) => powi(top, n),
-            Op::F1(f, shape) => match shape {
-                Some(shape) => range_f1(f, shape, top),
-                None => ValueRange::UNKNOWN,
-            },
+            Op::F1(f, shape) => range_f1(f, shape, top),
             Op::Abs => {
                 if top.contains_zero() {
                     ValueRange::new(0.0, (-top.lo).max(top.hi), top.maybe_nan)

@@ -32,7 +32,7 @@ impl BinOp {
 #[derive(Clone, Copy, Debug)]
 pub(super) enum Func {
     /// A one-argument function and how it maps an interval (see [`super::interval`]).
-    F1(fn(f64) -> f64, Option<Shape>),
+    F1(fn(f64) -> f64, Shape),
     F2(fn(f64, f64) -> f64),
     /// `abs`: a kink (see [`super::compile::Op::Abs`]).
     Abs,
@@ -55,7 +55,7 @@ pub(super) enum Node {
 
 fn function(name: &str) -> Option<(Func, usize, Option<usize>)> {
     use Func::*;
-    let f1 = |f: fn(f64) -> f64, shape: Shape| Some((F1(f, Some(shape)), 1, Some(1)));
+    let f1 = |f: fn(f64) -> f64, shape: Shape| Some((F1(f, shape), 1, Some(1)));
     let inf = f64::INFINITY;
     let up = Shape::Increasing(-inf, inf);
     let f2 = |f: fn(f64, f64) -> f64| Some((F2(f), 2, Some(2)));
