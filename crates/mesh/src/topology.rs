@@ -3,6 +3,8 @@
 
 use std::collections::HashMap;
 
+use rayon::prelude::*;
+
 use crate::edges::EdgeTable;
 use crate::trimesh::TriMesh;
 use crate::union_find::UnionFind;
@@ -81,44 +83,47 @@ impl TriMesh {
                 fill[v as usize] += 1;
             }
         }
-        let mut fans = vec![0u32; n];
-        let mut local: Vec<(u32, u32)> = Vec::new();
-        for v in 0..n {
-            let faces = &inc[start[v] as usize..start[v + 1] as usize];
-            if faces.is_empty() {
-                continue;
-            }
-            // (other vertex, local face index) pairs; faces sharing an edge (v, u) share u.
-            local.clear();
-            for (lf, &f) in faces.iter().enumerate() {
-                for &u in &self.triangles[f as usize] {
-                    if u as usize != v {
-                        local.push((u, lf as u32));
+        // Each vertex on its own (in parallel), with a reused buffer of
+        // (other vertex, local face index) pairs: faces sharing an edge (v, u) share u.
+        (0..n)
+            .into_par_iter()
+            .map_init(Vec::new, |local: &mut Vec<(u32, u32)>, v| {
+                let faces = &inc[start[v] as usize..start[v + 1] as usize];
+                if faces.is_empty() {
+                    return 0;
+                }
+                local.clear();
+                for (lf, &f) in faces.iter().enumerate() {
+                    for &u in &self.triangles[f as usize] {
+                        if u as usize != v {
+                            local.push((u, lf as u32));
+                        }
                     }
                 }
-            }
-            local.sort_unstable();
-            local.dedup();
-            let mut uf = UnionFind::new(faces.len());
-            for w in local.windows(2) {
-                if w[0].0 == w[1].0 {
-                    uf.union(w[0].1, w[1].1);
+                local.sort_unstable();
+                local.dedup();
+                let mut uf = UnionFind::new(faces.len());
+                for w in local.windows(2) {
+                    if w[0].0 == w[1].0 {
+                        uf.union(w[0].1, w[1].1);
+                    }
                 }
-            }
-            let mut count = 0;
-            for lf in 0..faces.len() as u32 {
-                if uf.find(lf) == lf {
-                    count += 1;
-                }
-            }
-            fans[v] = count;
-        }
-        fans
+                (0..faces.len() as u32)
+                    .filter(|&lf| uf.find(lf) == lf)
+                    .count() as u32
+            })
+            .collect()
     }
 
     /// Topological summary: counts, manifoldness, orientation, components and genus.
     /// Triangles with out-of-range indices are ignored.
     pub fn topology(&self) -> TopologyReport {
+        self.topology_and_edges().0
+    }
+
+    /// [`TriMesh::topology`] and the mesh's [`EdgeTable`], which it builds (for a caller
+    /// that needs both: building it again costs as much).
+    pub fn topology_and_edges(&self) -> (TopologyReport, EdgeTable) {
         let n = self.positions.len();
         let valid = |tri: &[u32; 3]| tri.iter().all(|&i| (i as usize) < n);
         let faces = self.triangles.iter().filter(|t| valid(t)).count();
@@ -133,7 +138,11 @@ impl TriMesh {
         }
         let vertices = used.iter().filter(|&&u| u).count();
 
-        let table = EdgeTable::new(n, &self.triangles);
+        // The edge table and the fans are independent passes over the faces.
+        let (table, fans) = rayon::join(
+            || EdgeTable::new(n, &self.triangles),
+            || self.fans_per_vertex(),
+        );
         let mut boundary_edges = 0;
         let mut non_manifold_edges = 0;
         let mut misoriented_edges = 0;
@@ -154,7 +163,6 @@ impl TriMesh {
                 }
             }
         }
-        let fans = self.fans_per_vertex();
         let mut non_manifold_vertices = 0;
         let mut non_manifold_vertex_list = Vec::new();
         for (v, &c) in fans.iter().enumerate() {
@@ -167,14 +175,15 @@ impl TriMesh {
         }
 
         // Per-component V, E, F (component = root of the vertex union–find).
-        let mut comp_index: HashMap<u32, usize> = HashMap::new();
+        let mut comp_index: Vec<u32> = vec![u32::MAX; n];
         let mut comp_vef: Vec<[i64; 3]> = Vec::new();
         let mut comp_of = |uf: &mut UnionFind, v: u32, comp_vef: &mut Vec<[i64; 3]>| {
-            let r = uf.find(v);
-            *comp_index.entry(r).or_insert_with(|| {
+            let r = uf.find(v) as usize;
+            if comp_index[r] == u32::MAX {
+                comp_index[r] = comp_vef.len() as u32;
                 comp_vef.push([0; 3]);
-                comp_vef.len() - 1
-            })
+            }
+            comp_index[r] as usize
         };
         for (v, _) in used.iter().enumerate().filter(|(_, &u)| u) {
             {
@@ -216,7 +225,7 @@ impl TriMesh {
         } else {
             0
         };
-        TopologyReport {
+        let report = TopologyReport {
             vertices,
             unused_vertices: n - vertices,
             faces,
@@ -237,7 +246,8 @@ impl TriMesh {
             consistently_oriented: edge_manifold && misoriented_edges == 0,
             signed_volume,
             outward: signed_volume > 0.0,
-        }
+        };
+        (report, table)
     }
 
     /// The closed loops formed by boundary edges (edges of exactly one triangle), each as

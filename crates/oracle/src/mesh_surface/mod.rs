@@ -59,7 +59,7 @@ use std::fmt;
 use std::sync::OnceLock;
 
 use glam::DVec3;
-use mesh::{Aabb, EdgeTable, MeshDefect, TriMesh, UnionFind};
+use mesh::{Aabb, MeshDefect, TriMesh, UnionFind};
 use obvhs::bvh2::Bvh2;
 use rayon::prelude::*;
 use thiserror::Error;
@@ -231,11 +231,10 @@ impl MeshSurface {
             || {
                 // Each shell consistently oriented, closed ones outward (cavities inward).
                 let orientation = mesh::repair::orient_shells(&mut clean);
-                let topology = clean.topology();
+                let (topology, edges) = clean.topology_and_edges();
                 let face_normals = clean.face_normals();
                 let vertex_normals = clean.vertex_normals();
-                let neighbors =
-                    EdgeTable::new(clean.positions.len(), &clean.triangles).face_neighbors();
+                let neighbors = edges.face_neighbors();
                 (
                     orientation,
                     topology,
