@@ -3,6 +3,8 @@
 //! Topology reports, a surface's face neighbours, a mesh's edge queries and the
 //! output orientation walk all need the same table, so it is built one way, here.
 
+use rayon::prelude::*;
+
 /// Marks "no edge" in [`EdgeTable::face_edges`] and "no face" in
 /// [`EdgeTable::face_neighbors`].
 pub const NONE: u32 = u32::MAX;
@@ -67,9 +69,10 @@ impl EdgeTable {
             keyed[*slot as usize] = use_;
             *slot += 1;
         }
-        for v in 0..num_vertices {
-            keyed[bucket_start[v] as usize..bucket_start[v + 1] as usize].sort_unstable();
-        }
+        // The buckets (runs of one smaller vertex) are sorted in parallel.
+        keyed
+            .par_chunk_by_mut(|a, b| a.0 == b.0)
+            .for_each(|bucket| bucket.sort_unstable());
         let mut table = EdgeTable {
             edges: Vec::new(),
             starts: Vec::new(),

@@ -2,7 +2,7 @@
 //! removal), normals, volume and box. Its diagnostics live beside it:
 //! [`crate::topology`], [`crate::quality`], [`crate::defect`].
 
-use rustc_hash::FxHashMap;
+use rayon::prelude::*;
 
 use glam::DVec3;
 
@@ -135,19 +135,37 @@ impl TriMesh {
                 triangles.push(*tri);
             }
         }
-        let mut by_pos: FxHashMap<[u64; 3], u32> =
-            FxHashMap::with_capacity_and_hasher(n, Default::default());
+        // The used vertices sorted by (key, index) in parallel: each run of one key starts
+        // with its first occurrence, the representative of the others.
+        let mut keyed: Vec<([u64; 3], u32)> = (0..n)
+            .into_par_iter()
+            .filter(|&i| used[i])
+            .map(|i| (Self::position_key(self.positions[i]), i as u32))
+            .collect();
+        keyed.par_sort_unstable();
+        let mut first = vec![u32::MAX; n];
+        for (k, &(key, i)) in keyed.iter().enumerate() {
+            first[i as usize] = if k > 0 && keyed[k - 1].0 == key {
+                first[keyed[k - 1].1 as usize]
+            } else {
+                i
+            };
+        }
+        drop(keyed);
+        // New indices in the order of first occurrence.
         let mut map = vec![None; n];
         let mut positions = Vec::new();
-        for (i, &p) in self.positions.iter().enumerate() {
+        for i in 0..n {
             if !used[i] {
                 continue;
             }
-            let id = *by_pos.entry(Self::position_key(p)).or_insert_with(|| {
-                positions.push(p);
-                (positions.len() - 1) as u32
-            });
-            map[i] = Some(id);
+            let rep = first[i] as usize;
+            if rep == i {
+                map[i] = Some(positions.len() as u32);
+                positions.push(self.positions[i]);
+            } else {
+                map[i] = map[rep];
+            }
         }
         for tri in &mut triangles {
             for i in tri.iter_mut() {
@@ -180,9 +198,15 @@ impl TriMesh {
         };
         // Duplicates by sorting (vertex set, face): each set's first face is kept. A sort
         // of a million keys is several times faster than as many hash insertions.
-        let mut keep: Vec<bool> = self.triangles.iter().map(|t| !is_degenerate(t)).collect();
+        // (The keys hold the face, so the parallel sort's order is unique.)
+        let mut keep: Vec<bool> = self
+            .triangles
+            .par_iter()
+            .map(|t| !is_degenerate(t))
+            .collect();
         let degenerate = keep.iter().filter(|&&k| !k).count();
         let mut keys: Vec<([u32; 3], u32)> = (0..self.triangles.len())
+            .into_par_iter()
             .filter(|&f| keep[f])
             .map(|f| {
                 let mut key = self.triangles[f];
@@ -190,7 +214,7 @@ impl TriMesh {
                 (key, f as u32)
             })
             .collect();
-        keys.sort_unstable();
+        keys.par_sort_unstable();
         let mut duplicate = 0;
         for w in keys.windows(2) {
             if w[0].0 == w[1].0 {
@@ -211,7 +235,7 @@ impl TriMesh {
     pub fn face_normals(&self) -> Vec<DVec3> {
         let n = self.positions.len();
         self.triangles
-            .iter()
+            .par_iter()
             .map(|tri| {
                 if tri.iter().any(|&i| i as usize >= n) {
                     return DVec3::ZERO;
@@ -225,24 +249,42 @@ impl TriMesh {
     /// Angle-weighted vertex normals (each face normal weighted by the face's angle at the
     /// vertex), normalised; zero for vertices no non-degenerate triangle uses.
     pub fn vertex_normals(&self) -> Vec<DVec3> {
-        let n = self.positions.len();
-        let mut normals = vec![DVec3::ZERO; n];
-        let face_normals = self.face_normals();
-        for (tri, &fnrm) in self.triangles.iter().zip(&face_normals) {
+        self.vertex_normals_with(&self.face_normals())
+    }
+
+    /// [`TriMesh::vertex_normals`] from the mesh's [`TriMesh::face_normals`], computed
+    /// already. The corners' angles are found in parallel and summed per vertex in face
+    /// order, so the result does not depend on the threads.
+    pub fn vertex_normals_with(&self, face_normals: &[DVec3]) -> Vec<DVec3> {
+        let weighted: Vec<[DVec3; 3]> = self
+            .triangles
+            .par_iter()
+            .zip(face_normals)
+            .map(|(tri, &fnrm)| {
+                if fnrm == DVec3::ZERO {
+                    return [DVec3::ZERO; 3];
+                }
+                let p = tri.map(|i| self.positions[i as usize]);
+                std::array::from_fn(|k| {
+                    let e1 = p[(k + 1) % 3] - p[k];
+                    let e2 = p[(k + 2) % 3] - p[k];
+                    e1.cross(e2).length().atan2(e1.dot(e2)) * fnrm
+                })
+            })
+            .collect();
+        let mut normals = vec![DVec3::ZERO; self.positions.len()];
+        for ((tri, w), &fnrm) in self.triangles.iter().zip(&weighted).zip(face_normals) {
+            // Out-of-range and degenerate faces have no normal, and add nothing.
             if fnrm == DVec3::ZERO {
                 continue;
             }
-            let p = tri.map(|i| self.positions[i as usize]);
             for k in 0..3 {
-                let e1 = p[(k + 1) % 3] - p[k];
-                let e2 = p[(k + 2) % 3] - p[k];
-                let angle = e1.cross(e2).length().atan2(e1.dot(e2));
-                normals[tri[k] as usize] += angle * fnrm;
+                normals[tri[k] as usize] += w[k];
             }
         }
-        for nrm in &mut normals {
-            *nrm = nrm.normalize_or_zero();
-        }
+        normals
+            .par_iter_mut()
+            .for_each(|nrm| *nrm = nrm.normalize_or_zero());
         normals
     }
 

@@ -4,6 +4,7 @@
 use glam::DVec3;
 use mesh::TriMesh;
 use obvhs::bvh2::Bvh2;
+use rayon::prelude::*;
 
 use super::MeshSurface;
 use mesh::Aabb;
@@ -114,7 +115,7 @@ pub(crate) fn build_bvh(mesh: &TriMesh) -> Bvh2 {
 /// The boxes of `mesh`'s triangles, rounded outward to f32, in face order.
 pub(crate) fn triangle_boxes(mesh: &TriMesh) -> Vec<obvhs::aabb::Aabb> {
     mesh.triangles
-        .iter()
+        .par_iter()
         .map(|t| outward_box(t.map(|i| mesh.positions[i as usize])))
         .collect()
 }

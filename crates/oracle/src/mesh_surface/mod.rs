@@ -233,7 +233,7 @@ impl MeshSurface {
                 let orientation = mesh::repair::orient_shells(&mut clean);
                 let (topology, edges) = clean.topology_and_edges();
                 let face_normals = clean.face_normals();
-                let vertex_normals = clean.vertex_normals();
+                let vertex_normals = clean.vertex_normals_with(&face_normals);
                 let neighbors = edges.face_neighbors();
                 (
                     orientation,

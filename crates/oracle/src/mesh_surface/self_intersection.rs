@@ -28,10 +28,9 @@ pub struct SelfIntersectionReport {
 }
 
 /// Whether the closed segment `[p, q]` meets the closed triangle `t` in a single point
-/// (segments lying in the triangle's plane are not tested).
-fn segment_meets_triangle(p: DVec3, q: DVec3, t: [DVec3; 3]) -> bool {
-    let sp = orient(t[0], t[1], t[2], p);
-    let sq = orient(t[0], t[1], t[2], q);
+/// (segments lying in the triangle's plane are not tested), given the orientation signs
+/// `sp` and `sq` of `p` and `q` against `t`'s plane.
+fn segment_meets_triangle(p: DVec3, q: DVec3, [sp, sq]: [f64; 2], t: [DVec3; 3]) -> bool {
     if (sp > 0.0 && sq > 0.0) || (sp < 0.0 && sq < 0.0) || (sp == 0.0 && sq == 0.0) {
         return false;
     }
@@ -43,10 +42,27 @@ fn segment_meets_triangle(p: DVec3, q: DVec3, t: [DVec3; 3]) -> bool {
     !(pos && neg) && (pos || neg)
 }
 
-/// Whether two triangles with no shared vertex intersect (non-coplanar contact).
+/// Whether two triangles with no shared vertex intersect (non-coplanar contact): an edge
+/// of one meets the other. Each vertex's side of the other's plane is computed once; a
+/// triangle strictly on one side of the other's plane meets it nowhere (most candidate
+/// pairs, neighbours in a mesh, end there).
 fn triangles_intersect(t: [DVec3; 3], u: [DVec3; 3]) -> bool {
-    (0..3).any(|k| segment_meets_triangle(t[k], t[(k + 1) % 3], u))
-        || (0..3).any(|k| segment_meets_triangle(u[k], u[(k + 1) % 3], t))
+    let one_side = |s: [f64; 3]| s.iter().all(|&x| x > 0.0) || s.iter().all(|&x| x < 0.0);
+    let su = u.map(|p| orient(t[0], t[1], t[2], p));
+    if one_side(su) {
+        return false;
+    }
+    let st = t.map(|p| orient(u[0], u[1], u[2], p));
+    if one_side(st) {
+        return false;
+    }
+    let edge = |k: usize| (k, (k + 1) % 3);
+    (0..3)
+        .map(edge)
+        .any(|(a, b)| segment_meets_triangle(t[a], t[b], [st[a], st[b]], u))
+        || (0..3)
+            .map(edge)
+            .any(|(a, b)| segment_meets_triangle(u[a], u[b], [su[a], su[b]], t))
 }
 
 impl MeshSurface {
@@ -195,6 +211,39 @@ mod tests {
     use super::*;
     use mesh::TriMesh;
     use rand::{Rng, SeedableRng};
+
+    /// The triangle test with its shared signs and early outs answers as the plain test of
+    /// six segments, on random pairs, pairs in one plane and pairs touching at a vertex.
+    #[test]
+    fn the_triangle_test_answers_as_testing_six_segments() {
+        let plain_segment = |p: DVec3, q: DVec3, t: [DVec3; 3]| {
+            let sp = orient(t[0], t[1], t[2], p);
+            let sq = orient(t[0], t[1], t[2], q);
+            segment_meets_triangle(p, q, [sp, sq], t)
+        };
+        let plain = |t: [DVec3; 3], u: [DVec3; 3]| {
+            (0..3).any(|k| plain_segment(t[k], t[(k + 1) % 3], u))
+                || (0..3).any(|k| plain_segment(u[k], u[(k + 1) % 3], t))
+        };
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(3);
+        let mut point = |flat: bool| {
+            let z = if flat { 0.0 } else { rng.gen::<f64>() };
+            DVec3::new(rng.gen(), rng.gen(), z)
+        };
+        let mut hits = 0;
+        for k in 0..20000 {
+            let flat = k % 4 == 0;
+            let t = [point(flat), point(flat), point(flat)];
+            let mut u = [point(flat), point(flat), point(flat)];
+            if k % 4 == 1 {
+                u[0] = t[1] + 0.5 * (t[2] - t[1]);
+            }
+            let got = triangles_intersect(t, u);
+            assert_eq!(got, plain(t, u), "{t:?} {u:?}");
+            hits += got as usize;
+        }
+        assert!(hits > 1000, "{hits}");
+    }
 
     /// The self-traversal finds exactly the pairs, and tests exactly the candidates, of a
     /// test of every face pair, on a soup of small random triangles (many overlaps, shared
