@@ -18,10 +18,9 @@
 //! [`GRADING`]), so consecutive balls differ by a bounded factor. Centers are placed by
 //! marching along the curve (see [`place_on_curve`]).
 
-use std::collections::HashMap;
-
 use glam::DVec3;
 use mesh::Features;
+use rustc_hash::FxHashMap;
 
 use super::grid::PointGrid;
 use super::{Ball, BallKind, BallViolation, Chain, Protection};
@@ -266,7 +265,7 @@ struct Caps<'c> {
     /// Radii up to this are looked up in the grid; larger ones scan every cap.
     reach_radius: f64,
     cell: f64,
-    cells: HashMap<[i64; 3], Vec<(DVec3, f64)>>,
+    cells: FxHashMap<[i64; 3], Vec<(DVec3, f64)>>,
 }
 
 impl<'c> Caps<'c> {
@@ -274,7 +273,7 @@ impl<'c> Caps<'c> {
     fn new(all: &'c [(DVec3, f64)], max_radius: f64) -> Self {
         // A cap lowers a radius r only within (r − c) / GRADING < r / GRADING of its center.
         let cell = (max_radius / GRADING).max(f64::MIN_POSITIVE);
-        let mut cells: HashMap<[i64; 3], Vec<(DVec3, f64)>> = HashMap::new();
+        let mut cells: FxHashMap<[i64; 3], Vec<(DVec3, f64)>> = FxHashMap::default();
         for &(q, c) in all {
             if c < max_radius {
                 cells.entry(Self::key(q, cell)).or_default().push((q, c));
@@ -391,7 +390,8 @@ impl Setup<'_> {
 
 /// A grid of every sample of `arcs`, tagged with its curve and arc length.
 fn sample_grid(arcs: &[Arc], reach: f64) -> PointGrid {
-    let mut grid = PointGrid::new(reach);
+    // Cells of half the reach: the ring search then stops early where samples are dense.
+    let mut grid = PointGrid::new(reach / 2.0);
     for (k, a) in arcs.iter().enumerate() {
         for (i, &p) in a.points.iter().enumerate() {
             grid.insert(p, k as u32, a.arc[i]);
