@@ -253,33 +253,33 @@ impl TriMesh {
     }
 
     /// [`TriMesh::vertex_normals`] from the mesh's [`TriMesh::face_normals`], computed
-    /// already. The corners' angles are found in parallel and summed per vertex in face
-    /// order, so the result does not depend on the threads.
+    /// already. The corners' angles are found in parallel and the weighted normals summed per
+    /// vertex in face order, so the result does not depend on the threads.
     pub fn vertex_normals_with(&self, face_normals: &[DVec3]) -> Vec<DVec3> {
-        let weighted: Vec<[DVec3; 3]> = self
+        let angles: Vec<[f64; 3]> = self
             .triangles
             .par_iter()
             .zip(face_normals)
             .map(|(tri, &fnrm)| {
                 if fnrm == DVec3::ZERO {
-                    return [DVec3::ZERO; 3];
+                    return [0.0; 3];
                 }
                 let p = tri.map(|i| self.positions[i as usize]);
                 std::array::from_fn(|k| {
                     let e1 = p[(k + 1) % 3] - p[k];
                     let e2 = p[(k + 2) % 3] - p[k];
-                    e1.cross(e2).length().atan2(e1.dot(e2)) * fnrm
+                    e1.cross(e2).length().atan2(e1.dot(e2))
                 })
             })
             .collect();
         let mut normals = vec![DVec3::ZERO; self.positions.len()];
-        for ((tri, w), &fnrm) in self.triangles.iter().zip(&weighted).zip(face_normals) {
+        for ((tri, angle), &fnrm) in self.triangles.iter().zip(&angles).zip(face_normals) {
             // Out-of-range and degenerate faces have no normal, and add nothing.
             if fnrm == DVec3::ZERO {
                 continue;
             }
             for k in 0..3 {
-                normals[tri[k] as usize] += w[k];
+                normals[tri[k] as usize] += angle[k] * fnrm;
             }
         }
         normals

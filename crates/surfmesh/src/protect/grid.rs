@@ -60,9 +60,10 @@ impl PointGrid {
         best
     }
 
-    /// How many rings of cells around a point's cell hold every point within `reach`.
+    /// How many rings of cells around a point's cell hold every point within `reach` (the
+    /// callers' reaches are one or two cells).
     fn rings(&self, reach: f64) -> i64 {
-        (reach / self.cell).ceil().clamp(1.0, 64.0) as i64
+        (reach / self.cell).ceil().max(1.0) as i64
     }
 
     /// Calls `visit` with the points of each non-empty cell whose index differs from `c`'s by
