@@ -197,12 +197,14 @@ pub struct ImplicitArgs {
     /// differ by more than ANGLE: of a built-in SDF tree (box edges, cylinder rims, and where
     /// the surfaces of a union, intersection or difference meet), or of an expression (where
     /// its smooth pieces meet at abs, min, max or clamp: 'max(abs(x), abs(y), abs(z)) - 1' has
-    /// a cube's edges and corners); `off` rounds creases off at the size bound; FILE reads
+    /// a cube's edges and corners; and its cone points, such as the tip of
+    /// 'max(sqrt(x^2 + y^2) - (1 - z), -z)'); `off` rounds creases off at the size bound; FILE reads
     /// polylines (CGAL's .polylines.txt: per line a point count, then x y z per point), for
     /// any surface. Protected curves come out as chains of mesh edges and their corners as
     /// vertices. Default: 60 with delsmsurf1 for the built-ins that are SDF trees (box,
-    /// cylinder, cube-minus-sphere, ...) and for expressions with abs, min, max or clamp; off
-    /// for the other built-ins (smooth); delsmsurf2 has no protection.
+    /// cylinder, cube-minus-sphere, ...) and for expressions with abs, min, max or clamp or a
+    /// function that is not smooth everywhere (sqrt, pow, hypot, ...); off for the other
+    /// built-ins (smooth); delsmsurf2 has no protection.
     #[arg(long, value_name = "ANGLE|off|FILE")]
     pub features: Option<crate::features::FeatureArg>,
     /// Also write the protected feature curves beside the output, as

@@ -166,7 +166,8 @@ pub struct ImplicitFeatures {
     /// The surface's SDF tree, whose creases `--features ANGLE` (the default) detects.
     pub tree: Option<oracle::implicit::Sdf>,
     /// The surface's expression, whose creases (where its smooth pieces meet at `abs`,
-    /// `min`, `max`, `clamp`) `--features ANGLE` detects: the default when it has such kinks.
+    /// `min`, `max`, `clamp`) and cone points `--features ANGLE` detects: the default when
+    /// it has such kinks or functions that are not smooth everywhere (`sqrt`, ...).
     pub expression: Option<oracle::implicit::Expr>,
     /// `--features`, if given.
     pub requested: Option<FeatureArg>,
@@ -189,10 +190,15 @@ impl ImplicitFeatures {
         }
     }
 
-    /// Whether creases can be found without a file: a tree, or an expression with kinks
-    /// (one without has none). What decides the default `--features`.
+    /// Whether features can be found without a file: a tree, or an expression with kinks
+    /// (its creases) or functions that are not smooth everywhere (its cone points; an
+    /// expression with neither has no features). What decides the default `--features`.
     pub fn detectable(&self) -> bool {
-        self.tree.is_some() || self.expression.as_ref().is_some_and(|e| e.kinks() > 0)
+        self.tree.is_some()
+            || self
+                .expression
+                .as_ref()
+                .is_some_and(|e| e.kinks() > 0 || e.has_singular_functions())
     }
 
     /// The features this selects within `bbox` (`None` for `off` or when there are none),

@@ -242,6 +242,31 @@ fn a_sphere_cut_by_an_oblique_plane_keeps_its_rim() {
     assert!(min > 1.0, "{run}");
 }
 
+/// A lemon with two tips of half-angle 26.6° and no kink (`4 sqrt(x² + y²) + z² = 1`): its
+/// tips are found as cone points, protected, and come out as vertices.
+#[test]
+fn cone_points_of_an_expression_are_output_vertices_at_the_defaults() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("lemon.obj");
+    let run = in_box_of_3("4 * sqrt(x^2 + y^2) + z^2 - 1", &out);
+    assert_protected(&run, "lemon");
+    assert_eq!(
+        (run["genus"].as_i64(), run["components"].as_i64()),
+        (Some(0), Some(1))
+    );
+    let f = &run["params"]["features"];
+    assert_eq!(
+        (f["curves"].as_u64(), f["corners"].as_u64()),
+        (Some(0), Some(2)),
+        "{f}"
+    );
+    let verts = obj_vertices(&out);
+    assert_vertex_at(&verts, [0.0, 0.0, 1.0]);
+    assert_vertex_at(&verts, [0.0, 0.0, -1.0]);
+    let check = common::check(&out);
+    assert_eq!(check["genus"], 0, "{check}");
+}
+
 #[test]
 fn an_angle_needs_a_tree_or_an_expression_and_delsmsurf2_has_no_protection() {
     let dir = tempfile::tempdir().unwrap();

@@ -75,6 +75,18 @@ impl Grid {
         }
     }
 
+    /// Whether cell number `cell` or one of its 26 neighbours is marked in `crossed` (one
+    /// flag per cell, as [`Grid::mark_crossed`] sets them).
+    pub(in crate::implicit) fn near_crossed(&self, cell: u32, crossed: &[bool]) -> bool {
+        let [nx, ny, nz] = self.n;
+        let c = cell as usize;
+        let (i, j, k) = (c % nx, (c / nx) % ny, c / (nx * ny));
+        let around = |v: usize, n: usize| v.saturating_sub(1)..=(v + 1).min(n - 1);
+        around(k, nz).any(|kk| {
+            around(j, ny).any(|jj| around(i, nx).any(|ii| crossed[ii + nx * (jj + ny * kk)]))
+        })
+    }
+
     /// Number of nodes.
     pub(in crate::implicit) fn node_count(&self) -> usize {
         self.n.iter().map(|n| n + 1).product()

@@ -22,7 +22,7 @@ pub(super) fn fold(n: Node) -> Node {
                 .collect();
             match nums {
                 Some(v) => Node::Num(match f {
-                    Func::F1(g, _) => g(v[0]),
+                    Func::F1(g, ..) => g(v[0]),
                     Func::F2(g) => g(v[0], v[1]),
                     Func::Abs => v[0].abs(),
                     Func::Min => v[1..].iter().fold(v[0], |acc, &x| acc.min(x)),
@@ -77,6 +77,9 @@ pub(super) struct Compiler {
     pub(super) ops: Vec<Op>,
     pub(super) depth: usize,
     pub(super) max_depth: usize,
+    /// Whether a function that is not smooth wherever it is defined was emitted (see
+    /// [`super::Expr::has_singular_functions`]).
+    pub(super) singular: bool,
 }
 
 impl Compiler {
@@ -101,7 +104,11 @@ impl Compiler {
                         1 => return,
                         2 => Op::Square,
                         3 => Op::Cube,
-                        n => Op::PowI(n),
+                        n => {
+                            // A negative power has a pole.
+                            self.singular |= n < 0;
+                            Op::PowI(n)
+                        }
                     };
                     self.push(op, 0);
                 }
@@ -121,11 +128,14 @@ impl Compiler {
                     self.emit(a);
                     self.push(Op::MulC(*c), 0);
                 }
-                (BinOp::Div, a, Node::Num(c)) => {
+                (BinOp::Div, a, Node::Num(c)) if *c != 0.0 => {
                     self.emit(a);
                     self.push(Op::DivC(*c), 0);
                 }
                 (op, a, b) => {
+                    // A quotient has poles, a remainder jumps, a real power has an
+                    // infinite slope or a pole at zero.
+                    self.singular |= matches!(op, BinOp::Div | BinOp::Rem | BinOp::Pow);
                     self.emit(a);
                     self.emit(b);
                     let op = match op {
@@ -140,11 +150,14 @@ impl Compiler {
                 }
             },
             Node::Call(f, args) => match f {
-                Func::F1(g, shape) => {
+                Func::F1(g, shape, smooth) => {
+                    self.singular |= !smooth;
                     self.emit(&args[0]);
                     self.push(Op::F1(*g, *shape), 0);
                 }
                 Func::F2(g) => {
+                    // pow, atan2, hypot, mod: each has points where it is not smooth.
+                    self.singular = true;
                     self.emit(&args[0]);
                     self.emit(&args[1]);
                     self.push(Op::F2(*g), -1);

@@ -137,6 +137,7 @@ pub enum ExprError {
 pub struct Expr {
     ops: Vec<Op>,
     max_depth: usize,
+    singular: bool,
     source: String,
 }
 
@@ -167,11 +168,13 @@ impl Expr {
             ops: Vec::new(),
             depth: 0,
             max_depth: 0,
+            singular: false,
         };
         c.emit(&node);
         Ok(Expr {
             ops: c.ops,
             max_depth: c.max_depth,
+            singular: c.singular,
             source: src.to_string(),
         })
     }
@@ -205,6 +208,17 @@ impl Expr {
                 _ => 0,
             })
             .sum()
+    }
+
+    /// Whether the expression uses a function that is not smooth wherever it is defined:
+    /// `sqrt`, `cbrt`, `ln`, `log10`, `log2`, `asin`, `acos` (an infinite slope at an end of
+    /// their domain), `tan`, a division by a non-constant, a negative integer power (poles),
+    /// `floor`, `ceil`, `round`, `sign`, `%`, `mod` (jumps), `pow`, `^` with a non-integer
+    /// exponent, `hypot`, `atan2`. Only these make cone points (the apex of
+    /// `sqrt(x^2 + y^2) - (1 - z)`): a field built of smooth functions and kinks is smooth
+    /// off its kinks, whose meetings are corners of creases.
+    pub fn has_singular_functions(&self) -> bool {
+        self.singular
     }
 
     /// Evaluates at `p`, with the branch each kink takes there written to `branches`

@@ -31,8 +31,10 @@ impl BinOp {
 /// A known function, by arity.
 #[derive(Clone, Copy, Debug)]
 pub(super) enum Func {
-    /// A one-argument function and how it maps an interval (see [`super::interval`]).
-    F1(fn(f64) -> f64, Shape),
+    /// A one-argument function, how it maps an interval (see [`super::interval`]), and
+    /// whether it is smooth wherever it is defined, up to the ends of its domain (`exp`,
+    /// `sin`; not `sqrt`, `cbrt`, `floor`, `tan`).
+    F1(fn(f64) -> f64, Shape, bool),
     F2(fn(f64, f64) -> f64),
     /// `abs`: a kink (see [`super::compile::Op::Abs`]).
     Abs,
@@ -55,31 +57,33 @@ pub(super) enum Node {
 
 fn function(name: &str) -> Option<(Func, usize, Option<usize>)> {
     use Func::*;
-    let f1 = |f: fn(f64) -> f64, shape: Shape| Some((F1(f, shape), 1, Some(1)));
+    let f1 = |f: fn(f64) -> f64, shape: Shape| Some((F1(f, shape, true), 1, Some(1)));
+    // Not smooth somewhere: an infinite slope or a pole (sqrt, ln, tan, ...) or a jump.
+    let singular = |f: fn(f64) -> f64, shape: Shape| Some((F1(f, shape, false), 1, Some(1)));
     let inf = f64::INFINITY;
     let up = Shape::Increasing(-inf, inf);
     let f2 = |f: fn(f64, f64) -> f64| Some((F2(f), 2, Some(2)));
     match name {
-        "sqrt" => f1(f64::sqrt, Shape::Increasing(0.0, inf)),
+        "sqrt" => singular(f64::sqrt, Shape::Increasing(0.0, inf)),
         "abs" => Some((Abs, 1, Some(1))),
         "exp" => f1(f64::exp, up),
-        "ln" | "log" => f1(f64::ln, Shape::Increasing(0.0, inf)),
-        "log10" => f1(f64::log10, Shape::Increasing(0.0, inf)),
-        "log2" => f1(f64::log2, Shape::Increasing(0.0, inf)),
+        "ln" | "log" => singular(f64::ln, Shape::Increasing(0.0, inf)),
+        "log10" => singular(f64::log10, Shape::Increasing(0.0, inf)),
+        "log2" => singular(f64::log2, Shape::Increasing(0.0, inf)),
         "sin" => f1(f64::sin, Shape::Sin),
         "cos" => f1(f64::cos, Shape::Cos),
-        "tan" => f1(f64::tan, Shape::Tan),
-        "asin" => f1(f64::asin, Shape::Increasing(-1.0, 1.0)),
-        "acos" => f1(f64::acos, Shape::Decreasing(-1.0, 1.0)),
+        "tan" => singular(f64::tan, Shape::Tan),
+        "asin" => singular(f64::asin, Shape::Increasing(-1.0, 1.0)),
+        "acos" => singular(f64::acos, Shape::Decreasing(-1.0, 1.0)),
         "atan" => f1(f64::atan, up),
         "sinh" => f1(f64::sinh, up),
         "cosh" => f1(f64::cosh, Shape::Cosh),
         "tanh" => f1(f64::tanh, up),
-        "floor" => f1(f64::floor, up),
-        "ceil" => f1(f64::ceil, up),
-        "round" => f1(f64::round, up),
-        "cbrt" => f1(f64::cbrt, up),
-        "sign" => f1(
+        "floor" => singular(f64::floor, up),
+        "ceil" => singular(f64::ceil, up),
+        "round" => singular(f64::round, up),
+        "cbrt" => singular(f64::cbrt, up),
+        "sign" => singular(
             |v| {
                 if v > 0.0 {
                     1.0

@@ -38,6 +38,8 @@
 //! them) may be missed too. Non-smooth functions other than the kinks (`floor`, `sign`,
 //! `%`, ...) are not split into sheets: their creases and jumps are not found.
 
+mod cone_points;
+
 use std::hash::{Hash, Hasher};
 
 use glam::DVec3;
@@ -89,17 +91,36 @@ impl Expr {
     /// assert_eq!((f.curves.len(), f.corners.len()), (12, 8));
     /// ```
     pub fn features(&self, bbox: &Aabb, angle_deg: f64) -> Features {
-        if self.kinks() == 0 {
-            return Features::default();
-        }
         let ctx = Ctx::new(self, *bbox, angle_deg);
-        let pieces: Vec<Piece> = ctx
-            .candidates()
-            .par_iter()
-            .flat_map_iter(|c| ctx.clip(c))
-            .collect();
-        assemble(pieces, ctx.weld, angle_deg)
+        let grid = Grid::new(&ctx.bbox, SEED_CELLS);
+        let (values, sheets) = ctx.at_nodes(&grid);
+        let cells = grid.sign_change_cells_of(&values);
+        let mut crossed = vec![false; cells_total(&grid)];
+        let mut features = if self.kinks() == 0 {
+            Features::default()
+        } else {
+            let pieces: Vec<Piece> = ctx
+                .candidates(&grid, &values, &sheets, &cells, &mut crossed)
+                .par_iter()
+                .flat_map_iter(|c| ctx.clip(c))
+                .collect();
+            assemble(pieces, ctx.weld, angle_deg)
+        };
+        if self.has_singular_functions() {
+            let near = cone_points::PROBE * ctx.diag;
+            for p in ctx.cone_points(&grid, &values, &crossed) {
+                if !cone_points::covered(p, &features.curves, &features.corners, near) {
+                    features.corners.push(p);
+                }
+            }
+        }
+        features
     }
+}
+
+/// The number of cells of `grid`.
+fn cells_total(grid: &Grid) -> usize {
+    grid.n.iter().product()
 }
 
 /// A smooth sheet: the branch of every kink.
@@ -127,6 +148,8 @@ struct Ctx<'a> {
     probe: f64,
     /// Distance below which curve points are the same.
     weld: f64,
+    /// The feature angle, in radians.
+    angle: f64,
     cos_angle: f64,
     /// Cosine of a quarter of the feature angle: nearly flat below it.
     cos_floor: f64,
@@ -143,6 +166,7 @@ impl<'a> Ctx<'a> {
             tol: 1e-11 * diag,
             probe: 1e-6 * diag,
             weld: 1e-6 * diag,
+            angle: angle_deg.to_radians(),
             cos_angle: angle_deg.to_radians().cos(),
             cos_floor: (0.25 * angle_deg).to_radians().cos(),
         }
@@ -174,14 +198,22 @@ impl<'a> Ctx<'a> {
     }
 
     /// The crease candidates: traces from the seed cells (see the module docs).
-    fn candidates(&self) -> Vec<Candidate> {
-        let grid = Grid::new(&self.bbox, SEED_CELLS);
+    /// `values` and `sheets` are the expression's and its sheet's hash at the grid's nodes,
+    /// `cells` the cells where the values change sign; the cells the traces cross are marked
+    /// in `crossed`.
+    fn candidates(
+        &self,
+        grid: &Grid,
+        values: &[f64],
+        sheets: &[u64],
+        cells: &[u32],
+        crossed: &mut [bool],
+    ) -> Vec<Candidate> {
         // A crease lies where a kink switches, so a cell it crosses (but perhaps a few where
         // it only grazes the switch) has corners on different sheets.
-        let (values, sheets) = self.at_nodes(&grid);
-        let cells: Vec<u32> = grid
-            .sign_change_cells_of(&values)
-            .into_iter()
+        let cells: Vec<u32> = cells
+            .iter()
+            .copied()
             .filter(|&c| {
                 let [first, rest @ ..] = grid.cell_nodes(c);
                 rest.iter().any(|&n| sheets[n] != sheets[first])
@@ -189,7 +221,6 @@ impl<'a> Ctx<'a> {
             .collect();
         // In chunks: seeds in parallel, then traces in order; a cell that a trace crossed is
         // not seeded again (a crease runs through many cells, and its seeds cost most).
-        let mut crossed = vec![false; grid.n.iter().product()];
         let mut out: Vec<Candidate> = Vec::new();
         for chunk in cells.chunks(SEED_CHUNK) {
             let todo: Vec<u32> = chunk
@@ -199,11 +230,11 @@ impl<'a> Ctx<'a> {
                 .collect();
             let seeds: Vec<(DVec3, [Sheet; 2])> = todo
                 .par_iter()
-                .flat_map_iter(|&cell| self.seeds(&grid, &values, cell))
+                .flat_map_iter(|&cell| self.seeds(grid, values, cell))
                 .collect();
             for (seed, sheets) in seeds {
                 if let Some(c) = self.traced(seed, sheets, &out) {
-                    grid.mark_crossed(&c.points, &mut crossed);
+                    grid.mark_crossed(&c.points, crossed);
                     out.push(c);
                 }
             }

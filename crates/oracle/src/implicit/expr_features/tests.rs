@@ -154,3 +154,162 @@ fn a_cylinder_stacked_on_another_keeps_the_concave_rim_where_they_meet() {
     // Big bottom and top rims, the concave rim at the big top, the small top rim.
     assert_eq!(circles, [(0.4, -0.2), (0.4, 0.4), (0.8, -0.8), (0.8, -0.2)]);
 }
+
+/// The features of `src` in the box [-b, b]³ at `angle`.
+fn features_in(src: &str, b: f64, angle: f64) -> Features {
+    let bbox = Aabb {
+        min: DVec3::splat(-b),
+        max: DVec3::splat(b),
+    };
+    Expr::parse(src).unwrap().features(&bbox, angle)
+}
+
+/// Asserts that `f` is exactly the corners `expected` (each within 1e-6), without curves.
+fn only_corners_at(f: &Features, expected: &[DVec3], what: &str) {
+    assert!(f.curves.is_empty(), "{what}: {} curves", f.curves.len());
+    assert_eq!(f.corners.len(), expected.len(), "{what}: {:?}", f.corners);
+    for e in expected {
+        let d = f
+            .corners
+            .iter()
+            .map(|c| c.distance(*e))
+            .fold(f64::INFINITY, f64::min);
+        assert!(d < 1e-6, "{what}: no corner at {e} ({d}): {:?}", f.corners);
+    }
+}
+
+#[test]
+fn cone_points_that_no_kink_makes_are_corners() {
+    let tips = [DVec3::new(0.0, 0.0, 1.0), DVec3::new(0.0, 0.0, -1.0)];
+    // A lemon with two tips of half-angle 26.6° (r = (1 - z²) / 4): no kink at all.
+    let f = features_in("4 * sqrt(x^2 + y^2) + z^2 - 1", 1.3, 60.0);
+    only_corners_at(&f, &tips, "lemon");
+    // The same tips from a hypot, off the grid's nodes (the box is not symmetric).
+    let bbox = Aabb {
+        min: DVec3::new(-0.37, -0.41, -1.23),
+        max: DVec3::new(0.43, 0.39, 1.31),
+    };
+    let f = Expr::parse("4 * hypot(x, y) + z^2 - 1")
+        .unwrap()
+        .features(&bbox, 60.0);
+    only_corners_at(&f, &tips, "lemon by hypot");
+    // A spindle of two cones capped by planes that touch them only at their tips: the max
+    // switches exactly at each tip, and its crease at z = 0 is 33°, no feature.
+    let f = features_in(
+        "max(sqrt(x^2+y^2) - 0.3*(1 - abs(z)), abs(z) - 1)",
+        1.2,
+        60.0,
+    );
+    only_corners_at(&f, &tips, "spindle");
+    // A cone on a disc: the rim is a crease, the apex a corner of no curve.
+    let f = features_in("max(sqrt(x^2 + y^2) - 0.5*(1 - z), -z)", 1.2, 60.0);
+    assert_eq!(f.curves.len(), 1, "{:?}", f.corners);
+    assert!(
+        f.corners.iter().any(|c| c.distance(tips[0]) < 1e-6),
+        "{:?}",
+        f.corners
+    );
+    assert_eq!(f.corners.len(), 1, "{:?}", f.corners);
+    // A needle of half-angle 5° and a cone of 30° whose axis is (1, 1, 1) and whose apex is
+    // off every grid plane.
+    let f = features_in("max(sqrt(x^2 + y^2) - 0.0875*(1 - z), -z)", 1.2, 60.0);
+    assert!(
+        f.corners.iter().any(|c| c.distance(tips[0]) < 1e-6),
+        "{:?}",
+        f.corners
+    );
+    let apex = DVec3::new(0.3137, 0.2718, 0.2915);
+    let oblique = format!(
+        "max(sqrt((x-{a})^2 + (y-{b})^2 + (z-{c})^2 - ((x-{a}) + (y-{b}) + (z-{c}))^2/3) \
+         + 0.57735*((x-{a}) + (y-{b}) + (z-{c}))/sqrt(3), -(x + y + z)/sqrt(3) - 0.6)",
+        a = apex.x,
+        b = apex.y,
+        c = apex.z
+    );
+    let f = features_in(&oblique, 1.3, 60.0);
+    assert_eq!(f.curves.len(), 1, "{:?}", f.corners);
+    assert!(
+        f.corners.iter().any(|c| c.distance(apex) < 1e-6),
+        "{:?}",
+        f.corners
+    );
+}
+
+#[test]
+fn a_cone_point_must_be_sharper_than_the_feature_angle() {
+    // Tips of half-angle 63.4° (r = 2 (1/4 - z²)): normals 53° apart around them.
+    let flat = "0.5 * sqrt(x^2 + y^2) + z^2 - 0.25";
+    only_corners_at(&features_in(flat, 0.7, 60.0), &[], "60°");
+    let tips = [DVec3::new(0.0, 0.0, 0.5), DVec3::new(0.0, 0.0, -0.5)];
+    only_corners_at(&features_in(flat, 0.7, 45.0), &tips, "45°");
+}
+
+#[test]
+fn smooth_surfaces_have_no_cone_points() {
+    for (src, b) in [
+        // sqrt at zero on a smooth surface: the poles of a sphere written with a root.
+        ("sqrt(x^2 + y^2)^2 + z^2 - 0.5", 1.0),
+        ("sqrt(x^2 + y^2 + z^2) - 1", 1.3),
+        ("sqrt((sqrt(x^2 + y^2) - 0.7)^2 + z^2) - 0.25", 1.1),
+        // Bumps 20 times smaller than the sphere, a few seed cells wide.
+        (
+            "sqrt(x^2+y^2+z^2) - 1 - 0.02*sin(40*x)*sin(40*y)*sin(40*z)",
+            1.2,
+        ),
+        // A sphere NaN beyond r = 1.2.
+        ("sqrt(1.44 - x^2 - y^2 - z^2)*0 + x^2 + y^2 + z^2 - 1", 1.5),
+    ] {
+        only_corners_at(&features_in(src, b, 60.0), &[], src);
+    }
+}
+
+#[test]
+fn a_crease_that_no_kink_makes_is_no_cone_point() {
+    // sqrt(x^2) = |x|: a crease circle at x = 0 that the search follows cell by cell until
+    // it gives up; no point of it is a corner.
+    only_corners_at(
+        &features_in("sqrt(x^2) + y^2 + z^2 - 0.5", 1.0, 60.0),
+        &[],
+        "|x|",
+    );
+}
+
+#[test]
+fn singular_functions_are_known() {
+    for (src, singular) in [
+        ("x^2 + y^2 - 1", false),
+        (
+            "max(abs(x), abs(y), abs(z)) - 1 + sin(x) * exp(y) / 2",
+            false,
+        ),
+        ("sqrt(x^2 + y^2) - 1", true),
+        ("x^0.5 - y", true),
+        ("x^-2 - y", true),
+        ("1 / x - y", true),
+        ("hypot(x, y) - 1", true),
+        ("floor(x) - y", true),
+        ("x - sqrt(2)", false),
+    ] {
+        assert_eq!(
+            Expr::parse(src).unwrap().has_singular_functions(),
+            singular,
+            "{src}"
+        );
+    }
+}
+
+#[test]
+fn two_cones_meeting_at_their_tips_are_no_cone_point() {
+    // The surface is two sheets at the origin: no manifold follows it there, and a corner
+    // would pin both cones to one vertex. Their rims at z = ±1 are creases.
+    let f = features_in("max(sqrt(x^2 + y^2) - abs(z), abs(z) - 1)", 1.2, 60.0);
+    assert_eq!(f.curves.len(), 2, "{:?}", f.corners);
+    assert!(f.corners.is_empty(), "{:?}", f.corners);
+    // Two spheres touching at a point, likewise.
+    let f = features_in(
+        "min(sqrt((x-0.5)^2 + y^2 + z^2), sqrt((x+0.5)^2 + y^2 + z^2)) - 0.5",
+        1.2,
+        60.0,
+    );
+    assert!(f.corners.is_empty(), "{:?}", f.corners);
+}
