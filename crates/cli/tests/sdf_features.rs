@@ -170,6 +170,24 @@ fn in_box_of_3(expr: &str, out: &Path) -> Value {
     json_ok(&implicit(expr, out, &args), expr)
 }
 
+/// Meshes `expr` as [`in_box_of_3`] does and asserts that the run is protected
+/// ([`assert_protected`]), one component of genus 0, with `(curves, corners)` features.
+fn protected_ball_in_box_of_3(expr: &str, out: &Path, features: (u64, u64)) {
+    let run = in_box_of_3(expr, out);
+    assert_protected(&run, expr);
+    assert_eq!(
+        (run["genus"].as_i64(), run["components"].as_i64()),
+        (Some(0), Some(1)),
+        "{expr}: {run}"
+    );
+    let f = &run["params"]["features"];
+    assert_eq!(
+        (f["curves"].as_u64(), f["corners"].as_u64()),
+        (Some(features.0), Some(features.1)),
+        "{expr}: {f}"
+    );
+}
+
 /// Asserts that one of `verts` is at `corner` (within 1e-6).
 fn assert_vertex_at(verts: &[[f64; 3]], corner: [f64; 3]) {
     let nearest = verts
@@ -204,18 +222,7 @@ fn an_octahedron_from_a_sum_of_abs_keeps_its_edges_and_ends() {
     // are hidden: the coverage pass once proposed the same refused witness forever.
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("octahedron.obj");
-    let run = in_box_of_3("abs(x) + abs(y) + abs(z) - 1", &out);
-    assert_protected(&run, "octahedron");
-    assert_eq!(
-        (run["genus"].as_i64(), run["components"].as_i64()),
-        (Some(0), Some(1))
-    );
-    let f = &run["params"]["features"];
-    assert_eq!(
-        (f["curves"].as_u64(), f["corners"].as_u64()),
-        (Some(12), Some(6)),
-        "{f}"
-    );
+    protected_ball_in_box_of_3("abs(x) + abs(y) + abs(z) - 1", &out, (12, 6));
     let verts = obj_vertices(&out);
     for axis in 0..3 {
         for sign in [-1.0, 1.0] {
@@ -248,18 +255,7 @@ fn a_sphere_cut_by_an_oblique_plane_keeps_its_rim() {
 fn cone_points_of_an_expression_are_output_vertices_at_the_defaults() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("lemon.obj");
-    let run = in_box_of_3("4 * sqrt(x^2 + y^2) + z^2 - 1", &out);
-    assert_protected(&run, "lemon");
-    assert_eq!(
-        (run["genus"].as_i64(), run["components"].as_i64()),
-        (Some(0), Some(1))
-    );
-    let f = &run["params"]["features"];
-    assert_eq!(
-        (f["curves"].as_u64(), f["corners"].as_u64()),
-        (Some(0), Some(2)),
-        "{f}"
-    );
+    protected_ball_in_box_of_3("4 * sqrt(x^2 + y^2) + z^2 - 1", &out, (0, 2));
     let verts = obj_vertices(&out);
     assert_vertex_at(&verts, [0.0, 0.0, 1.0]);
     assert_vertex_at(&verts, [0.0, 0.0, -1.0]);

@@ -24,6 +24,7 @@ pub(super) fn fold(n: Node) -> Node {
                 Some(v) => Node::Num(match f {
                     Func::F1(g, ..) => g(v[0]),
                     Func::F2(g) => g(v[0], v[1]),
+                    Func::Pow => v[0].powf(v[1]),
                     Func::Abs => v[0].abs(),
                     Func::Min => v[1..].iter().fold(v[0], |acc, &x| acc.min(x)),
                     Func::Max => v[1..].iter().fold(v[0], |acc, &x| acc.max(x)),
@@ -155,8 +156,16 @@ impl Compiler {
                     self.emit(&args[0]);
                     self.push(Op::F1(*g, *shape), 0);
                 }
+                Func::Pow => {
+                    // As `^` with an operand that is not a constant integer, including its
+                    // infinite slope or pole at zero.
+                    self.singular = true;
+                    self.emit(&args[0]);
+                    self.emit(&args[1]);
+                    self.push(Op::Pow, -1);
+                }
                 Func::F2(g) => {
-                    // pow, atan2, hypot, mod: each has points where it is not smooth.
+                    // atan2, hypot, mod: each has points where it is not smooth.
                     self.singular = true;
                     self.emit(&args[0]);
                     self.emit(&args[1]);

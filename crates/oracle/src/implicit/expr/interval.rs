@@ -62,6 +62,16 @@ impl ValueRange {
         }
     }
 
+    /// `self` with its lower end raised to 0: for a result that cannot be negative (a
+    /// square, a sum of such), whose widened lower end may have gone just below 0, where a
+    /// `sqrt` would then count it as outside its domain.
+    fn non_negative(self) -> ValueRange {
+        ValueRange {
+            lo: self.lo.max(0.0),
+            ..self
+        }
+    }
+
     fn contains_zero(&self) -> bool {
         self.lo <= 0.0 && self.hi >= 0.0
     }
@@ -202,10 +212,42 @@ fn powi(x: ValueRange, n: i32) -> ValueRange {
     if n % 2 == 1 {
         ValueRange::new(p(x.lo), p(x.hi), x.maybe_nan)
     } else if x.contains_zero() {
-        ValueRange::new(0.0, p(x.lo).max(p(x.hi)), x.maybe_nan)
+        ValueRange::new(0.0, p(x.lo).max(p(x.hi)), x.maybe_nan).non_negative()
     } else {
         let (a, b) = (p(x.lo), p(x.hi));
-        ValueRange::new(a.min(b), a.max(b), x.maybe_nan)
+        ValueRange::new(a.min(b), a.max(b), x.maybe_nan).non_negative()
+    }
+}
+
+/// `a^b` (`f64::powf`) for a constant exponent `b`; unknown otherwise, and for a negative
+/// base with an integer exponent (a constant one of at most 64 is compiled to a product).
+fn pow(a: ValueRange, b: ValueRange) -> ValueRange {
+    let p = b.lo;
+    if b.hi != p || b.maybe_nan || !p.is_finite() {
+        return ValueRange::UNKNOWN;
+    }
+    if p == 0.0 {
+        return ValueRange::new(1.0, 1.0, a.maybe_nan);
+    }
+    if a.lo < 0.0 && p.fract() == 0.0 {
+        return ValueRange::UNKNOWN;
+    }
+    // A negative base with a fractional exponent is NaN: what is a number comes from [0, hi].
+    let (lo, nan) = if a.lo < 0.0 {
+        (0.0, true)
+    } else {
+        (a.lo, a.maybe_nan)
+    };
+    if a.hi < 0.0 {
+        return ValueRange::UNKNOWN;
+    }
+    if p > 0.0 {
+        ValueRange::new(lo.powf(p), a.hi.powf(p), nan).non_negative()
+    } else if lo > 0.0 {
+        ValueRange::new(a.hi.powf(p), lo.powf(p), nan).non_negative()
+    } else {
+        // A pole at zero.
+        ValueRange::new(a.hi.powf(p), f64::INFINITY, nan).non_negative()
     }
 }
 
@@ -265,10 +307,19 @@ pub(super) fn range_over(ops: &[Op], lo: DVec3, hi: DVec3, st: &mut [ValueRange]
                 sp -= 1;
                 let (a, b) = (st[sp - 1], st[sp]);
                 match *op {
-                    Op::Add => ValueRange::new(a.lo + b.lo, a.hi + b.hi, a.nan(&b)),
+                    Op::Add => {
+                        let sum = ValueRange::new(a.lo + b.lo, a.hi + b.hi, a.nan(&b));
+                        // The rounded sum of two non-negative numbers is not negative.
+                        if a.lo >= 0.0 && b.lo >= 0.0 {
+                            sum.non_negative()
+                        } else {
+                            sum
+                        }
+                    }
                     Op::Sub => ValueRange::new(a.lo - b.hi, a.hi - b.lo, a.nan(&b)),
                     Op::Mul => mul(a, b),
                     Op::Div => div(a, b),
+                    Op::Pow => pow(a, b),
                     _ => ValueRange::UNKNOWN,
                 }
             }
@@ -283,7 +334,7 @@ pub(super) fn range_over(ops: &[Op], lo: DVec3, hi: DVec3, st: &mut [ValueRange]
             Op::F1(f, shape) => range_f1(f, shape, top),
             Op::Abs => {
                 if top.contains_zero() {
-                    ValueRange::new(0.0, (-top.lo).max(top.hi), top.maybe_nan)
+                    ValueRange::new(0.0, (-top.lo).max(top.hi), top.maybe_nan).non_negative()
                 } else if top.lo > 0.0 {
                     top
                 } else {
@@ -333,6 +384,8 @@ mod tests {
             "min(sqrt(x), y)",
             "-x^2 + 3 - 2*y + 1/(1+z^2) - (0.5 - x)",
             "pow(x, 1.5) + x % 0.3 + atan2(y, z) + hypot(x, y)",
+            "pow(abs(x), 0.7) + y^0.5 - pow(y*y + 0.1, -1.5) + (x*x + z^2)^-0.5 + pow(z, 0)",
+            "sqrt(x^2 + y^2) + sqrt(z^4 + abs(x)) - pow(x, 2) * pow(y, 3)",
         ];
         let mut state = 0x9E37_79B9_7F4A_7C15u64;
         let mut rand = move || {
@@ -398,6 +451,23 @@ mod tests {
         ));
         assert!(
             (r.lo - 1f64.cos()).abs() < 1e-12 && (r.hi - 0.5f64.cos()).abs() < 1e-12,
+            "{r:?}"
+        );
+        // A sum of squares is not negative, so its root is a number: over a box on the axis
+        // the cone `sqrt(x^2 + y^2) - z` is known, not the other operand's range of a max.
+        let r = Expr::parse("max(sqrt(x^2 + y^2) - (1 - z), -z)")
+            .unwrap()
+            .range(&Aabb::new(
+                DVec3::new(0.0, -0.01, 0.99),
+                DVec3::new(0.01, 0.0, 1.0),
+            ));
+        assert!(!r.maybe_nan && r.lo > -0.02 && r.hi < 0.03, "{r:?}");
+        let r = Expr::parse("pow(x, 0.5)").unwrap().range(&Aabb::new(
+            DVec3::new(0.25, 0.0, 0.0),
+            DVec3::new(4.0, 0.0, 0.0),
+        ));
+        assert!(
+            !r.maybe_nan && r.lo <= 0.5 && r.lo > 0.49 && r.hi >= 2.0 && r.hi < 2.01,
             "{r:?}"
         );
         // A square root of a range reaching below zero may be NaN; a NaN operand of min

@@ -36,6 +36,8 @@ pub(super) enum Func {
     /// `sin`; not `sqrt`, `cbrt`, `floor`, `tan`).
     F1(fn(f64) -> f64, Shape, bool),
     F2(fn(f64, f64) -> f64),
+    /// `pow(a, b)`: `a^b`, with the power's interval range.
+    Pow,
     /// `abs`: a kink (see [`super::compile::Op::Abs`]).
     Abs,
     /// Variadic `min`, at least two arguments: a kink per argument after the first.
@@ -95,7 +97,7 @@ fn function(name: &str) -> Option<(Func, usize, Option<usize>)> {
             },
             up,
         ),
-        "pow" => f2(f64::powf),
+        "pow" => Some((Pow, 2, Some(2))),
         "atan2" => f2(f64::atan2),
         "hypot" => f2(f64::hypot),
         "mod" => f2(|a, b| a % b),

@@ -14,7 +14,8 @@
 //!
 //! * **Seeds.** The seed grid's cells that the surface may pass through (their corners'
 //!   values change sign, or the smallest is within a diagonal at the steepest slope along their
-//!   edges: a thin tip pokes through cells without putting a corner inside the solid) whose
+//!   edges and the expression's interval range over the cell holds 0: a thin tip pokes
+//!   through cells without putting a corner inside the solid) whose
 //!   corner normals, by differences of the grid's values, spread by more than half the feature
 //!   angle, unless a traced crease crosses it or a neighbour (the crease would be followed
 //!   here cell by cell for nothing).
@@ -22,8 +23,10 @@
 //!   may hold the surface (as above, values divided by the gradient's norm) whose corner
 //!   normals spread by more than half the feature angle, down to [`FINEST`] of the diagonal.
 //!   A smooth patch dies out within a few levels; a cone point keeps a bounded cluster of cells
-//!   around it; a curve along which the field is not smooth (`sqrt(x^2)`: a crease no kink
-//!   makes) keeps a number of cells that doubles each level and is dropped at [`MAX_CELLS`].
+//!   around it, whose extent shrinks with the cells; along a curve where the field is not
+//!   smooth (`sqrt(x^2)`: a crease no kink makes) the kept cells keep the curve's length and
+//!   are dropped once they are more than [`MAX_EXTENT`] cells across (or more than
+//!   [`MAX_CELLS`]).
 //! * **Test.** A cluster's center is searched again from a box of two seed cells centred on
 //!   it: a seed cell that a crease only touches at a corner keeps a cluster there as a cone
 //!   point does, but from the centred box the crease is followed across and the search gives
@@ -48,6 +51,7 @@ use super::super::crease_curves::{near_polyline, Grid};
 use super::{cells_total, Ctx};
 #[cfg(doc)]
 use crate::implicit::expr::Expr;
+use crate::surface::Aabb;
 
 /// Cells a search from one seed cell keeps per level at most; beyond, it follows a curve,
 /// not a point (a thin cone keeps some 200: the cells within two of its axis over the length
@@ -56,6 +60,11 @@ const MAX_CELLS: usize = 512;
 
 /// The share of its parent's spread of normals a kept cell must keep (see `descend`).
 const KEPT_SPREAD: f64 = 0.55;
+
+/// Cells across a kept group at most (see [`compact_groups`]): a needle of half-angle α keeps
+/// up to about 1.5 / tan α + 1 along its axis (17 at 5°). A curve spans its seed cell, 2^L
+/// cells at level L, so it is dropped at level 5 all the same.
+const MAX_EXTENT: f64 = 24.0;
 
 /// Side of the cells where the search stops, as a fraction of the bbox diagonal.
 const FINEST: f64 = 1e-8;
@@ -72,7 +81,7 @@ const PROBE_DIRECTIONS: usize = 96;
 /// half-angle 5° still holds one or two).
 const SHEET_DIRECTIONS: usize = 800;
 
-/// Normals and nearness to the surface on the seed grid, from its node values alone.
+/// Normals on the seed grid, from its node values alone.
 struct NodeNormals<'a> {
     grid: &'a Grid,
     values: &'a [f64],
@@ -97,39 +106,48 @@ impl NodeNormals<'_> {
         let l = grad.length();
         (l > 0.0 && l.is_finite()).then(|| grad / l)
     }
-
-    /// Whether the surface may pass through cell number `cell` (see [`may_hold_surface`]).
-    fn near(&self, cell: u32) -> bool {
-        let v = self.grid.cell_nodes(cell).map(|n| self.values[n]);
-        may_hold_surface(&v, self.grid.cell)
-    }
 }
 
-/// Whether the surface may pass through a box of side `size` whose corners (bits x, y, z)
-/// have the values `v`: they change sign, or the smallest is within a diagonal at the
-/// steepest slope along the box's edges (a thin tip pokes through boxes without putting a
-/// corner inside the solid). False when a value is not a number.
-fn may_hold_surface(v: &[f64; 8], size: DVec3) -> bool {
-    if !v.iter().all(|x| x.is_finite()) {
-        return false;
+/// What the values `v` at the corners (bits x, y, z) of a box of side `size` say of the
+/// surface in it.
+#[derive(PartialEq)]
+enum Corners {
+    /// They change sign: it passes through.
+    Cross,
+    /// The smallest is within a diagonal at the steepest slope along the box's edges: it may
+    /// pass (a thin tip pokes through boxes without putting a corner inside the solid).
+    Near,
+    /// Neither.
+    Far,
+}
+
+/// See [`Corners`]. Values that are not numbers are left out (`sqrt` of a sum that rounds
+/// below zero on a cone's axis).
+fn corners_say(v: &[f64; 8], size: DVec3) -> Corners {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for x in v.iter().filter(|x| x.is_finite()) {
+        lo = lo.min(*x);
+        hi = hi.max(*x);
     }
-    let (lo, hi) = v
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
-            (a.min(x), b.max(x))
-        });
     if lo <= 0.0 && hi >= 0.0 {
-        return true;
+        return Corners::Cross;
     }
     let mut slope = 0.0f64;
     for k in 0..8 {
         for a in 0..3 {
             if k & (1 << a) == 0 {
-                slope = slope.max((v[k | (1 << a)] - v[k]).abs() / size[a]);
+                let d = (v[k | (1 << a)] - v[k]).abs() / size[a];
+                if d.is_finite() {
+                    slope = slope.max(d);
+                }
             }
         }
     }
-    lo.abs().min(hi.abs()) <= slope * size.length()
+    if lo.abs().min(hi.abs()) <= slope * size.length() {
+        Corners::Near
+    } else {
+        Corners::Far
+    }
 }
 
 /// The corner `k` (bits x, y, z) of the unit cube.
@@ -163,7 +181,9 @@ impl Ctx<'_> {
         let found: Vec<DVec3> = (0..cells_total(grid) as u32)
             .into_par_iter()
             .filter(|&c| {
-                node_normals.near(c)
+                let nodes = grid.cell_nodes(c);
+                let min = grid.node_at(nodes[0]);
+                self.may_hold_surface(&nodes.map(|n| values[n]), min, grid.cell)
                     && !grid.near_crossed(c, crossed)
                     && spread_beyond(&grid.cell_nodes(c).map(|n| node_normals.at(n)), cos_half)
             })
@@ -194,6 +214,24 @@ impl Ctx<'_> {
                 .then_some(nearest)
             })
             .collect()
+    }
+
+    /// Whether the surface may pass through the box at `min` of side `size` whose corners
+    /// (bits x, y, z) have the values `v`: they change sign, or they are near it and the
+    /// expression's range over the box holds 0 (a slope that is infinite somewhere, as
+    /// `sqrt(abs(x))`'s, makes every corner near).
+    fn may_hold_surface(&self, v: &[f64; 8], min: DVec3, size: DVec3) -> bool {
+        match corners_say(v, size) {
+            Corners::Cross => true,
+            Corners::Far => false,
+            Corners::Near => {
+                let r = self.expr.range(&Aabb {
+                    min,
+                    max: min + size,
+                });
+                r.lo <= 0.0 && r.hi >= 0.0
+            }
+        }
     }
 
     /// The normal (unit gradient, by central differences of step `h`) at `x`, if defined.
@@ -249,7 +287,7 @@ impl Ctx<'_> {
                         let ijk = at + corner(k);
                         ijk.x as usize + 3 * ijk.y as usize + 9 * ijk.z as usize
                     });
-                    if !may_hold_surface(&index.map(|i| values[i]), size) {
+                    if !self.may_hold_surface(&index.map(|i| values[i]), c + at * size, size) {
                         continue;
                     }
                     let of_child = index.map(&mut normal);
@@ -261,12 +299,18 @@ impl Ctx<'_> {
                     return Vec::new();
                 }
             }
+            // Around a cone point the kept cells shrink with the level; along a curve they
+            // keep its length.
+            let next = compact_groups(next, size);
             if next.is_empty() {
                 return Vec::new();
             }
             cells = next;
         }
-        clusters(&cells, size)
+        groups(&cells, size)
+            .into_iter()
+            .map(|g| g.iter().map(|&i| cells[i] + 0.5 * size).sum::<DVec3>() / g.len() as f64)
+            .collect()
     }
 
     /// Whether the surface is one sheet around `a`: on a small sphere around it, the points
@@ -359,9 +403,9 @@ fn root(group: &mut [usize], mut i: usize) -> usize {
     i
 }
 
-/// The mean centers of the groups of `cells` (minimum corners, side `size`) that touch one
-/// another, transitively.
-fn clusters(cells: &[DVec3], size: DVec3) -> Vec<DVec3> {
+/// The groups of `cells` (minimum corners, side `size`) that touch one another, transitively,
+/// as indices into `cells`.
+fn groups(cells: &[DVec3], size: DVec3) -> Vec<Vec<usize>> {
     let reach = 1.01 * size.length();
     let mut group: Vec<usize> = (0..cells.len()).collect();
     for i in 0..cells.len() {
@@ -372,15 +416,34 @@ fn clusters(cells: &[DVec3], size: DVec3) -> Vec<DVec3> {
             }
         }
     }
-    let mut sums: Vec<(DVec3, f64)> = vec![(DVec3::ZERO, 0.0); cells.len()];
-    for (i, &cell) in cells.iter().enumerate() {
+    let mut members: Vec<Vec<usize>> = vec![Vec::new(); cells.len()];
+    for i in 0..cells.len() {
         let r = root(&mut group, i);
-        sums[r].0 += cell + 0.5 * size;
-        sums[r].1 += 1.0;
+        members[r].push(i);
     }
-    sums.into_iter()
-        .filter(|s| s.1 > 0.0)
-        .map(|(sum, n)| sum / n)
+    members.retain(|m| !m.is_empty());
+    members
+}
+
+/// The cells of `cells` (minimum corners, side `size`) in groups at most [`MAX_EXTENT`] cells
+/// across: a group that a cone point keeps shrinks with its cells, one along a curve does not.
+fn compact_groups(cells: Vec<DVec3>, size: DVec3) -> Vec<DVec3> {
+    let across = |members: &mut dyn Iterator<Item = DVec3>| {
+        let (mut lo, mut hi) = (DVec3::INFINITY, DVec3::NEG_INFINITY);
+        for c in members {
+            lo = lo.min(c);
+            hi = hi.max(c);
+        }
+        ((hi - lo) / size).max_element() + 1.0
+    };
+    if across(&mut cells.iter().copied()) <= MAX_EXTENT {
+        return cells;
+    }
+    groups(&cells, size)
+        .into_iter()
+        .filter(|g| across(&mut g.iter().map(|&i| cells[i])) <= MAX_EXTENT)
+        .flatten()
+        .map(|i| cells[i])
         .collect()
 }
 
