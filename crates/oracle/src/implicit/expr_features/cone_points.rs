@@ -20,8 +20,9 @@
 //!   angle, unless a traced crease crosses it or a neighbour (the crease would be followed
 //!   here cell by cell for nothing).
 //! * **Descent.** From each seed, cells are halved level by level, keeping the children that
-//!   may hold the surface (as above, values divided by the gradient's norm) whose corner
-//!   normals spread by more than half the feature angle, down to [`FINEST`] of the diagonal.
+//!   may hold the surface (as above) whose corner normals spread by more than half the feature
+//!   angle and by at least [`KEPT_SPREAD`] of their parent's, down to [`FINEST`] of the
+//!   diagonal.
 //!   A smooth patch dies out within a few levels; a cone point keeps a bounded cluster of cells
 //!   around it, whose extent shrinks with the cells; along a curve where the field is not
 //!   smooth (`sqrt(x^2)`: a crease no kink makes) the kept cells keep the curve's length and
@@ -53,12 +54,13 @@ use super::{cells_total, Ctx};
 use crate::implicit::expr::Expr;
 use crate::surface::Aabb;
 
-/// Cells a search from one seed cell keeps per level at most; beyond, it follows a curve,
-/// not a point (a thin cone keeps some 200: the cells within two of its axis over the length
-/// where its sides are within a cell of it).
+/// Cells a search from one seed cell keeps per level at most; beyond, it follows a curve or
+/// a surface, not a point (a cone point keeps a few dozen).
 const MAX_CELLS: usize = 512;
 
-/// The share of its parent's spread of normals a kept cell must keep (see `descend`).
+/// The share of its parent's spread of normals a kept cell must keep: on a smooth patch the
+/// spread halves with the cell; a child that has a cone point at a corner sees it from one
+/// side only and keeps about 0.6 of it.
 const KEPT_SPREAD: f64 = 0.55;
 
 /// Cells across a kept group at most (see [`compact_groups`]): a needle of half-angle α keeps
