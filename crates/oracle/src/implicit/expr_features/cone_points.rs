@@ -49,7 +49,7 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 use super::super::crease_curves::{near_polyline, Grid};
-use super::{cells_total, Ctx};
+use super::{cells_total, central_gradient, Ctx};
 #[cfg(doc)]
 use crate::implicit::expr::Expr;
 use crate::surface::Aabb;
@@ -104,9 +104,7 @@ impl NodeNormals<'_> {
             let steps = (hi - lo) / stride[a];
             grad[a] = (self.values[hi] - self.values[lo]) / (steps as f64 * g.cell[a]);
         }
-        let grad = DVec3::from_array(grad);
-        let l = grad.length();
-        (l > 0.0 && l.is_finite()).then(|| grad / l)
+        unit(DVec3::from_array(grad))
     }
 }
 
@@ -152,6 +150,12 @@ fn corners_say(v: &[f64; 8], size: DVec3) -> Corners {
     }
 }
 
+/// `g` scaled to unit length, if it is a nonzero finite vector.
+fn unit(g: DVec3) -> Option<DVec3> {
+    let l = g.length();
+    (l > 0.0 && l.is_finite()).then(|| g / l)
+}
+
 /// The corner `k` (bits x, y, z) of the unit cube.
 fn corner(k: usize) -> DVec3 {
     DVec3::new((k & 1) as f64, ((k >> 1) & 1) as f64, (k >> 2) as f64)
@@ -182,17 +186,15 @@ impl Ctx<'_> {
         let node_normals = NodeNormals { grid, values };
         let found: Vec<DVec3> = (0..cells_total(grid) as u32)
             .into_par_iter()
-            .filter(|&c| {
+            .filter_map(|c| {
                 let nodes = grid.cell_nodes(c);
                 let min = grid.node_at(nodes[0]);
-                self.may_hold_surface(&nodes.map(|n| values[n]), min, grid.cell)
+                (self.may_hold_surface(&nodes.map(|n| values[n]), min, grid.cell)
                     && !grid.near_crossed(c, crossed)
-                    && spread_beyond(&grid.cell_nodes(c).map(|n| node_normals.at(n)), cos_half)
+                    && spread_beyond(&nodes.map(|n| node_normals.at(n)), cos_half))
+                .then_some(min)
             })
-            .flat_map_iter(|c| {
-                let min = grid.node_at(grid.cell_nodes(c)[0]);
-                self.descend(min, grid.cell, cos_half)
-            })
+            .flat_map_iter(|min| self.descend(min, grid.cell, cos_half))
             .collect();
         let mut distinct: Vec<DVec3> = Vec::new();
         for p in found {
@@ -236,24 +238,15 @@ impl Ctx<'_> {
         }
     }
 
-    /// The normal (unit gradient, by central differences of step `h`) at `x`, if defined.
-    fn normal_at(&self, x: DVec3, h: f64) -> Option<DVec3> {
-        let g = self.gradient_with(x, h);
-        let l = g.length();
-        (l > 0.0 && l.is_finite()).then(|| g / l)
-    }
-
     /// The normal at `x` (where the value is `v`) by forward differences of step `h`.
     fn forward_normal(&self, x: DVec3, v: f64, h: f64) -> Option<DVec3> {
         let d = |e: DVec3| (self.expr.eval(x + h * e) - v) / h;
-        let g = DVec3::new(d(DVec3::X), d(DVec3::Y), d(DVec3::Z));
-        let l = g.length();
-        (l > 0.0 && l.is_finite()).then(|| g / l)
+        unit(DVec3::new(d(DVec3::X), d(DVec3::Y), d(DVec3::Z)))
     }
 
+    /// The expression's gradient at `x` by central differences of step `h`.
     fn gradient_with(&self, x: DVec3, h: f64) -> DVec3 {
-        let d = |e: DVec3| (self.expr.eval(x + h * e) - self.expr.eval(x - h * e)) / (2.0 * h);
-        DVec3::new(d(DVec3::X), d(DVec3::Y), d(DVec3::Z))
+        central_gradient(|p| self.expr.eval(p), x, h)
     }
 
     /// The centers of the clusters of cells that the search from the cell at `min` of side
@@ -373,7 +366,7 @@ impl Ctx<'_> {
                     if v.abs() <= 1e-6 * rho * gg.sqrt() {
                         let d = p.distance(a);
                         return (d > 0.2 * rho && d < 5.0 * rho)
-                            .then(|| self.normal_at(p, h))
+                            .then(|| unit(self.gradient_with(p, h)))
                             .flatten();
                     }
                     p -= (v / gg) * g;

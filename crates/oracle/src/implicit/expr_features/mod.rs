@@ -118,6 +118,12 @@ impl Expr {
     }
 }
 
+/// The gradient of `f` at `x` by central differences of step `h`.
+fn central_gradient(f: impl Fn(DVec3) -> f64, x: DVec3, h: f64) -> DVec3 {
+    let d = |e: DVec3| (f(x + h * e) - f(x - h * e)) / (2.0 * h);
+    DVec3::new(d(DVec3::X), d(DVec3::Y), d(DVec3::Z))
+}
+
 /// The number of cells of `grid`.
 fn cells_total(grid: &Grid) -> usize {
     grid.n.iter().product()
@@ -174,8 +180,7 @@ impl<'a> Ctx<'a> {
 
     /// The gradient of `f` at `x` by central differences.
     fn gradient(&self, f: impl Fn(DVec3) -> f64, x: DVec3) -> DVec3 {
-        let d = |e: DVec3| (f(x + self.h * e) - f(x - self.h * e)) / (2.0 * self.h);
-        DVec3::new(d(DVec3::X), d(DVec3::Y), d(DVec3::Z))
+        central_gradient(f, x, self.h)
     }
 
     /// Sheet `s` at `x`: its value over its gradient's norm (a length), its unit normal, and
