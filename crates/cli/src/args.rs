@@ -122,8 +122,8 @@ pub struct RemeshOpts {
     #[arg(long = "input", value_enum, default_value_t = InputMode::Auto)]
     pub input_mode: InputMode,
     /// Sharp features to keep: ANGLE (degrees) protects every edge whose faces' normals
-    /// differ by more than ANGLE, chained into curves, plus the boundary with --allow-open;
-    /// `off` rounds creases off at the size bound; FILE reads polylines (CGAL's
+    /// differ by ANGLE or more (within 0.01°), chained into curves, plus the boundary with
+    /// --allow-open; `off` rounds creases off at the size bound; FILE reads polylines (CGAL's
     /// .polylines.txt: per line a point count, then x y z per point). Protected curves come
     /// out as chains of mesh edges and their corners as vertices. For the winding-number
     /// solid (--input solid, or auto on a dirty input) ANGLE selects the creases of the
@@ -194,7 +194,7 @@ pub struct ImplicitArgs {
     #[arg(long)]
     pub list: bool,
     /// Sharp features to keep: ANGLE (degrees) protects the creases whose two sides' normals
-    /// differ by more than ANGLE: of a built-in SDF tree (box edges, cylinder rims, and where
+    /// differ by ANGLE or more: of a built-in SDF tree (box edges, cylinder rims, and where
     /// the surfaces of a union, intersection or difference meet), or of an expression (where
     /// its smooth pieces meet at abs, min, max or clamp: 'max(abs(x), abs(y), abs(z)) - 1' has
     /// a cube's edges and corners; and its cone points, such as the tip of

@@ -1,11 +1,12 @@
 //! Sharp features of a triangle mesh: crease edges chained into curves, and corners.
 //!
-//! An edge is a *feature edge* when the normals of its two faces differ by more than the
-//! feature angle (CGAL's `detect_features` convention: 0° is flat, 180° a knife edge), when it
+//! An edge is a *feature edge* when the normals of its two faces differ by the feature angle or
+//! more (CGAL's `detect_features` convention: 0° is flat, 180° a knife edge; "or more" within
+//! [`ANGLE_TOLERANCE_DEG`], see [`cos_limit`]), when it
 //! is used by one face only (a boundary, if asked for) or by three or more (sheets meeting
 //! along a seam). Feature edges are chained into [`FeatureCurve`]s between *corners*: a corner
 //! is a vertex where the number of feature edges is not two (a curve's end, or a junction of
-//! three or more curves), or where a curve turns by more than the feature angle. Closed chains
+//! three or more curves), or where a curve turns by the feature angle or more. Closed chains
 //! without a corner stay closed curves.
 
 use glam::DVec3;
@@ -80,11 +81,30 @@ impl Features {
     }
 }
 
+/// How close to the feature angle an angle counts as reaching it, in degrees.
+///
+/// An edge of a hexagonal prism turns by exactly 60°, the default feature angle, and so does its
+/// outline at every corner; computed from rounded coordinates (an STL's `f32`s) those angles
+/// come out a few 1e-6° above or below 60°, and a strict comparison kept some of the six edges
+/// and rounded the others. Angles within this tolerance below the feature angle count as
+/// reaching it, so such edges are all features whatever the rounding; it is far below any angle
+/// a user would tell apart from the one asked for.
+pub const ANGLE_TOLERANCE_DEG: f64 = 0.01;
+
+/// The cosine below which two unit vectors differ by the feature angle `angle_deg` or more
+/// (within [`ANGLE_TOLERANCE_DEG`]): compare `a.dot(b) < cos_limit(angle)`.
+pub fn cos_limit(angle_deg: f64) -> f64 {
+    (angle_deg - ANGLE_TOLERANCE_DEG)
+        .max(0.0)
+        .to_radians()
+        .cos()
+}
+
 /// What [`detect_features`] treats as a feature.
 #[derive(Copy, Clone, Debug, PartialEq)]
 pub struct FeatureOptions {
-    /// Feature angle in degrees: edges whose face normals differ by more are creases, and
-    /// curves turning by more at a vertex get a corner there.
+    /// Feature angle in degrees: edges whose face normals differ by this or more are creases,
+    /// and curves turning by this or more at a vertex get a corner there (see [`cos_limit`]).
     pub angle_deg: f64,
     /// Whether boundary edges (one face) are features.
     pub boundary: bool,
@@ -103,7 +123,7 @@ impl Default for FeatureOptions {
 pub fn feature_edges(mesh: &TriMesh, options: &FeatureOptions) -> Vec<[u32; 2]> {
     let table = EdgeTable::new(mesh.num_vertices(), &mesh.triangles);
     let normals = mesh.face_normals();
-    let cos_limit = options.angle_deg.to_radians().cos();
+    let cos_limit = cos_limit(options.angle_deg);
     let mut out = Vec::new();
     for e in 0..table.len() as u32 {
         let uses = table.uses(e);
@@ -143,11 +163,11 @@ pub fn detect_features(mesh: &TriMesh, options: &FeatureOptions) -> Features {
 }
 
 /// Chains `edges` (vertex pairs over `positions`) into curves between corners; a vertex of
-/// degree two whose edges turn by more than `angle_deg` is a corner too.
+/// degree two whose edges turn by `angle_deg` or more is a corner too.
 pub fn chain_edges(positions: &[DVec3], edges: &[[u32; 2]], angle_deg: f64) -> Features {
     let n = positions.len();
     let adjacency = edge_adjacency(n, edges);
-    let cos_turn = angle_deg.to_radians().cos();
+    let cos_turn = cos_limit(angle_deg);
     let is_corner: Vec<bool> = (0..n)
         .map(|v| match adjacency[v].as_slice() {
             [] => false,
@@ -353,6 +373,54 @@ mod tests {
         // With the open bottom as a feature too: two loops.
         let both = detect_features(&mesh, &FeatureOptions::default());
         assert_eq!(both.curves.len(), 2);
+    }
+
+    /// A closed hexagonal prism (radius 1, height 0.8) turned by `turn` about a skew axis, its
+    /// coordinates rounded to `f32` as an STL stores them.
+    fn hexagonal_prism(turn: f64) -> TriMesh {
+        let rotation = glam::DQuat::from_axis_angle(DVec3::new(1.0, 2.0, 3.0).normalize(), turn);
+        let mut p = Vec::new();
+        for k in 0..6 {
+            let a = std::f64::consts::TAU * k as f64 / 6.0;
+            for z in [0.0, 0.8] {
+                p.push(DVec3::new(a.cos(), a.sin(), z));
+            }
+        }
+        p.push(DVec3::new(0.0, 0.0, 0.0));
+        p.push(DVec3::new(0.0, 0.0, 0.8));
+        let p = p
+            .into_iter()
+            .map(|q| (rotation * q).as_vec3().as_dvec3())
+            .collect();
+        let mut t = Vec::new();
+        for k in 0..6u32 {
+            let (b0, t0, b1, t1) = (2 * k, 2 * k + 1, (2 * k + 2) % 12, (2 * k + 3) % 12);
+            t.extend([[b0, b1, t1], [b0, t1, t0], [t0, t1, 13], [b1, b0, 12]]);
+        }
+        TriMesh::new(p, t)
+    }
+
+    #[test]
+    fn every_edge_of_a_hexagonal_prism_is_sharp_at_60_degrees() {
+        // Its faces meet at exactly 60° and its outlines turn by exactly 60°: rounding put the
+        // normals' angles a little above or below 60°, and a strict comparison found 2 of the
+        // 6 side edges and 4 of the 12 corners on a hexagonal nut.
+        for k in 0..24 {
+            let f = detect_features(
+                &hexagonal_prism(0.37 * k as f64),
+                &FeatureOptions::default(),
+            );
+            assert_eq!((f.curves.len(), f.corners.len()), (18, 12), "turn {k}");
+        }
+        // Just above 60° only the rims (90°) are, two loops without corners.
+        let above = FeatureOptions {
+            angle_deg: 60.1,
+            boundary: true,
+        };
+        let f = detect_features(&hexagonal_prism(1.0), &above);
+        assert!(f.corners.is_empty(), "{:?}", f.corners);
+        assert_eq!(f.curves.len(), 2);
+        assert!(f.curves.iter().all(|c| c.closed && c.points.len() == 6));
     }
 
     #[test]

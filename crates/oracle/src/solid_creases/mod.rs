@@ -143,7 +143,7 @@ pub(crate) fn analyse(solid: &WindingSolid, options: &CreaseOptions) -> (Feature
             }
         }
     }
-    let cos_limit = options.angle_deg.to_radians().cos();
+    let cos_limit = mesh::features::cos_limit(options.angle_deg);
     let mut pieces =
         overlaps::split_overlaps(edge_pieces(solid, &edge_cuts, cos_limit), 1e-9 * diag);
     pieces.extend(chord_pieces(solid, &pairs, &chords));

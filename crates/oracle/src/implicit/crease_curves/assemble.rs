@@ -31,7 +31,7 @@ pub(in crate::implicit) fn assemble(pieces: Vec<Piece>, weld: f64, angle_deg: f6
     split_at_corners(&mut pieces, &corners, weld);
     let pieces: Vec<Piece> = pieces.into_iter().map(|p| clean(p, weld)).collect();
     let pieces = drop_duplicates(pieces, DUPLICATE * weld);
-    let cos_turn = angle_deg.to_radians().cos();
+    let cos_turn = mesh::features::cos_limit(angle_deg);
     let pieces: Vec<Piece> = pieces
         .into_iter()
         .flat_map(|p| split_at_turns(p, cos_turn))
@@ -172,7 +172,7 @@ fn interior_hit(p: &Piece, c: DVec3, weld: f64) -> Option<usize> {
     (0..segments).find(|&k| segment_distance(p.points[k], p.points[(k + 1) % n], c) < weld)
 }
 
-/// `p` split at its points where the polyline turns by more than the feature angle.
+/// `p` split at its points where the polyline turns by the feature angle or more.
 fn split_at_turns(p: Piece, cos_turn: f64) -> Vec<Piece> {
     let n = p.points.len();
     let turns = |i: usize| {

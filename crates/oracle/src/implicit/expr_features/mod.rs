@@ -173,7 +173,7 @@ impl<'a> Ctx<'a> {
             probe: 1e-6 * diag,
             weld: 1e-6 * diag,
             angle: angle_deg.to_radians(),
-            cos_angle: angle_deg.to_radians().cos(),
+            cos_angle: mesh::features::cos_limit(angle_deg),
             cos_floor: (0.25 * angle_deg).to_radians().cos(),
         }
     }

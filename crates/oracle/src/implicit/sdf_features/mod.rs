@@ -190,7 +190,7 @@ impl<'a> Ctx<'a> {
             tol: 1e-11 * diag,
             probe: 1e-7 * diag,
             weld: 1e-6 * diag,
-            cos_angle: angle_deg.to_radians().cos(),
+            cos_angle: mesh::features::cos_limit(angle_deg),
             cos_floor: (0.25 * angle_deg).to_radians().cos(),
             right_angles: angle_deg < 90.0,
         }
