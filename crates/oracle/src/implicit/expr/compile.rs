@@ -2,6 +2,7 @@
 //! multiplications, operations with a constant operand fused into one instruction.
 
 use super::parser::{BinOp, Func, Node};
+use super::singular::Singular;
 
 /// Evaluates the constant subtrees of `n`.
 pub(super) fn fold(n: Node) -> Node {
@@ -23,7 +24,7 @@ pub(super) fn fold(n: Node) -> Node {
             match nums {
                 Some(v) => Node::Num(match f {
                     Func::F1(g, ..) => g(v[0]),
-                    Func::F2(g) => g(v[0], v[1]),
+                    Func::F2(g, _) => g(v[0], v[1]),
                     Func::Pow => v[0].powf(v[1]),
                     Func::Abs => v[0].abs(),
                     Func::Min => v[1..].iter().fold(v[0], |acc, &x| acc.min(x)),
@@ -61,8 +62,9 @@ pub(super) enum Op {
     Cube,
     PowI(i32),
     /// A one-argument function and its interval shape.
-    F1(fn(f64) -> f64, super::interval::Shape),
-    F2(fn(f64, f64) -> f64),
+    F1(fn(f64) -> f64, super::interval::Shape, Singular),
+    /// A two-argument function and where it is not smooth.
+    F2(fn(f64, f64) -> f64, Singular),
     /// `|top|`, a kink: one branch choice (`top ≥ 0`).
     Abs,
     /// `min(a, b)` of the two top entries, a kink: one branch choice (`a` chosen).
@@ -151,10 +153,10 @@ impl Compiler {
                 }
             },
             Node::Call(f, args) => match f {
-                Func::F1(g, shape, smooth) => {
-                    self.singular |= !smooth;
+                Func::F1(g, shape, singular) => {
+                    self.singular |= *singular != Singular::Never;
                     self.emit(&args[0]);
-                    self.push(Op::F1(*g, *shape), 0);
+                    self.push(Op::F1(*g, *shape, *singular), 0);
                 }
                 Func::Pow => {
                     // As `^` with an operand that is not a constant integer, including its
@@ -164,12 +166,12 @@ impl Compiler {
                     self.emit(&args[1]);
                     self.push(Op::Pow, -1);
                 }
-                Func::F2(g) => {
+                Func::F2(g, singular) => {
                     // atan2, hypot, mod: each has points where it is not smooth.
-                    self.singular = true;
+                    self.singular |= *singular != Singular::Never;
                     self.emit(&args[0]);
                     self.emit(&args[1]);
-                    self.push(Op::F2(*g), -1);
+                    self.push(Op::F2(*g, *singular), -1);
                 }
                 Func::Abs => {
                     self.emit(&args[0]);

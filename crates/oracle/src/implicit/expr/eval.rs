@@ -130,8 +130,8 @@ pub(super) fn run_with(ops: &[Op], p: DVec3, st: &mut [f64], kinks: &mut impl Ki
                 st[sp - 1] = v * v * v;
             }
             Op::PowI(n) => st[sp - 1] = powi(st[sp - 1], n),
-            Op::F1(f, _) => st[sp - 1] = f(st[sp - 1]),
-            Op::F2(f) => {
+            Op::F1(f, ..) => st[sp - 1] = f(st[sp - 1]),
+            Op::F2(f, _) => {
                 sp -= 1;
                 st[sp - 1] = f(st[sp - 1], st[sp]);
             }

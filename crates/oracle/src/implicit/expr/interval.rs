@@ -72,7 +72,7 @@ impl ValueRange {
         }
     }
 
-    fn contains_zero(&self) -> bool {
+    pub(super) fn contains_zero(&self) -> bool {
         self.lo <= 0.0 && self.hi >= 0.0
     }
 
@@ -279,9 +279,24 @@ fn max(a: ValueRange, b: ValueRange) -> ValueRange {
 /// The range of `ops` over the box `[lo, hi]`, on the stack `st` (at least the compiled
 /// maximum depth).
 pub(super) fn range_over(ops: &[Op], lo: DVec3, hi: DVec3, st: &mut [ValueRange]) -> ValueRange {
+    ranges_until(ops, lo, hi, st, |_, _| false).unwrap_or(ValueRange::UNKNOWN)
+}
+
+/// As [`range_over`], but `stop` sees each operation with the stack of ranges below it (its
+/// arguments on top) first, and `None` comes back as soon as it says stop.
+pub(super) fn ranges_until(
+    ops: &[Op],
+    lo: DVec3,
+    hi: DVec3,
+    st: &mut [ValueRange],
+    mut stop: impl FnMut(&Op, &[ValueRange]) -> bool,
+) -> Option<ValueRange> {
     let vars = [(lo.x, hi.x), (lo.y, hi.y), (lo.z, hi.z)];
     let mut sp = 0usize;
     for op in ops {
+        if stop(op, &st[..sp]) {
+            return None;
+        }
         let top = if sp > 0 {
             st[sp - 1]
         } else {
@@ -331,7 +346,7 @@ pub(super) fn range_over(ops: &[Op], lo: DVec3, hi: DVec3, st: &mut [ValueRange]
             Op::Square => powi(top, 2),
             Op::Cube => powi(top, 3),
             Op::PowI(n) => powi(top, n),
-            Op::F1(f, shape) => range_f1(f, shape, top),
+            Op::F1(f, shape, _) => range_f1(f, shape, top),
             Op::Abs => {
                 if top.contains_zero() {
                     ValueRange::new(0.0, (-top.lo).max(top.hi), top.maybe_nan).non_negative()
@@ -357,7 +372,7 @@ pub(super) fn range_over(ops: &[Op], lo: DVec3, hi: DVec3, st: &mut [ValueRange]
         };
         st[sp - 1] = r;
     }
-    st[0]
+    Some(st[0])
 }
 
 #[cfg(test)]

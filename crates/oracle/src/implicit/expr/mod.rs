@@ -24,6 +24,7 @@ mod eval;
 mod interval;
 mod lexer;
 mod parser;
+mod singular;
 
 pub use interval::ValueRange;
 
@@ -247,6 +248,25 @@ impl Expr {
         } else {
             let mut st = vec![ValueRange::UNKNOWN; self.max_depth];
             interval::range_over(&self.ops, b.min, b.max, &mut st)
+        }
+    }
+
+    /// Whether a function that is not smooth everywhere (see
+    /// [`Expr::has_singular_functions`]) may be evaluated, somewhere in the box `b`, where it
+    /// is not smooth: `sqrt` or `ln` at an argument of 0 or less, a quotient at a zero
+    /// denominator, `floor` at an integer. By interval arithmetic, so `false` is certain: the
+    /// field is smooth over `b` off its kinks, and its surface has no cone point there.
+    pub(crate) fn may_be_singular(&self, b: &Aabb) -> bool {
+        if !self.singular {
+            return false;
+        }
+        let breaks = |op: &Op, st: &[ValueRange]| singular::op_may_break(op, st);
+        if self.max_depth <= 16 {
+            let mut st = [ValueRange::UNKNOWN; 16];
+            interval::ranges_until(&self.ops, b.min, b.max, &mut st, breaks).is_none()
+        } else {
+            let mut st = vec![ValueRange::UNKNOWN; self.max_depth];
+            interval::ranges_until(&self.ops, b.min, b.max, &mut st, breaks).is_none()
         }
     }
 

@@ -2,6 +2,7 @@
 
 use super::interval::Shape;
 use super::lexer::Tok;
+use super::singular::Singular;
 use super::ExprError;
 
 /// A binary operator.
@@ -32,10 +33,11 @@ impl BinOp {
 #[derive(Clone, Copy, Debug)]
 pub(super) enum Func {
     /// A one-argument function, how it maps an interval (see [`super::interval`]), and
-    /// whether it is smooth wherever it is defined, up to the ends of its domain (`exp`,
-    /// `sin`; not `sqrt`, `cbrt`, `floor`, `tan`).
-    F1(fn(f64) -> f64, Shape, bool),
-    F2(fn(f64, f64) -> f64),
+    /// where it is not smooth (`exp` and `sin` nowhere they are defined; `sqrt`, `cbrt`,
+    /// `floor`, `tan` somewhere).
+    F1(fn(f64) -> f64, Shape, Singular),
+    /// A two-argument function and where it is not smooth.
+    F2(fn(f64, f64) -> f64, Singular),
     /// `pow(a, b)`: `a^b`, with the power's interval range.
     Pow,
     /// `abs`: a kink (see [`super::compile::Op::Abs`]).
@@ -59,32 +61,34 @@ pub(super) enum Node {
 
 fn function(name: &str) -> Option<(Func, usize, Option<usize>)> {
     use Func::*;
-    let f1 = |f: fn(f64) -> f64, shape: Shape| Some((F1(f, shape, true), 1, Some(1)));
+    let f1 = |f: fn(f64) -> f64, shape: Shape| Some((F1(f, shape, Singular::Never), 1, Some(1)));
     // Not smooth somewhere: an infinite slope or a pole (sqrt, ln, tan, ...) or a jump.
-    let singular = |f: fn(f64) -> f64, shape: Shape| Some((F1(f, shape, false), 1, Some(1)));
+    let singular =
+        |f: fn(f64) -> f64, shape: Shape, at: Singular| Some((F1(f, shape, at), 1, Some(1)));
     let inf = f64::INFINITY;
     let up = Shape::Increasing(-inf, inf);
-    let f2 = |f: fn(f64, f64) -> f64| Some((F2(f), 2, Some(2)));
+    let f2 = |f: fn(f64, f64) -> f64, at: Singular| Some((F2(f, at), 2, Some(2)));
+    let ends = Singular::DomainEnds;
     match name {
-        "sqrt" => singular(f64::sqrt, Shape::Increasing(0.0, inf)),
+        "sqrt" => singular(f64::sqrt, Shape::Increasing(0.0, inf), ends),
         "abs" => Some((Abs, 1, Some(1))),
         "exp" => f1(f64::exp, up),
-        "ln" | "log" => singular(f64::ln, Shape::Increasing(0.0, inf)),
-        "log10" => singular(f64::log10, Shape::Increasing(0.0, inf)),
-        "log2" => singular(f64::log2, Shape::Increasing(0.0, inf)),
+        "ln" | "log" => singular(f64::ln, Shape::Increasing(0.0, inf), ends),
+        "log10" => singular(f64::log10, Shape::Increasing(0.0, inf), ends),
+        "log2" => singular(f64::log2, Shape::Increasing(0.0, inf), ends),
         "sin" => f1(f64::sin, Shape::Sin),
         "cos" => f1(f64::cos, Shape::Cos),
-        "tan" => singular(f64::tan, Shape::Tan),
-        "asin" => singular(f64::asin, Shape::Increasing(-1.0, 1.0)),
-        "acos" => singular(f64::acos, Shape::Decreasing(-1.0, 1.0)),
+        "tan" => singular(f64::tan, Shape::Tan, Singular::TanPoles),
+        "asin" => singular(f64::asin, Shape::Increasing(-1.0, 1.0), ends),
+        "acos" => singular(f64::acos, Shape::Decreasing(-1.0, 1.0), ends),
         "atan" => f1(f64::atan, up),
         "sinh" => f1(f64::sinh, up),
         "cosh" => f1(f64::cosh, Shape::Cosh),
         "tanh" => f1(f64::tanh, up),
-        "floor" => singular(f64::floor, up),
-        "ceil" => singular(f64::ceil, up),
-        "round" => singular(f64::round, up),
-        "cbrt" => singular(f64::cbrt, up),
+        "floor" => singular(f64::floor, up, Singular::Integers),
+        "ceil" => singular(f64::ceil, up, Singular::Integers),
+        "round" => singular(f64::round, up, Singular::HalfIntegers),
+        "cbrt" => singular(f64::cbrt, up, Singular::Zero),
         "sign" => singular(
             |v| {
                 if v > 0.0 {
@@ -96,11 +100,12 @@ fn function(name: &str) -> Option<(Func, usize, Option<usize>)> {
                 }
             },
             up,
+            Singular::Zero,
         ),
         "pow" => Some((Pow, 2, Some(2))),
-        "atan2" => f2(f64::atan2),
-        "hypot" => f2(f64::hypot),
-        "mod" => f2(|a, b| a % b),
+        "atan2" => f2(f64::atan2, Singular::Atan2),
+        "hypot" => f2(f64::hypot, Singular::BothZero),
+        "mod" => f2(|a, b| a % b, Singular::Anywhere),
         "min" => Some((Min, 2, None)),
         "max" => Some((Max, 2, None)),
         "clamp" => Some((Clamp, 3, Some(3))),

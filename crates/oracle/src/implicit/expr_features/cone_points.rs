@@ -18,11 +18,15 @@
 //!   through cells without putting a corner inside the solid) whose
 //!   corner normals, by differences of the grid's values, spread by more than half the feature
 //!   angle, unless a traced crease crosses it or a neighbour (the crease would be followed
-//!   here cell by cell for nothing).
+//!   here cell by cell for nothing), and where a function of the expression may be evaluated
+//!   where it is not smooth ([`Expr::may_be_singular`]: `sqrt`'s argument may be 0 or less in
+//!   the cell). Elsewhere the field is smooth off its kinks and a spread of normals is
+//!   curvature: on a sphere with bumps at the grid's scale every surface cell spread by more
+//!   than 30° and was followed down for nothing.
 //! * **Descent.** From each seed, cells are halved level by level, keeping the children that
-//!   may hold the surface (as above) whose corner normals spread by more than half the feature
-//!   angle and by at least [`KEPT_SPREAD`] of their parent's, down to [`FINEST`] of the
-//!   diagonal.
+//!   may hold the surface and may be singular (as above) whose corner normals spread by more
+//!   than half the feature angle and by at least [`KEPT_SPREAD`] of their parent's, down to
+//!   [`FINEST`] of the diagonal.
 //!   A smooth patch dies out within a few levels; a cone point keeps a bounded cluster of cells
 //!   around it, whose extent shrinks with the cells; along a curve where the field is not
 //!   smooth (`sqrt(x^2)`: a crease no kink makes) the kept cells keep the curve's length and
@@ -191,7 +195,8 @@ impl Ctx<'_> {
                 let min = grid.node_at(nodes[0]);
                 (self.may_hold_surface(&nodes.map(|n| values[n]), min, grid.cell)
                     && !grid.near_crossed(c, crossed)
-                    && spread_beyond(&nodes.map(|n| node_normals.at(n)), cos_half))
+                    && spread_beyond(&nodes.map(|n| node_normals.at(n)), cos_half)
+                    && self.may_be_singular(min, grid.cell))
                 .then_some(min)
             })
             .flat_map_iter(|min| self.descend(min, grid.cell, cos_half))
@@ -238,6 +243,16 @@ impl Ctx<'_> {
         }
     }
 
+    /// Whether a function of the expression may be evaluated where it is not smooth in the box
+    /// at `min` of side `size` ([`Expr::may_be_singular`]): elsewhere the field is smooth off
+    /// its kinks, and a spread of normals there is curvature, not a cone point.
+    fn may_be_singular(&self, min: DVec3, size: DVec3) -> bool {
+        self.expr.may_be_singular(&Aabb {
+            min,
+            max: min + size,
+        })
+    }
+
     /// The normal at `x` (where the value is `v`) by forward differences of step `h`.
     fn forward_normal(&self, x: DVec3, v: f64, h: f64) -> Option<DVec3> {
         let d = |e: DVec3| (self.expr.eval(x + h * e) - v) / h;
@@ -282,12 +297,15 @@ impl Ctx<'_> {
                         let ijk = at + corner(k);
                         ijk.x as usize + 3 * ijk.y as usize + 9 * ijk.z as usize
                     });
-                    if !self.may_hold_surface(&index.map(|i| values[i]), c + at * size, size) {
+                    let child = c + at * size;
+                    if !self.may_hold_surface(&index.map(|i| values[i]), child, size)
+                        || !self.may_be_singular(child, size)
+                    {
                         continue;
                     }
                     let of_child = index.map(&mut normal);
                     if spread(&of_child) > floor {
-                        next.push(c + at * size);
+                        next.push(child);
                     }
                 }
                 if next.len() > MAX_CELLS {
