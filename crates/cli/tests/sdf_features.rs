@@ -263,6 +263,71 @@ fn cone_points_of_an_expression_are_output_vertices_at_the_defaults() {
     assert_eq!(check["genus"], 0, "{check}");
 }
 
+/// The triangles (vertex indices, from 0) of an OBJ file of triangles.
+fn obj_triangles(path: &Path) -> Vec<[usize; 3]> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .filter_map(|l| l.strip_prefix("f "))
+        .map(|l| {
+            let v: Vec<usize> = l
+                .split_whitespace()
+                .map(|t| t.split('/').next().unwrap().parse::<usize>().unwrap() - 1)
+                .collect();
+            [v[0], v[1], v[2]]
+        })
+        .collect()
+}
+
+/// The smallest angle of a triangle, in degrees.
+fn min_angle_deg(p: [[f64; 3]; 3]) -> f64 {
+    let sub = |a: [f64; 3], b: [f64; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    (0..3)
+        .map(|k| {
+            let (u, v) = (sub(p[(k + 1) % 3], p[k]), sub(p[(k + 2) % 3], p[k]));
+            (dot(u, v) / (dot(u, u) * dot(v, v)).sqrt())
+                .acos()
+                .to_degrees()
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+#[test]
+fn a_thin_cone_tip_gets_a_fan_of_a_few_wide_triangles() {
+    // The spindle's tips have a half-angle of 16.7°, so the angles around each add up to
+    // 104°. With balls as large as the size bound allows, the distance bound wanted many
+    // points on the ring around each ball: fans of 8 and 6 triangles, the thinnest 7°. A ball
+    // sized for a ring of three points gives three triangles of about 35° at the tip.
+    let spindle = "max(sqrt(x^2+y^2) - 0.3*(1-abs(z)), abs(z) - 1)";
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("spindle.obj");
+    let run = json_ok(
+        &implicit(spindle, &out, &["--bbox", "-0.5,-0.5,-1.2,0.5,0.5,1.2"]),
+        "spindle",
+    );
+    assert_protected(&run, "spindle");
+    assert_eq!(run["genus"], 0, "{run}");
+    let verts = obj_vertices(&out);
+    let triangles = obj_triangles(&out);
+    for tip in [[0.0, 0.0, 1.0], [0.0, 0.0, -1.0]] {
+        assert_vertex_at(&verts, tip);
+        let at = (0..verts.len())
+            .min_by(|&a, &b| {
+                let d = |v: [f64; 3]| (0..3).map(|k| (v[k] - tip[k]).powi(2)).sum::<f64>();
+                d(verts[a]).total_cmp(&d(verts[b]))
+            })
+            .unwrap();
+        let fan: Vec<f64> = triangles
+            .iter()
+            .filter(|t| t.contains(&at))
+            .map(|t| min_angle_deg(t.map(|i| verts[i])))
+            .collect();
+        assert!((3..=4).contains(&fan.len()), "tip {tip:?}: fan {fan:?}");
+        assert!(fan.iter().all(|&a| a >= 20.0), "tip {tip:?}: fan {fan:?}");
+    }
+}
+
 #[test]
 fn an_angle_needs_a_tree_or_an_expression_and_delsmsurf2_has_no_protection() {
     let dir = tempfile::tempdir().unwrap();

@@ -2,6 +2,17 @@
 
 use glam::DVec3;
 
+/// `n` nearly evenly spread unit vectors: a Fibonacci lattice on the sphere.
+pub fn fibonacci_sphere(n: usize) -> impl Iterator<Item = DVec3> {
+    let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+    (0..n).map(move |i| {
+        let z = 1.0 - (2.0 * i as f64 + 1.0) / n as f64;
+        let r = (1.0 - z * z).sqrt();
+        let t = golden * i as f64;
+        DVec3::new(r * t.cos(), r * t.sin(), z)
+    })
+}
+
 /// Distance from `x` to the closed segment `[a, b]` (to `a` when the segment is a point).
 pub fn segment_distance(a: DVec3, b: DVec3, x: DVec3) -> f64 {
     let d = b - a;

@@ -668,14 +668,8 @@ mod tests {
         // facets are a closed manifold, and the sealed boundary must be exactly those.
         let sphere = builtin::sphere();
         let mut rd = crate::restricted::RestrictedDelaunay::new(&sphere);
-        let n = 600;
-        let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
-        for i in 0..n {
-            let z = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
-            let r = (1.0 - z * z).sqrt();
-            let a = golden * i as f64;
-            rd.insert(DVec3::new(r * a.cos(), r * a.sin(), z), None)
-                .expect("inserts");
+        for p in mesh::geometry::fibonacci_sphere(600) {
+            rd.insert(p, None).expect("inserts");
         }
         let restricted = crate::output::extract_mesh(&rd);
         let s = restricted.summary();

@@ -425,6 +425,13 @@ fn refine<S: Surface + ?Sized>(
         let chord_tolerance = settings.distance.map(|d| CHORD_PER_DISTANCE * d);
         let radii = (max_radius, 0.5 * min_size);
         let mut caps = crate::protect::thickness_caps(surface, f, max_radius, radii.1);
+        caps.extend(crate::protect::cone_tip_caps(
+            surface,
+            f,
+            max_radius,
+            radii.1,
+            settings.distance,
+        ));
         caps.extend_from_slice(&settings.ball_caps);
         crate::protect::place_balls(f, radii, chord_tolerance, &caps)
     });

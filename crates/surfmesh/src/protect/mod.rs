@@ -9,6 +9,7 @@
 //! stay joined by a restricted Delaunay edge along their curve (DelPSC, Cheng, Dey & Levine
 //! 2007; Dey & Levine 2009; CGAL Mesh_3's protecting balls).
 
+mod cone_tips;
 mod grid;
 mod placement;
 mod run;
@@ -16,6 +17,7 @@ mod thickness;
 
 use glam::DVec3;
 
+pub(crate) use cone_tips::cone_tip_caps;
 pub(crate) use placement::place_balls;
 pub(crate) use run::{balls_to_shrink, describe, insert_balls};
 pub(crate) use thickness::thickness_caps;

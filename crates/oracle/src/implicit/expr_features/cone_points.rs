@@ -50,6 +50,7 @@
 //! point is found to within about ten times [`FINEST`] of the diagonal.
 
 use glam::DVec3;
+use mesh::geometry::fibonacci_sphere;
 use rayon::prelude::*;
 
 use super::super::crease_curves::{near_polyline, Grid};
@@ -394,17 +395,6 @@ impl Ctx<'_> {
             .collect();
         spread_beyond(&normals, self.cos_angle)
     }
-}
-
-/// `n` nearly evenly spread unit vectors (a Fibonacci lattice on the sphere).
-fn fibonacci_sphere(n: usize) -> impl Iterator<Item = DVec3> {
-    let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
-    (0..n).map(move |i| {
-        let z = 1.0 - (2.0 * i as f64 + 1.0) / n as f64;
-        let r = (1.0 - z * z).sqrt();
-        let t = golden * i as f64;
-        DVec3::new(r * t.cos(), r * t.sin(), z)
-    })
 }
 
 /// The root of `i`'s group in the union-find forest `group` (halving the path).
