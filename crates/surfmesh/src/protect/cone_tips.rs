@@ -29,9 +29,9 @@ const RING_PER_RADIUS: f64 = 1.5;
 /// points not being evenly spread around the ring (the spindle's tips got fans of three
 /// triangles with 0.4, 0.5 and 0.6 here, the thinnest 22–23°; uncapped, 8 and 6).
 const RING_DEVIATION: f64 = 0.5;
-/// Caps no smaller than this many minimum radii: the spindle's tips with balls of 1.6
-/// minimum sizes (3.3 minimum radii) were left out of the output (no restricted facet kept
-/// them), and the run fell back to no protection.
+/// Caps no smaller than this many minimum radii (two minimum sizes): with balls of 1.6
+/// minimum sizes (3.3 minimum radii) the spindle's protected run came out without its tips
+/// as vertices, and the run fell back to no protection.
 const SMALLEST: f64 = 4.0;
 
 /// The radius caps (point, radius) at `features`' corners that end no curve, so that their
