@@ -123,9 +123,12 @@ pub struct RemeshOpts {
     pub input_mode: InputMode,
     /// Sharp features to keep: ANGLE (degrees) protects every edge whose faces' normals
     /// differ by ANGLE or more (within 0.01°), chained into curves, plus the boundary with
-    /// --allow-open; `off` rounds creases off at the size bound; FILE reads polylines (CGAL's
-    /// .polylines.txt: per line a point count, then x y z per point). Protected curves come
-    /// out as chains of mesh edges and their corners as vertices. For the winding-number
+    /// --allow-open, and the tips of cones that no sharp edge reaches (a cone tessellated as a
+    /// fan: vertices whose faces' normals differ by ANGLE or more on spheres of a quarter,
+    /// half and all of the size bound, or of --feature-scale, around them); `off` rounds
+    /// creases off at the size bound; FILE reads polylines (CGAL's .polylines.txt: per line a
+    /// point count, then x y z per point). Protected curves come out as chains of mesh edges
+    /// and their corners and tips as vertices. For the winding-number
     /// solid (--input solid, or auto on a dirty input) ANGLE selects the creases of the
     /// solid's boundary instead: sharp input edges where they are on the boundary, and the
     /// curves where crossing triangles make the boundary turn by more than ANGLE. Default:

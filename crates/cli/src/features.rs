@@ -5,6 +5,7 @@ use std::str::FromStr;
 
 use std::time::Instant;
 
+use glam::DVec3;
 use mesh::{FeatureOptions, Features, TriMesh};
 use oracle::{CreaseOptions, WindingSolid};
 use serde_json::{json, Value};
@@ -52,6 +53,22 @@ impl FeatureArg {
             FeatureArg::Angle(a) => a.to_string(),
             FeatureArg::Off => "off".into(),
             FeatureArg::File(p) => p.display().to_string(),
+        }
+    }
+
+    /// The cone points of an exact mesh input (`mesh::cone_points`) this argument selects:
+    /// vertices where the surface comes to a point without a sharp edge (a cone tessellated
+    /// as a fan), sharp at the feature angle on spheres of a quarter, half and all of the
+    /// feature scale `length` (the size bound), so that a scan's pointed noise is none. None
+    /// for a file's features and for `off`. Points of the creases that end up protected are
+    /// left out by [`with_corners`]: a tip whose little creases the resolution drops as noise
+    /// is a cone point all the same.
+    pub fn cone_points(&self, mesh: &TriMesh, length: Option<f64>) -> Vec<DVec3> {
+        match (self, length) {
+            (FeatureArg::Angle(angle), Some(length)) => {
+                mesh::cone_points::cone_points(mesh, *angle, 0.5 * length, &[])
+            }
+            _ => Vec::new(),
         }
     }
 
@@ -271,4 +288,41 @@ pub fn write_polylines_file(path: &Path, features: &Features) -> Result<(), CliE
     mesh::features::write_polylines(features, &mut text)
         .and_then(|_| std::fs::write(path, &text))
         .map_err(|e| CliError::failure(anyhow::anyhow!("cannot write {}: {e}", path.display())))
+}
+
+/// `features` with the points `corners` added as corners without curves, but for those on
+/// its curves or corners already.
+pub fn with_corners(mut features: Features, corners: &[DVec3]) -> Features {
+    let bits = |p: &DVec3| p.to_array().map(f64::to_bits);
+    let taken: std::collections::HashSet<[u64; 3]> = features
+        .corners
+        .iter()
+        .chain(features.curves.iter().flat_map(|c| c.points.iter()))
+        .map(bits)
+        .collect();
+    let new: Vec<DVec3> = corners
+        .iter()
+        .copied()
+        .filter(|c| !taken.contains(&bits(c)))
+        .collect();
+    features.corners.extend(new);
+    features
+}
+
+/// A closed crease without corners, of at least this many edges, is not noise however small
+/// against the size bound: the rim of a rod or of a hole drawn with 16 segments. Noise breaks
+/// into open fragments between corners; no such loop is among the 675 curves of the noisy
+/// torus above, nor the bunny's, the rocker arm's or a noisier bunny's 5248. Without this, a
+/// rod a hundred times longer than thick (its two rims, all its creases, smaller than the size
+/// bound) was taken for noise and its rims were rounded.
+pub const LOOP_EDGES: usize = 8;
+
+/// The length of the closed creases of at least [`LOOP_EDGES`] edges.
+pub fn loop_length(features: &Features) -> f64 {
+    features
+        .curves
+        .iter()
+        .filter(|c| c.closed && c.points.len() >= LOOP_EDGES)
+        .map(|c| c.length())
+        .sum()
 }

@@ -459,26 +459,8 @@ enum FeatureSource<'a> {
 /// sharp edges), and noisy scans 11–43% (a torus with noise of 0.1% of its diagonal: 19%, 675
 /// curves of noise). The sharpness test stays out of this share: the mean normal over a
 /// narrow tube cancels out, and the teapot's spout–body crease would count as noise. Closed
-/// creases of [`LOOP_EDGES`] edges or more count as large whatever their size.
+/// creases of [`crate::features::LOOP_EDGES`] edges or more count as large whatever their size.
 const NOISE_SHARE: f64 = 0.5;
-
-/// A closed crease without corners, of at least this many edges, is not noise however small
-/// against the size bound: the rim of a rod or of a hole drawn with 16 segments. Noise breaks
-/// into open fragments between corners; no such loop is among the 675 curves of the noisy
-/// torus above, nor the bunny's, the rocker arm's or a noisier bunny's 5248. Without this, a
-/// rod a hundred times longer than thick (its two rims, all its creases, smaller than the size
-/// bound) was taken for noise and its rims were rounded.
-const LOOP_EDGES: usize = 8;
-
-/// The length of the closed creases of at least [`LOOP_EDGES`] edges.
-fn loop_length(features: &mesh::Features) -> f64 {
-    features
-        .curves
-        .iter()
-        .filter(|c| c.closed && c.points.len() >= LOOP_EDGES)
-        .map(|c| c.length())
-        .sum()
-}
 
 /// Puts the features `--features` selects on `source` into the DelSmSurf1 parameters and
 /// the report; returns them. Detected creases are kept as `scale` (`--feature-scale`)
@@ -500,6 +482,15 @@ fn protect_features(
         FeatureSource::Mesh(mesh, boundary) => arg.resolve(mesh, boundary)?,
         FeatureSource::Solid(solid) => arg.resolve_solid(solid, resolved.json["size"].as_f64())?,
     };
+    let cones = match source {
+        FeatureSource::Mesh(mesh, _) => {
+            arg.cone_points(mesh, scale.or(resolved.json["size"].as_f64()))
+        }
+        FeatureSource::Solid(_) => Vec::new(),
+    };
+    if let FeatureArg::Angle(_) = arg {
+        described["cone_points"] = json!(cones.len());
+    }
     // Detected creases are kept as the scale resolves them. A file's curves are the user's,
     // and an open input's boundary curves must all stay: both are taken as given.
     let faces = match source {
@@ -508,17 +499,18 @@ fn protect_features(
         FeatureSource::Solid(solid) => Some(solid.mesh_surface().mesh()),
     };
     let (FeatureArg::Angle(angle), Some(found), Some(faces)) = (&arg, &features, faces) else {
-        return Ok(use_features(features, described, resolved));
+        return Ok(use_features(features, described, resolved, &cones));
     };
     let size = resolved.json["size"].as_f64();
     let Some(length) = scale.or(size) else {
-        return Ok(use_features(features, described, resolved));
+        return Ok(use_features(features, described, resolved, &cones));
     };
     // The share of the detected length in pieces at least as large as the size bound, or in
     // loops of many edges (kept or not).
     let share = scale.is_none().then(|| {
         let (large, _) = mesh::feature_resolution::at_resolution(found, length, *angle, None);
-        let dropped_loops = (loop_length(found) - loop_length(&large)).max(0.0);
+        let dropped_loops =
+            (crate::features::loop_length(found) - crate::features::loop_length(&large)).max(0.0);
         (large.total_length() + dropped_loops) / found.total_length().max(f64::MIN_POSITIVE)
     });
     described["large_length_share"] = json!(share);
@@ -528,13 +520,13 @@ fn protect_features(
         crate::features::describe_resolution(&mut described, &kept, &report);
         described["resolution"]["auto"] = json!(scale.is_none());
         features = (!kept.is_empty()).then_some(kept);
-        return Ok(use_features(features, described, resolved));
+        return Ok(use_features(features, described, resolved, &cones));
     }
     let coarse = (report.changed() && !kept.is_empty()).then_some(kept);
     described["coarse_curves"] = json!(coarse.as_ref().map(|k| k.curves.len()));
-    let features = use_features(features, described, resolved);
+    let features = use_features(features, described, resolved, &cones);
     if let (Some(k), AlgorithmParams::DelSmSurf1(p)) = (coarse, &mut resolved.params.algorithm) {
-        *p = std::mem::take(p).with_coarse_features(k);
+        *p = std::mem::take(p).with_coarse_features(crate::features::with_corners(k, &cones));
     }
     Ok(features)
 }
@@ -595,7 +587,12 @@ fn use_features(
     features: Option<mesh::Features>,
     described: Value,
     resolved: &mut Resolved,
+    cones: &[DVec3],
 ) -> Option<mesh::Features> {
+    let features = match features {
+        None if cones.is_empty() => None,
+        f => Some(crate::features::with_corners(f.unwrap_or_default(), cones)),
+    };
     resolved.json["features"] = described;
     if let (Some(f), AlgorithmParams::DelSmSurf1(p)) = (&features, &mut resolved.params.algorithm) {
         *p = std::mem::take(p).with_features(f.clone());
@@ -872,7 +869,7 @@ pub fn implicit_job(
     })?;
     let default = default_features(opts, features.detectable());
     let (found, described) = features.resolve(&default, &surface.bbox())?;
-    let protected = use_features(found, described, &mut resolved);
+    let protected = use_features(found, described, &mut resolved, &[]);
     write_features_beside(protected.as_ref(), features.write_to.as_deref(), opts)?;
     let mut extra = BTreeMap::new();
     extra.insert("surface", json!(spec));

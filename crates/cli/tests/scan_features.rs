@@ -243,3 +243,62 @@ fn a_thin_rods_rims_are_not_noise() {
     assert!(p["abandoned"].is_null(), "{p}");
     assert_eq!(p["links_missing"].as_u64(), Some(0), "{p}");
 }
+
+#[test]
+fn a_cone_tessellated_as_a_fan_keeps_its_tip() {
+    // A cone of half-angle 15° and height 1 (tip at z = 1), 64 segments and 20 rings, on a
+    // flat base: no edge at the tip is sharp (neighbouring faces differ by 5°), so no crease
+    // ends there. It was cut off 3.5e-3 below the tip (0.28% of the diagonal, against the
+    // distance bound's 0.1%); as a cone point it is an output vertex.
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("cone.obj");
+    let (n, rings) = (64usize, 20usize);
+    let tan = 15f64.to_radians().tan();
+    let mut obj = String::from("v 0 0 1\n");
+    for r in 1..=rings {
+        let h = r as f64 / rings as f64;
+        for k in 0..n {
+            let a = std::f64::consts::TAU * k as f64 / n as f64;
+            obj += &format!(
+                "v {} {} {}\n",
+                h * tan * a.cos(),
+                h * tan * a.sin(),
+                1.0 - h
+            );
+        }
+    }
+    obj += "v 0 0 0\n";
+    // OBJ indices from 1: the tip is 1, ring r's k-th vertex 2 + (r - 1) n + k, the base 2 + rings n.
+    let ring = |r: usize, k: usize| 2 + (r - 1) * n + k % n;
+    let base = 2 + rings * n;
+    for k in 0..n {
+        obj += &format!("f 1 {} {}\n", ring(1, k), ring(1, k + 1));
+        for r in 1..rings {
+            let (a, b, c, d) = (
+                ring(r, k),
+                ring(r, k + 1),
+                ring(r + 1, k + 1),
+                ring(r + 1, k),
+            );
+            obj += &format!("f {a} {d} {c}\nf {a} {c} {b}\n");
+        }
+        obj += &format!("f {} {base} {}\n", ring(rings, k), ring(rings, k + 1));
+    }
+    std::fs::write(&input, obj).unwrap();
+    let output = dir.path().join("out.obj");
+    let run = remesh_ok(&input, &output, &[], 0);
+    assert_eq!(run["params"]["features"]["cone_points"], 1, "{run}");
+    let text = std::fs::read_to_string(&output).unwrap();
+    let nearest = text
+        .lines()
+        .filter_map(|l| l.strip_prefix("v "))
+        .map(|l| {
+            let v: Vec<f64> = l.split_whitespace().map(|t| t.parse().unwrap()).collect();
+            (v[0] * v[0] + v[1] * v[1] + (v[2] - 1.0).powi(2)).sqrt()
+        })
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        nearest < 1e-9,
+        "the tip is {nearest} from the nearest output vertex"
+    );
+}

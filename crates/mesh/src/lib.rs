@@ -30,6 +30,7 @@
 #![warn(missing_docs)]
 
 pub mod aabb;
+pub mod cone_points;
 pub mod defect;
 pub mod edges;
 pub mod feature_resolution;

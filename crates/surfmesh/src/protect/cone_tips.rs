@@ -8,9 +8,9 @@
 //! is off by about ρ (1 − cos(π/k)). The largest ball the size bound allows puts the ring
 //! where many points are needed: the spindle `max(sqrt(x^2+y^2) - 0.3*(1-abs(z)),
 //! abs(z) - 1)` (α = 16.7°, Σ = 104°) got fans of 8 and 6 triangles, the thinnest 7°. The cap
-//! puts the ring where k = max(3, ⌊Σ / 30°⌋) points keep the polygon within the distance
-//! bound, so a fan of k triangles has room: each has Σ/k ≥ 30° at the corner where Σ ≥ 90°
-//! (a thinner tip leaves no room for 30°, but still gets three triangles, not eight).
+//! puts the ring where k = max(3, ⌊Σ / [`FAN_ANGLE`]⌋) points keep the polygon within the
+//! distance bound, so a fan of k triangles has room: Σ/k ≥ 40° each at the corner where
+//! Σ ≥ 120° (a thinner tip leaves less room, but still gets three triangles, not eight).
 //!
 //! α is read off the surface: on a sphere around the tip the smaller of the inside and the
 //! outside is a cap of angular radius α (the share of the sphere it covers is
@@ -33,6 +33,10 @@ const RING_DEVIATION: f64 = 0.5;
 /// minimum sizes (3.3 minimum radii) the spindle's protected run came out without its tips
 /// as vertices, and the run fell back to no protection.
 const SMALLEST: f64 = 4.0;
+/// The mean angle at the tip planned per fan triangle, in degrees: the refinement does not
+/// spread the ring's points evenly, and with 30° planned its thinnest fan triangles came out
+/// at 25–27° on a 26.6° cone and a drop; with 40°, 26–37° (the drop's five all above 37°).
+const FAN_ANGLE: f64 = 40.0;
 
 /// The radius caps (point, radius) at `features`' corners that end no curve, so that their
 /// fans can be a few wide triangles within the `distance` bound (see the module docs);
@@ -95,7 +99,7 @@ fn half_angle<S: Surface + ?Sized>(
 /// stays within the distance bound `delta` (see the module docs).
 fn tip_radius(alpha: f64, delta: f64) -> f64 {
     let angle_sum = std::f64::consts::TAU * alpha.sin();
-    let k = ((angle_sum / 30f64.to_radians()).floor()).max(3.0);
+    let k = ((angle_sum / FAN_ANGLE.to_radians()).floor()).max(3.0);
     let off_per_ring_radius = 1.0 - (std::f64::consts::PI / k).cos();
     RING_DEVIATION * delta / (RING_PER_RADIUS * alpha.sin() * off_per_ring_radius)
 }
@@ -103,6 +107,7 @@ fn tip_radius(alpha: f64, delta: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::f64::consts::PI;
 
     #[test]
     fn thin_tips_get_small_balls_and_wide_ones_large() {
@@ -113,10 +118,15 @@ mod tests {
             (thin - 0.5 * delta / (1.5 * 0.2874 * 0.5)).abs() < 1e-5,
             "{thin}"
         );
-        // A wider tip has room for more fan triangles, each of at least 30°, on a larger ring.
+        // A wider tip has room for more fan triangles (six of 42° at 45°), on a larger ring.
         let wide = tip_radius(45f64.to_radians(), delta);
-        let k = (std::f64::consts::TAU * 45f64.to_radians().sin() / 30f64.to_radians()).floor();
-        assert_eq!(k, 8.0);
+        let k = (std::f64::consts::TAU * 45f64.to_radians().sin() / FAN_ANGLE.to_radians()).floor();
+        assert_eq!(k, 6.0);
+        let expected = 0.5 * delta / (1.5 * 45f64.to_radians().sin() * (1.0 - (PI / 6.0).cos()));
+        assert!(
+            (wide - expected).abs() < 1e-9 * expected,
+            "{wide} {expected}"
+        );
         assert!(wide > thin, "{wide} {thin}");
     }
 }
