@@ -488,8 +488,8 @@ fn protect_features(
         }
         FeatureSource::Solid(_) => Vec::new(),
     };
-    if let FeatureArg::Angle(_) = arg {
-        described["cone_points"] = json!(cones.len());
+    if let (FeatureArg::Angle(_), FeatureSource::Mesh(..)) = (&arg, &source) {
+        described["cone_points"] = json!(0);
     }
     // Detected creases are kept as the scale resolves them. A file's curves are the user's,
     // and an open input's boundary curves must all stay: both are taken as given.
@@ -589,9 +589,16 @@ fn use_features(
     resolved: &mut Resolved,
     cones: &[DVec3],
 ) -> Option<mesh::Features> {
+    let mut described = described;
     let features = match features {
         None if cones.is_empty() => None,
-        f => Some(crate::features::with_corners(f.unwrap_or_default(), cones)),
+        f => {
+            // Cone points on a kept curve or corner are protected already.
+            let before = f.as_ref().map_or(0, |f| f.corners.len());
+            let f = crate::features::with_corners(f.unwrap_or_default(), cones);
+            described["cone_points"] = json!(f.corners.len() - before);
+            Some(f)
+        }
     };
     resolved.json["features"] = described;
     if let (Some(f), AlgorithmParams::DelSmSurf1(p)) = (&features, &mut resolved.params.algorithm) {
