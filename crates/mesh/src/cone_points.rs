@@ -69,9 +69,9 @@ pub fn cone_points(mesh: &TriMesh, angle_deg: f64, scale: f64, skip: &[DVec3]) -
                 return None;
             }
             // At half, once and twice the scale: noise can look pointed at one scale by
-            // chance (the noisy torus had vertices of 308° and 311° at the scale, but 323°
-            // at half of it and 366° at twice). No crossing: the part around the vertex is
-            // smaller than the sphere.
+            // chance (two vertices of the noisy torus, 308° and 309° at the vertex, were 311°
+            // and 297° at the scale but 366° and 365° at twice it). No crossing: the part
+            // around the vertex is smaller than the sphere.
             SCALES
                 .iter()
                 .all(|&k| {
