@@ -585,11 +585,10 @@ fn check_features_apply(opts: &MeshOpts, requested: Option<&FeatureArg>) -> Resu
 /// report's `params.features`; returns them.
 fn use_features(
     features: Option<mesh::Features>,
-    described: Value,
+    mut described: Value,
     resolved: &mut Resolved,
     cones: &[DVec3],
 ) -> Option<mesh::Features> {
-    let mut described = described;
     let features = match features {
         None if cones.is_empty() => None,
         f => {

@@ -25,6 +25,11 @@ pub struct FeatureCurve {
 }
 
 impl FeatureCurve {
+    /// Whether the curve is open and `p` is one of its ends (a corner it ends at).
+    pub fn ends_at(&self, p: DVec3) -> bool {
+        !self.closed && (self.points.first() == Some(&p) || self.points.last() == Some(&p))
+    }
+
     /// Length of the polyline (the closing segment included for closed curves).
     pub fn length(&self) -> f64 {
         let open: f64 = self.points.windows(2).map(|w| (w[1] - w[0]).length()).sum();

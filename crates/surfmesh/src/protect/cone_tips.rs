@@ -52,18 +52,12 @@ pub(crate) fn cone_tip_caps<S: Surface + ?Sized>(
     let Some(delta) = distance.filter(|d| *d > 0.0) else {
         return Vec::new();
     };
-    let ends_a_curve = |c: DVec3| {
-        features
-            .curves
-            .iter()
-            .any(|k| !k.closed && (k.points.first() == Some(&c) || k.points.last() == Some(&c)))
-    };
     let directions: Vec<DVec3> = mesh::geometry::fibonacci_sphere(DIRECTIONS).collect();
     features
         .corners
         .iter()
         .copied()
-        .filter(|&c| !ends_a_curve(c))
+        .filter(|&c| !features.curves.iter().any(|k| k.ends_at(c)))
         .filter_map(|c| {
             // The half-angle on the sphere where the ring of the largest ball would be, then
             // again where the capped ball's ring is (the cone may not reach as far).

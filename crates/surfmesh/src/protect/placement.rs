@@ -150,8 +150,7 @@ fn broken_curves(
     let at_corner = |ball: u32, bad: &mut Vec<usize>| {
         let c = protection.balls[ball as usize].center;
         for (k, curve) in features.curves.iter().enumerate() {
-            let ends = [curve.points.first(), curve.points.last()];
-            if !curve.closed && ends.contains(&Some(&c)) {
+            if curve.ends_at(c) {
                 bad.push(k);
             }
         }
@@ -191,11 +190,7 @@ fn without_curves(features: &Features, keep: &[usize]) -> Features {
         .corners
         .iter()
         .copied()
-        .filter(|c| {
-            curves.iter().any(|curve| {
-                !curve.closed && [curve.points.first(), curve.points.last()].contains(&Some(c))
-            })
-        })
+        .filter(|&c| curves.iter().any(|curve| curve.ends_at(c)))
         .collect();
     Features { curves, corners }
 }
